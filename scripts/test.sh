@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Set up (if needed) and run lint and the whole test suite, as CI does.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+. .venv/bin/activate
+export MUJOCO_GL=${MUJOCO_GL:-egl}
+ruff check .
+ruff format --check .
+python -m pytest -q "$@"

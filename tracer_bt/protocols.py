@@ -1,0 +1,231 @@
+"""The small contracts that the other packages implement.
+
+tracer_bt owns these so that dependencies point one way (skills -> tracer_bt, perception,
+robots) and so that ``tracer-bt validate`` / ``show`` never import torch, mujoco or pinocchio.
+
+Frames and units: every pose is expressed in the cell's ``world`` frame (z up, metres) unless
+a name says otherwise; joint values are radians; images are (H, W, 3) uint8 RGB and (H, W)
+float32 depth in metres (0 where invalid).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from tracer_bt.geometry import Pose
+
+__all__ = [
+    "AffordanceModel",
+    "ArmState",
+    "CameraFrame",
+    "CameraIntrinsics",
+    "Measure",
+    "MotionHandle",
+    "Robot",
+    "RobotState",
+    "VLM",
+    "VLMAnswer",
+    "VLMQuery",
+    "World",
+]
+
+ARMS = ("left", "right")
+
+
+# --------------------------------------------------------------------------- robot
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """One arm: joints (6,) [rad], joint velocities (6,) [rad/s], TCP pose in world, gripper."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    tcp: Pose
+    gripper_opening: float  # [m] between the fingers
+    holding: bool = False  # the backend believes something is in the gripper
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """Both arms at one instant; ``time`` is the backend's clock [s]."""
+
+    time: float
+    arms: Mapping[str, ArmState]
+    faults: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics [px] of an image of ``width`` x ``height``."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+    def as_matrix(self) -> np.ndarray:
+        """K (3, 3)."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """One RGB-D frame and where it was taken from.
+
+    ``camera_in_world`` is the optical frame (x right, y down, z forward, OpenCV convention)
+    expressed in the world frame, as read from the hand-eye calibration.
+    """
+
+    rgb: np.ndarray  # (H, W, 3) uint8
+    depth: np.ndarray  # (H, W) float32 [m]
+    intrinsics: CameraIntrinsics
+    camera_in_world: Pose
+    time: float = 0.0
+    segmentation: np.ndarray | None = None  # (H, W) int, simulator only (-1 background)
+
+
+@runtime_checkable
+class MotionHandle(Protocol):
+    """A command in flight. Never blocks; poll it from a tick."""
+
+    @property
+    def done(self) -> bool: ...
+
+    @property
+    def progress(self) -> float:
+        """Fraction of the planned duration elapsed, in [0, 1]."""
+        ...
+
+    @property
+    def error(self) -> str | None:
+        """Why the command failed (``None`` while fine or when it succeeded)."""
+        ...
+
+    def cancel(self) -> None:
+        """Brake to rest with jerk-limited deceleration; ``done`` turns true once stopped."""
+        ...
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """A dual-arm robot, simulated or real. All commands return at once with a handle."""
+
+    arms: tuple[str, ...]
+
+    def state(self) -> RobotState: ...
+
+    def move_joints(self, targets: Mapping[str, Sequence[float]]) -> MotionHandle:
+        """Move the named arms to joint targets [rad], time-synchronised."""
+        ...
+
+    def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> MotionHandle:
+        """Move the named arms' TCPs to world poses (IK inside); ``linear`` follows a line."""
+        ...
+
+    def set_gripper(self, arm: str, close: bool) -> MotionHandle: ...
+
+    def stop(self) -> MotionHandle:
+        """Jerk-limited brake of both arms to rest; cancels whatever is running."""
+        ...
+
+    def camera(self) -> CameraFrame: ...
+
+    def faults(self) -> tuple[str, ...]: ...
+
+    def spin(self, dt: float) -> None:
+        """Advance the backend's own time by ``dt`` [s].
+
+        Simulated backends step their physics here (the runner calls it once per tick, so a
+        run is deterministic and can go faster than real time); real backends stream on their
+        own thread and do nothing.
+        """
+        ...
+
+    def close(self) -> None: ...
+
+
+# --------------------------------------------------------------------------- perception
+
+
+@runtime_checkable
+class AffordanceModel(Protocol):
+    """Affordance grounding: one heatmap per (image, affordance)."""
+
+    def predict(
+        self, frame: CameraFrame, affordance: str, object_name: str | None = None
+    ) -> np.ndarray:
+        """Heatmap (H, W) float32 in [0, 1] over the frame's image."""
+        ...
+
+
+# --------------------------------------------------------------------------- VLM
+
+
+@dataclass(frozen=True)
+class VLMQuery:
+    """A question about the object in view, with the answers the tree accepts.
+
+    ``topic`` is the blackboard key the answer goes to; oracle backends answer by topic.
+    """
+
+    question: str
+    answers: tuple[str, ...]
+    topic: str
+    image: np.ndarray | None = None
+    context: Mapping[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class VLMAnswer:
+    """The chosen answer (always one of the query's answers), a confidence and the raw text."""
+
+    answer: str
+    confidence: float = 1.0
+    raw: str = ""
+
+
+@runtime_checkable
+class VLM(Protocol):
+    """A vision-language backend. ``ask`` may block: the tree runs it off the tick."""
+
+    def ask(self, query: VLMQuery) -> VLMAnswer: ...
+
+
+# --------------------------------------------------------------------------- world
+
+
+@dataclass(frozen=True)
+class Measure:
+    """A state measure: its value, the threshold, and whether it passes."""
+
+    name: str
+    value: float
+    threshold: float
+    passed: bool
+    detail: Mapping[str, float] = field(default_factory=dict)
+
+
+@runtime_checkable
+class World(Protocol):
+    """Ground truth of a simulated scene, for oracle providers and success measures."""
+
+    object_name: str
+
+    def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
+        """GT soft heatmap (H, W) in [0, 1] for the frame, occlusion-aware."""
+        ...
+
+    def object_mask(self, frame: CameraFrame) -> np.ndarray:
+        """Object mask (H, W) bool of the frame."""
+        ...
+
+    def measure(self, name: str) -> Measure: ...
+
+    def measures(self) -> tuple[str, ...]: ...

@@ -1,0 +1,121 @@
+"""The skill contract: a py_trees behaviour with typed parameters and a non-blocking body.
+
+A skill is usable by name in YAML once registered::
+
+    @register_skill("wave")
+    class Wave(Skill):
+        \"\"\"Wave one arm.\"\"\"
+
+        @dataclass
+        class Params:
+            arm: Literal["left", "right"] = "left"
+            times: int = 2
+
+        def start(self) -> None:          # kick off work; must not block
+            self.handle = self.context.robot.move_joints(...)
+
+        def poll(self) -> py_trees.common.Status:   # called every tick while RUNNING
+            return self.finished(self.handle)
+
+``Params`` is checked when the tree loads (names, types, required values), not when the leaf
+ticks. ``stop()`` is called when the leaf is interrupted (halt, timeout, Ctrl-C); it must cancel
+whatever ``start()`` began.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import py_trees
+
+from tracer_bt.context import RunContext
+from tracer_bt.errors import SkillError
+
+__all__ = ["Skill", "register_skill", "registered_skills"]
+
+Status = py_trees.common.Status
+
+
+class Skill(py_trees.behaviour.Behaviour):
+    """Base class of every skill. Override ``start`` and ``poll``; ``stop`` when it moves things."""
+
+    skill_name: ClassVar[str] = ""
+
+    @dataclasses.dataclass
+    class Params:
+        """No parameters."""
+
+    def __init__(self, name: str, params: Any = None):
+        super().__init__(name=name)
+        self.params = params if params is not None else self.Params()
+        self.context: RunContext = RunContext()
+        self.reason: str = ""  # why the last run failed, for the journal and the status tree
+
+    # -- py_trees life cycle (not overridden by skills) -------------------------------------
+    def setup(self, **kwargs: Any) -> None:
+        context = kwargs.get("context")
+        if context is not None:
+            self.context = context
+
+    def initialise(self) -> None:
+        self.reason = ""
+        self.start()
+
+    def update(self) -> Status:
+        if self.reason:  # start() already failed
+            return Status.FAILURE
+        return self.poll()
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.stop()
+
+    # -- the contract -----------------------------------------------------------------------
+    def start(self) -> None:
+        """Begin the work (non-blocking). Call ``self.fail(reason)`` if it cannot start."""
+
+    def poll(self) -> Status:
+        """Report progress: RUNNING, SUCCESS or ``self.fail(reason)``."""
+        return Status.SUCCESS
+
+    def stop(self) -> None:
+        """Cancel what ``start`` began (the leaf was interrupted)."""
+
+    # -- helpers ----------------------------------------------------------------------------
+    def fail(self, reason: str) -> Status:
+        """Record why the skill failed and return FAILURE."""
+        self.reason = reason
+        self.feedback_message = reason
+        self.context.record("skill_failure", node=self.name, skill=self.skill_name, reason=reason)
+        return Status.FAILURE
+
+
+_REGISTRY: dict[str, type[Skill]] = {}
+
+
+def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
+    """Class decorator: make a :class:`Skill` subclass usable as ``skill: <name>`` in YAML."""
+
+    def wrap(cls: type[Skill]) -> type[Skill]:
+        if not (isinstance(cls, type) and issubclass(cls, Skill)):
+            raise SkillError(
+                f"@register_skill({name!r}) must decorate a Skill subclass, got {cls!r}"
+            )
+        if not dataclasses.is_dataclass(cls.Params):
+            raise SkillError(f"skill {name!r}: {cls.__name__}.Params must be a dataclass")
+        existing = _REGISTRY.get(name)
+        if existing is not None and existing is not cls:
+            where = f"{existing.__module__}.{existing.__qualname__}"
+            raise SkillError(f"skill name {name!r} is already registered by {where}")
+        cls.skill_name = name
+        _REGISTRY[name] = cls
+        return cls
+
+    return wrap
+
+
+def registered_skills() -> dict[str, type[Skill]]:
+    """Skills registered so far (by decorator). Entry points are loaded by the registry module."""
+    return dict(_REGISTRY)
