@@ -1,0 +1,17 @@
+"""Test-wide settings: offscreen MuJoCo rendering and a clean py_trees blackboard."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import py_trees  # noqa: E402
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _clean_blackboard():
+    """py_trees' blackboard is process-global: clear it around every test."""
+    py_trees.blackboard.Blackboard.enable_activity_stream(maximum_size=1)
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
