@@ -11,7 +11,6 @@ import pytest  # noqa: E402
 @pytest.fixture(autouse=True)
 def _clean_blackboard():
     """py_trees' blackboard is process-global: clear it around every test."""
-    py_trees.blackboard.Blackboard.enable_activity_stream(maximum_size=1)
     py_trees.blackboard.Blackboard.clear()
     yield
     py_trees.blackboard.Blackboard.clear()
