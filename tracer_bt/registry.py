@@ -1,0 +1,189 @@
+"""Where skills come from: the ``@register_skill`` decorator and installed plug-ins.
+
+A skill is usable by name in YAML once it is registered. Skills in this repository register by
+decorator when their package is imported; third-party packages declare an entry point in the
+group ``tracer_bt.skills`` that names either a module (importing it runs its decorators) or a
+:class:`~tracer_bt.skill.Skill` subclass (registered under its ``skill_name`` or, when it has
+none, under the entry point's name)::
+
+    [project.entry-points."tracer_bt.skills"]
+    my_skills = "my_package.skills"              # a module
+    wave = "my_package.wave:Wave"                # a class
+
+A plug-in that fails to import raises :class:`PluginError` naming the plug-in and its
+distribution: a broken plug-in is a broken install, and hiding it would turn it into a
+confusing "unknown skill" later.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import typing
+from dataclasses import dataclass
+from importlib import metadata
+from typing import Any
+
+from tracer_bt.errors import SkillError, did_you_mean
+from tracer_bt.skill import Skill, register_skill, registered_skills
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "ParamInfo",
+    "PluginError",
+    "SkillInfo",
+    "available_skills",
+    "get_skill",
+    "load_plugins",
+    "skill_info",
+]
+
+ENTRY_POINT_GROUP = "tracer_bt.skills"
+
+# (entry point name, value) -> the skills it registered; an entry point is imported once.
+_LOADED: dict[tuple[str, str], tuple[str, ...]] = {}
+# skill name -> "entry point name (distribution)" it came from, for `tracer-bt skills`.
+_SOURCES: dict[str, str] = {}
+
+
+class PluginError(SkillError):
+    """An installed plug-in (entry point) could not be imported or named no skill."""
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """One parameter of a skill: name, type as written, default (``required`` when none)."""
+
+    name: str
+    type: str
+    default: Any = None
+    required: bool = False
+
+
+@dataclass(frozen=True)
+class SkillInfo:
+    """What ``tracer-bt skills`` shows about one skill."""
+
+    name: str
+    cls: str  # "module.QualName"
+    doc: str  # first paragraph of the class docstring
+    params: tuple[ParamInfo, ...]
+    source: str  # "decorator" or "entry point NAME (DISTRIBUTION)"
+
+
+def _entry_points() -> list[metadata.EntryPoint]:
+    return sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda ep: ep.name)
+
+
+def _where(ep: metadata.EntryPoint) -> str:
+    dist = getattr(ep, "dist", None)
+    name = dist.metadata["Name"] if dist is not None else "?"
+    return f"entry point {ep.name!r} = {ep.value!r} (distribution {name})"
+
+
+def _load_one(ep: metadata.EntryPoint) -> tuple[str, ...]:
+    before = set(registered_skills())
+    try:
+        obj = ep.load()
+    except Exception as exc:  # any import-time failure of third-party code
+        raise PluginError(
+            f"skill plug-in {_where(ep)} failed to import: {type(exc).__name__}: {exc}"
+        ) from exc
+    if inspect.isclass(obj):
+        if not issubclass(obj, Skill):
+            raise PluginError(f"skill plug-in {_where(ep)} names {obj!r}, not a Skill subclass")
+        if obj.skill_name not in registered_skills():
+            register_skill(obj.skill_name or ep.name)(obj)
+        added = {obj.skill_name}
+    elif inspect.ismodule(obj):
+        added = set(registered_skills()) - before
+    else:
+        raise PluginError(f"skill plug-in {_where(ep)} names {obj!r}: expected a module or class")
+    for name in added:
+        _SOURCES.setdefault(name, _where(ep))
+    return tuple(sorted(added))
+
+
+def load_plugins() -> dict[str, tuple[str, ...]]:
+    """Import every ``tracer_bt.skills`` entry point not imported yet.
+
+    Entry points are re-discovered on each call (a package installed or added to ``sys.path``
+    since the last call is seen) but each is imported only once.
+
+    Returns:
+        ``{entry point name: skill names it registered}`` for every entry point loaded so far.
+
+    Raises:
+        PluginError: a plug-in failed to import or named something that is not a skill.
+    """
+    result: dict[str, tuple[str, ...]] = {}
+    for ep in _entry_points():
+        key = (ep.name, ep.value)
+        if key not in _LOADED:
+            _LOADED[key] = _load_one(ep)
+        result[ep.name] = _LOADED[key]
+    return result
+
+
+def available_skills() -> dict[str, type[Skill]]:
+    """Every usable skill by name: decorated ones plus those of installed plug-ins.
+
+    Raises:
+        PluginError: a plug-in failed to import (the message names it).
+    """
+    load_plugins()
+    return registered_skills()
+
+
+def get_skill(name: str) -> type[Skill]:
+    """The skill class registered as ``name``.
+
+    Raises:
+        SkillError: no such skill; the message lists the close names and all known ones.
+    """
+    skills = available_skills()
+    if name in skills:
+        return skills[name]
+    hint = did_you_mean(name, skills)
+    known = ", ".join(sorted(skills)) or "(none registered)"
+    raise SkillError(f"unknown skill {name!r}{'; ' + hint if hint else ''} (known: {known})")
+
+
+def _type_name(tp: Any) -> str:
+    if isinstance(tp, str):
+        return tp
+    if isinstance(tp, type):
+        return tp.__name__
+    return str(tp).replace("typing.", "")
+
+
+def skill_info(cls: type[Skill]) -> SkillInfo:
+    """Describe a skill class: its parameters (name, type, default) and docstring.
+
+    Args:
+        cls: a registered :class:`Skill` subclass.
+    """
+    try:
+        hints = typing.get_type_hints(cls.Params)
+    except Exception:  # unresolvable forward references: fall back to the annotation text
+        hints = {}
+    params = []
+    for f in dataclasses.fields(cls.Params):
+        required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            default = None
+        params.append(ParamInfo(f.name, _type_name(hints.get(f.name, f.type)), default, required))
+    doc = inspect.getdoc(cls) or ""
+    first = doc.split("\n\n", 1)[0].replace("\n", " ").strip()
+    name = cls.skill_name or cls.__name__
+    return SkillInfo(
+        name=name,
+        cls=f"{cls.__module__}.{cls.__qualname__}",
+        doc=first,
+        params=tuple(params),
+        source=_SOURCES.get(name, "decorator"),
+    )
