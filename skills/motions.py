@@ -1,0 +1,151 @@
+"""A motion sequence as a small state machine driven by ticks.
+
+A pick-and-place is eight robot commands in a row (approach, descend, close, lift, carry,
+lower, open, retreat) with checks in between (is the cloth still held?). None of them may block
+a tick, so the sequence is a list of :class:`Step` values and :meth:`MotionSequence.poll` does at
+most a little work per call: look at the running handle; when it is done, run the step's check
+and start the next step. ``cancel`` brakes whatever is running.
+
+The robot's handles (:class:`tracer_bt.protocols.MotionHandle`) carry their own errors, so a
+failed step names itself and the backend's reason: ``"descend: joint limit left_joint_3"``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import Enum
+
+from tracer_bt.errors import TracerError
+from tracer_bt.protocols import MotionHandle
+
+__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step"]
+
+
+class SequenceState(Enum):
+    """Where a :class:`MotionSequence` is."""
+
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+
+@dataclass(frozen=True)
+class Step:
+    """One command of a sequence.
+
+    Attributes:
+        name: shown in the journal and in failure reasons (``"lift"``).
+        begin: starts the command and returns its handle (``None`` for an instant step, e.g. a
+            bookkeeping action); called once, when the previous step has finished.
+        check: called when the command is done without error; returns ``""`` when all is well,
+            otherwise the failure reason (``"grasp lost (left)"``).
+    """
+
+    name: str
+    begin: Callable[[], MotionHandle | None]
+    check: Callable[[], str] | None = None
+
+
+class AllHandles:
+    """Several handles as one (e.g. both grippers): done when all are; the first error wins."""
+
+    def __init__(self, handles: Sequence[MotionHandle]):
+        self.handles = tuple(handles)
+
+    @property
+    def done(self) -> bool:
+        return all(h.done for h in self.handles)
+
+    @property
+    def progress(self) -> float:
+        return min((h.progress for h in self.handles), default=1.0)
+
+    @property
+    def error(self) -> str | None:
+        return next((h.error for h in self.handles if h.error), None)
+
+    def cancel(self) -> None:
+        for h in self.handles:
+            h.cancel()
+
+
+class MotionSequence:
+    """Run steps one after the other, one short look per :meth:`poll`.
+
+    Args:
+        steps: the commands in order.
+        on_step: called as ``on_step(name)`` whenever a step starts (journal hook).
+    """
+
+    def __init__(self, steps: Sequence[Step], on_step: Callable[[str], None] | None = None):
+        if not steps:
+            raise ValueError("a MotionSequence needs at least one step")
+        self.steps = tuple(steps)
+        self.on_step = on_step
+        self.index = -1
+        self.handle: MotionHandle | None = None
+        self.state = SequenceState.RUNNING
+        self.reason = ""
+        self._advance()
+
+    @property
+    def step(self) -> str:
+        """Name of the current step (the last one once done)."""
+        return self.steps[min(max(self.index, 0), len(self.steps) - 1)].name
+
+    def _advance(self) -> None:
+        """Start the next step, skipping through instant ones."""
+        while self.state is SequenceState.RUNNING:
+            self.index += 1
+            if self.index >= len(self.steps):
+                self.state = SequenceState.DONE
+                self.handle = None
+                return
+            step = self.steps[self.index]
+            if self.on_step is not None:
+                self.on_step(step.name)
+            try:
+                self.handle = step.begin()
+            except TracerError as exc:  # e.g. RobotError: IK found no solution
+                self.state = SequenceState.FAILED
+                self.reason = f"{step.name}: {exc}"
+                self.handle = None
+                return
+            if self.handle is not None:
+                return
+            if not self._check(step):
+                return
+
+    def _check(self, step: Step) -> bool:
+        reason = step.check() if step.check is not None else ""
+        if reason:
+            self.state = SequenceState.FAILED
+            self.reason = f"{step.name}: {reason}"
+            return False
+        return True
+
+    def poll(self) -> SequenceState:
+        """Look at the running step once; start the next when it is done. Never blocks."""
+        if self.state is not SequenceState.RUNNING:
+            return self.state
+        handle = self.handle
+        if handle is not None and not handle.done:
+            return self.state
+        step = self.steps[self.index]
+        if handle is not None and handle.error:
+            self.state = SequenceState.FAILED
+            self.reason = f"{step.name}: {handle.error}"
+            return self.state
+        if self._check(step):
+            self._advance()
+        return self.state
+
+    def cancel(self) -> None:
+        """Cancel the running command (the robot brakes); the sequence ends CANCELLED."""
+        if self.state is SequenceState.RUNNING:
+            if self.handle is not None:
+                self.handle.cancel()
+            self.state = SequenceState.CANCELLED
+            self.reason = f"{self.step}: cancelled"

@@ -1,0 +1,80 @@
+"""The tick-driven motion state machine against a fake robot whose handles take N spins."""
+
+from skills.motions import AllHandles, MotionSequence, SequenceState, Step
+from tracer_bt.geometry import Pose
+
+
+def run(seq, robot, max_ticks=100):
+    ticks = 0
+    while seq.poll() is SequenceState.RUNNING and ticks < max_ticks:
+        robot.spin(0.02)
+        ticks += 1
+    return ticks
+
+
+def test_steps_run_in_order_one_after_the_other(fake_robot):
+    robot = fake_robot(spins_per_motion=3)
+    started = []
+    steps = [
+        Step("approach", lambda: robot.move_poses({"left": Pose()})),
+        Step("close", lambda: robot.set_gripper("left", True)),
+        Step("lift", lambda: robot.move_poses({"left": Pose()}, linear=True)),
+    ]
+    seq = MotionSequence(steps, on_step=started.append)
+    assert started == ["approach"]  # the first step starts at once; nothing else yet
+    assert [entry[0] for entry in robot.log] == ["move_poses"]
+    ticks = run(seq, robot)
+    assert seq.state is SequenceState.DONE
+    assert started == ["approach", "close", "lift"]
+    assert [entry[0] for entry in robot.log] == ["move_poses", "set_gripper", "move_poses"]
+    assert ticks == 9  # three commands of three spins each, none overlapping
+
+
+def test_a_check_that_fails_stops_the_sequence_with_its_reason(fake_robot):
+    robot = fake_robot(spins_per_motion=2)
+    steps = [
+        Step("lift", lambda: robot.move_poses({"left": Pose()}), check=lambda: "grasp lost (left)"),
+        Step("carry", lambda: robot.move_poses({"left": Pose()})),
+    ]
+    seq = MotionSequence(steps)
+    run(seq, robot)
+    assert seq.state is SequenceState.FAILED
+    assert seq.reason == "lift: grasp lost (left)"
+    assert len(robot.log) == 1  # carry never started
+
+
+def test_backend_errors_name_the_step(fake_robot):
+    robot = fake_robot(spins_per_motion=2, fail_next={"set_gripper": "gripper jammed"})
+    seq = MotionSequence([Step("close", lambda: robot.set_gripper("left", True))])
+    run(seq, robot)
+    assert (seq.state, seq.reason) == (SequenceState.FAILED, "close: gripper jammed")
+    robot = fake_robot(unreachable_below_x=0.1)
+    seq = MotionSequence([Step("approach", lambda: robot.move_poses({"left": Pose()}))])
+    assert seq.state is SequenceState.FAILED and "approach: IK found no solution" in seq.reason
+
+
+def test_instant_steps_and_cancel(fake_robot):
+    robot = fake_robot(spins_per_motion=5)
+    marks = []
+    steps = [
+        Step("mark", lambda: marks.append("x")),
+        Step("move", lambda: robot.move_poses({"right": Pose()})),
+    ]
+    seq = MotionSequence(steps)
+    assert marks == ["x"] and seq.step == "move"
+    robot.spin(0.02)
+    seq.cancel()
+    assert seq.state is SequenceState.CANCELLED
+    assert robot.handles[-1].cancelled
+
+
+def test_all_handles_waits_for_the_slowest(fake_robot):
+    robot = fake_robot(spins_per_motion=2)
+    a = robot.set_gripper("left", True)
+    robot.spins_per_motion = 4
+    b = robot.set_gripper("right", True)
+    both = AllHandles([a, b])
+    for expected in (False, False, False, True):
+        robot.spin(0.02)
+        assert both.done is expected
+    assert both.error is None and both.progress == 1.0
