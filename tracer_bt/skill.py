@@ -18,8 +18,9 @@ A skill is usable by name in YAML once registered::
             return self.finished(self.handle)
 
 ``Params`` is checked when the tree loads (names, types, required values), not when the leaf
-ticks. ``stop()`` is called when the leaf is interrupted (halt, timeout, Ctrl-C); it must cancel
-whatever ``start()`` began.
+ticks. ``halt()`` is called when the leaf is interrupted (halt, timeout, Ctrl-C); it must cancel
+whatever ``start()`` began. (The hook is not called ``stop``: ``stop(new_status)`` is py_trees'
+own life-cycle method, and overriding it breaks every composite above the leaf.)
 """
 
 from __future__ import annotations
@@ -39,9 +40,17 @@ Status = py_trees.common.Status
 
 
 class Skill(py_trees.behaviour.Behaviour):
-    """Base class of every skill. Override ``start`` and ``poll``; ``stop`` when it moves things."""
+    """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things."""
 
     skill_name: ClassVar[str] = ""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "stop" in cls.__dict__:
+            raise SkillError(
+                f"{cls.__qualname__} overrides stop(): that is py_trees' life-cycle method "
+                "(stop(new_status)); override halt() to cancel what start() began"
+            )
 
     @dataclasses.dataclass
     class Params:
@@ -70,7 +79,7 @@ class Skill(py_trees.behaviour.Behaviour):
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:
-            self.stop()
+            self.halt()
 
     # -- the contract -----------------------------------------------------------------------
     def start(self) -> None:
@@ -80,8 +89,8 @@ class Skill(py_trees.behaviour.Behaviour):
         """Report progress: RUNNING, SUCCESS or ``self.fail(reason)``."""
         return Status.SUCCESS
 
-    def stop(self) -> None:
-        """Cancel what ``start`` began (the leaf was interrupted)."""
+    def halt(self) -> None:
+        """Cancel what ``start`` began (the leaf was interrupted); must not block."""
 
     # -- helpers ----------------------------------------------------------------------------
     def fail(self, reason: str) -> Status:
