@@ -1,0 +1,255 @@
+"""The tick loop: tick at a fixed rate, advance the robot, halt cleanly, say how it went.
+
+Leaves never block a tick (design.md), so the loop can promise that a halt - the run timeout,
+Ctrl-C or SIGTERM - reaches the robot within one tick: the tree is stopped with
+``root.stop(INVALID)`` (every running leaf gets ``terminate`` and a skill its ``stop()``), then
+``robot.stop()`` brakes both arms and the loop keeps spinning the robot until the brake is done
+(bounded), and the journal is flushed and closed.
+
+Time: after each tick the robot advances exactly ``1 / rate_hz`` seconds (``robot.spin``). A
+simulation in fast mode does not sleep (a run goes as fast as the physics computes); in
+realtime mode, or with a session that sets ``realtime = True`` (a real robot), the loop sleeps
+to hold the rate.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from tracer_bt.context import RunContext
+from tracer_bt.protocols import Measure
+from tracer_bt.providers import RunOptions
+from tracer_bt.watch import TreeWatch
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK", "RunResult", "Runner"]
+
+Status = py_trees.common.Status
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+#: Longest a brake may take before the runner gives up waiting [s of robot time].
+BRAKE_LIMIT_S = 5.0
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """How a run ended.
+
+    Attributes:
+        tree: the tree's name.
+        outcome: ``success`` | ``failure`` | ``timeout`` | ``interrupted`` | ``error``.
+        exit_code: 0 success, 1 failure / timeout / error, 130 interrupted.
+        status: the root's final status (``SUCCESS``, ``FAILURE``, ``INVALID`` when halted).
+        reason: why it failed or stopped ("" on success).
+        measure: the task's success measure (``None`` without a world or a ``task.success``).
+        sim_time_s: tree time [s] = ticks / rate_hz.
+        wall_time_s: wall-clock time of the tick loop [s].
+        actions: skill leaves that succeeded.
+        ticks: ticks run.
+        run_dir: the run folder (``None`` when the run kept no files).
+    """
+
+    tree: str
+    outcome: str
+    exit_code: int
+    status: str
+    reason: str
+    measure: Measure | None
+    sim_time_s: float
+    wall_time_s: float
+    actions: int
+    ticks: int
+    run_dir: Path | None = None
+
+    def summary(self) -> str:
+        """A few lines for the terminal."""
+        lines = [
+            f"{self.tree}: {self.outcome.upper()}" + (f" ({self.reason})" if self.reason else "")
+        ]
+        if self.measure is not None:
+            m = self.measure
+            verdict = "pass" if m.passed else "FAIL"
+            lines.append(
+                f"  measure {m.name} = {m.value:.4g} (threshold {m.threshold:.4g}): {verdict}"
+            )
+        speed = self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+        lines.append(
+            f"  time {self.sim_time_s:.2f} s simulated, {self.wall_time_s:.2f} s wall"
+            f" ({speed:.2f}x real time); {self.ticks} ticks; {self.actions} actions"
+        )
+        if self.run_dir is not None:
+            lines.append(f"  run folder {self.run_dir}")
+        return "\n".join(lines)
+
+
+class Runner:
+    """Runs one tree to its end (success, failure, timeout or interrupt).
+
+    Args:
+        root: the tree's root behaviour (set up by :meth:`run` with ``context``).
+        context: what the leaves reach (robot, VLM, journal...).
+        options: rate, timeout, realtime.
+        name: the tree's name (for the result and journal).
+        measure: called once at the end for the task's success measure (or ``None``).
+        display: called after each tick with ``(watch, changes, tick, time_s)``.
+        realtime: hold the rate against the wall clock (also when ``options.realtime``).
+    """
+
+    def __init__(
+        self,
+        root: py_trees.behaviour.Behaviour,
+        context: RunContext,
+        options: RunOptions | None = None,
+        *,
+        name: str = "",
+        measure: Callable[[], Measure | None] | None = None,
+        display: Callable[..., None] | None = None,
+        realtime: bool = False,
+    ):
+        self.root = root
+        self.context = context
+        self.options = options or RunOptions()
+        self.name = name or root.name
+        self.measure = measure
+        self.display = display
+        self.realtime = realtime or self.options.realtime
+        self.dt = 1.0 / self.options.rate_hz
+        self.watch: TreeWatch | None = None
+        self._stop_reason: str | None = None
+        self._lock = threading.Lock()
+
+    # -- stopping ---------------------------------------------------------------------------
+    def request_stop(self, reason: str = "interrupted") -> None:
+        """Ask the loop to halt before its next tick (safe from signal handlers and threads)."""
+        with self._lock:
+            if self._stop_reason is None:
+                self._stop_reason = reason
+
+    def _install_signals(self) -> dict[int, Any]:
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+        previous = {}
+        names = {signal.SIGINT: "interrupted (SIGINT)", signal.SIGTERM: "terminated (SIGTERM)"}
+        for sig, reason in names.items():
+            previous[sig] = signal.signal(sig, lambda *_a, r=reason: self.request_stop(r))
+        return previous
+
+    def _halt(self, reason: str) -> None:
+        """Stop every running node, brake the robot and wait (bounded) until it is at rest."""
+        journal = self.context.journal
+        running = [n.name for n in self.root.iterate() if n.status == Status.RUNNING]
+        self.root.stop(Status.INVALID)
+        if journal is not None:
+            journal.write({"type": "halt", "reason": reason, "running": running})
+        robot = self.context.robot
+        if robot is None:
+            return
+        handle = robot.stop()
+        spun = 0.0
+        while not handle.done and spun < BRAKE_LIMIT_S:
+            robot.spin(self.dt)
+            spun += self.dt
+            if self.realtime:
+                time.sleep(self.dt)
+        if journal is not None:
+            journal.event("robot_stopped", brake_s=round(spun, 6), at_rest=bool(handle.done))
+
+    # -- the loop ---------------------------------------------------------------------------
+    def run(self) -> RunResult:
+        """Set up the tree, tick it to the end, halt if needed, and report."""
+        journal = self.context.journal
+        py_trees.trees.setup(self.root, context=self.context)
+        self.watch = watch = TreeWatch(self.root)
+        previous = self._install_signals()
+        robot = self.context.robot
+        timeout = self.options.timeout_s
+        ticks, outcome, reason = 0, "", ""
+        start = time.monotonic()
+        deadline = start
+        try:
+            while True:
+                with self._lock:
+                    stop_reason = self._stop_reason
+                if stop_reason is not None:
+                    outcome, reason = "interrupted", stop_reason
+                    self._halt(reason)
+                    break
+                if timeout is not None and ticks * self.dt >= timeout - 1e-9:
+                    outcome, reason = "timeout", f"timeout after {timeout:g} s"
+                    self._halt(reason)
+                    break
+                if journal is not None:
+                    journal.set_tick(ticks, ticks * self.dt)
+                status = watch.tick()
+                changes = watch.diff()
+                if journal is not None:
+                    for record in changes.records():
+                        journal.write(record)
+                    journal.flush()
+                if self.display is not None:
+                    self.display(watch, changes, ticks, ticks * self.dt)
+                ticks += 1
+                if robot is not None:
+                    robot.spin(self.dt)
+                if status in (Status.SUCCESS, Status.FAILURE):
+                    outcome = "success" if status == Status.SUCCESS else "failure"
+                    if status == Status.FAILURE:
+                        reason = _failure_reason(watch)
+                    break
+                if self.realtime:
+                    deadline += self.dt
+                    pause = deadline - time.monotonic()
+                    if pause > 0:
+                        time.sleep(pause)
+                    elif pause < -self.dt:  # fell behind: do not burst to catch up
+                        deadline = time.monotonic()
+        except Exception as exc:  # a bug in a leaf: halt safely, report, keep the traceback
+            outcome, reason = "error", f"{type(exc).__name__}: {exc}"
+            if journal is not None:
+                journal.write(
+                    {"type": "error", "reason": reason, "traceback": traceback.format_exc()}
+                )
+            self._halt(reason)
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+        wall = time.monotonic() - start
+        measure = self.measure() if self.measure is not None else None
+        if outcome == "success" and measure is not None and not measure.passed:
+            outcome = "failure"
+            reason = f"measure {measure.name} = {measure.value:.4g} below {measure.threshold:.4g}"
+        codes = {"success": EXIT_OK, "interrupted": EXIT_INTERRUPTED}
+        return RunResult(
+            tree=self.name,
+            outcome=outcome,
+            exit_code=codes.get(outcome, EXIT_FAILURE),
+            status=self.root.status.name,
+            reason=reason,
+            measure=measure,
+            sim_time_s=ticks * self.dt,
+            wall_time_s=wall,
+            actions=watch.actions,
+            ticks=ticks,
+        )
+
+
+def _failure_reason(watch: TreeWatch) -> str:
+    """The deepest failed leaf's reason, e.g. ``grasp_hat: no grasp point in the heatmap``."""
+    view = watch.view()
+    for node in reversed(view.nodes):
+        if not node.children and view.status.get(node.path) == "FAILURE":
+            message = view.messages.get(node.path, "")
+            return f"{node.name}: {message}" if message else f"{node.name} failed"
+    return "the tree failed"
