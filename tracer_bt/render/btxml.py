@@ -1,0 +1,187 @@
+"""Export a tree as BehaviorTree.CPP v4 XML, the format Groot2 opens and edits.
+
+py_trees composites map to their BT.CPP equivalents by semantics, not by name: a py_trees
+``Sequence(memory=True)`` resumes at its running child like BT.CPP's ``Sequence``; with
+``memory=False`` it re-ticks earlier children every tick like ``ReactiveSequence``
+(``Selector`` likewise to ``Fallback`` / ``ReactiveFallback``). TA-CoT nodes (layers, gates,
+feedback), skills, ``ask`` and ``check`` are custom nodes declared in ``<TreeNodesModel>`` with
+their ports, so Groot2 shows their parameters. A skill's parameters are its input ports;
+an ``ask`` writes its answer through the output port ``key="{category}"`` (a blackboard entry).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import xml.etree.ElementTree as ET
+from typing import Any
+
+import py_trees
+
+from tracer_bt.render.model import node_kind
+from tracer_bt.skill import Skill
+
+__all__ = ["to_btcpp_xml"]
+
+_DECORATORS = {
+    py_trees.decorators.Inverter: "Inverter",
+    py_trees.decorators.Retry: "RetryUntilSuccessful",
+    py_trees.decorators.Timeout: "Timeout",
+    py_trees.decorators.OneShot: "RunOnce",
+}
+
+
+def _port_text(value: Any) -> str:
+    """BT.CPP ports are strings; vectors are ``;``-separated (BT.CPP's own convention)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return ";".join(_port_text(v) for v in value)
+    if isinstance(value, dict):
+        return json.dumps(value)
+    return "" if value is None else str(value)
+
+
+class _Model:
+    """Collects the custom node types (ID -> category, ports) for ``<TreeNodesModel>``."""
+
+    def __init__(self) -> None:
+        self.nodes: dict[str, tuple[str, dict[str, tuple[str, str, str]]]] = {}
+
+    def add(self, node_id: str, category: str, ports: dict[str, tuple[str, str, str]]) -> None:
+        """ports: name -> (direction "input"|"output", type, default)."""
+        known = self.nodes.setdefault(node_id, (category, {}))[1]
+        for name, port in ports.items():
+            known.setdefault(name, port)
+
+    def element(self) -> ET.Element:
+        model = ET.Element("TreeNodesModel")
+        for node_id in sorted(self.nodes):
+            category, ports = self.nodes[node_id]
+            el = ET.SubElement(model, category, {"ID": node_id})
+            for name in sorted(ports):
+                direction, type_name, default = ports[name]
+                attrs = {"name": name, "type": type_name}
+                if default:
+                    attrs["default"] = default
+                ET.SubElement(el, f"{direction}_port", attrs)
+        return model
+
+
+def _skill_element(node: Skill, model: _Model) -> ET.Element:
+    skill_id = type(node).skill_name or type(node).__name__
+    attrs = {"name": node.name}
+    ports: dict[str, tuple[str, str, str]] = {}
+    params = node.params
+    if dataclasses.is_dataclass(params):
+        for f in dataclasses.fields(params):
+            attrs[f.name] = _port_text(getattr(params, f.name))
+            default = "" if f.default is dataclasses.MISSING else _port_text(f.default)
+            type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+            ports[f.name] = ("input", str(type_name), default)
+    model.add(skill_id, "Action", ports)
+    return ET.Element(skill_id, attrs)
+
+
+def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
+    kind = node_kind(node)
+    name = {"name": node.name}
+    children = node.children
+    if kind == "skill":
+        assert isinstance(node, Skill)
+        return _skill_element(node, model)
+    if kind == "layer":
+        layer_id = type(node).__name__  # LayerSequence | LayerSelector
+        attrs = {**name, "kind": str(getattr(node, "layer_kind", ""))}
+        attrs["memory"] = _port_text(getattr(node, "memory", True))
+        model.add(
+            layer_id, "Control", {"kind": ("input", "str", ""), "memory": ("input", "bool", "true")}
+        )
+        el = ET.Element(layer_id, attrs)
+    elif kind == "gate":
+        model.add("Gate", "Control", {})
+        el = ET.Element("Gate", name)
+    elif kind == "feedback":
+        attempts = str(getattr(node, "max_attempts", 3))
+        model.add("Feedback", "Control", {"max_attempts": ("input", "int", "3")})
+        el = ET.Element("Feedback", {**name, "max_attempts": attempts})
+    elif kind in ("sequence", "selector"):
+        memory = bool(getattr(node, "memory", True))
+        tag = {
+            ("sequence", True): "Sequence",
+            ("sequence", False): "ReactiveSequence",
+            ("selector", True): "Fallback",
+            ("selector", False): "ReactiveFallback",
+        }[(kind, memory)]
+        el = ET.Element(tag, name)
+    elif kind == "parallel":
+        n = len(children)
+        on_all = isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnAll)
+        el = ET.Element(
+            "Parallel",
+            {
+                **name,
+                "success_count": str(n if on_all else 1),
+                "failure_count": str(1 if on_all else n),
+            },
+        )
+    elif kind == "decorator":
+        tag = next((t for cls, t in _DECORATORS.items() if type(node) is cls), type(node).__name__)
+        attrs = dict(name)
+        if tag == "RetryUntilSuccessful":
+            attrs["num_attempts"] = str(getattr(node, "num_failures", 1))
+        elif tag == "Timeout":
+            attrs["msec"] = str(int(round(float(getattr(node, "duration", 0.0)) * 1000)))
+        elif tag not in _DECORATORS.values():
+            model.add(tag, "Decorator", {})
+        el = ET.Element(tag, attrs)
+    elif hasattr(node, "question") and hasattr(node, "answers"):
+        key = str(getattr(node, "key", ""))
+        model.add(
+            "Ask",
+            "Action",
+            {
+                "question": ("input", "str", ""),
+                "answers": ("input", "str", ""),
+                "key": ("output", "str", ""),
+            },
+        )
+        return ET.Element(
+            "Ask",
+            {
+                **name,
+                "question": str(node.question),
+                "answers": _port_text(list(node.answers)),
+                "key": f"{{{key}}}",
+            },
+        )
+    elif hasattr(node, "source") and hasattr(node, "predicate"):
+        model.add("Check", "Condition", {"expr": ("input", "str", "")})
+        return ET.Element("Check", {**name, "expr": str(node.source)})
+    else:
+        tag = type(node).__name__
+        model.add(tag, "Control" if children else "Action", {})
+        el = ET.Element(tag, name)
+    for child in children:
+        el.append(_element(child, model))
+    return el
+
+
+def to_btcpp_xml(root: py_trees.behaviour.Behaviour, tree_id: str | None = None) -> str:
+    """The tree as a BehaviorTree.CPP v4 document (``<root BTCPP_format="4">``).
+
+    Args:
+        root: the tree.
+        tree_id: the ``<BehaviorTree ID=...>`` (default: the root's name).
+
+    Returns:
+        The XML text, indented, with an XML declaration.
+    """
+    tree_id = tree_id or root.name
+    doc = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": tree_id})
+    model = _Model()
+    tree = ET.SubElement(doc, "BehaviorTree", {"ID": tree_id})
+    tree.append(_element(root, model))
+    doc.append(model.element())
+    ET.indent(doc, space="  ")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(doc, encoding="unicode") + "\n"
