@@ -74,6 +74,20 @@ class TypedBlackboard:
         for key in self.specs:
             self._client.register_key(key=key, access=py_trees.common.Access.WRITE)
 
+    def declare(self, spec: KeySpec) -> KeySpec | None:
+        """Add a key; return an earlier, different declaration of it (a conflict), else ``None``."""
+        existing = self.specs.get(spec.name)
+        if existing is not None:
+            same = (existing.type, existing.default, existing.enum) == (
+                spec.type,
+                spec.default,
+                spec.enum,
+            )
+            return None if same else existing
+        self.specs[spec.name] = spec
+        self._client.register_key(key=spec.name, access=py_trees.common.Access.WRITE)
+        return None
+
     def reset(self) -> None:
         """Write every key's default (a fresh copy, so list defaults are never shared)."""
         for key, spec in self.specs.items():

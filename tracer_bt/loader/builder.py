@@ -1,0 +1,394 @@
+"""Building py_trees behaviours from checked YAML, collecting every error on the way.
+
+Each node kind has one method here (``_sequence``, ``_gate``, ...). A method returns the
+behaviour, or ``None`` after reporting why; parents keep building their other children so that
+one load reports all problems. The caller raises if anything was reported, so a half-built tree
+never escapes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import py_trees
+
+from tracer_bt.blackboard import TypedBlackboard
+from tracer_bt.errors import did_you_mean
+from tracer_bt.expr import CONSTANTS, ExprError, parse
+from tracer_bt.loader.diagnostics import Collector
+from tracer_bt.loader.fields import MISSING, describe, read_fields
+from tracer_bt.loader.params import build_params
+from tracer_bt.loader.resolve import resolve_subtree
+from tracer_bt.loader.schema import NODE_KINDS
+from tracer_bt.loader.scope import Scope
+from tracer_bt.loader.yamlpos import Mark, YMap
+from tracer_bt.skill import Skill
+from tracer_bt.tacot import Ask, Check, Feedback, Gate, make_layer
+
+__all__ = ["NodeBuilder"]
+
+Behaviour = py_trees.behaviour.Behaviour
+_PARALLEL = {
+    "success_on_all": lambda sync: py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=sync),
+    "success_on_one": lambda sync: py_trees.common.ParallelPolicy.SuccessOnOne(),
+}
+_ONESHOT = {
+    "on_completion": py_trees.common.OneShotPolicy.ON_COMPLETION,
+    "on_successful_completion": py_trees.common.OneShotPolicy.ON_SUCCESSFUL_COMPLETION,
+}
+
+
+class NodeBuilder:
+    """Turns node mappings into behaviours for one load.
+
+    Args:
+        skills: registered skill classes by name.
+        out: where problems go.
+        board: the blackboard shared by the tree and all its subtrees.
+        include: loads a subtree file with params: ``include(path, params, marks, site) -> root``.
+    """
+
+    def __init__(
+        self,
+        skills: Mapping[str, type[Skill]],
+        out: Collector,
+        board: TypedBlackboard,
+        include: Callable[..., Behaviour | None],
+    ):
+        self.skills = skills
+        self.out = out
+        self.board = board
+        self.include = include
+
+    # ------------------------------------------------------------------ dispatch
+    def node(self, value: Any, mark: Mark | None, path: str, scope: Scope) -> Behaviour | None:
+        """Build one node (a mapping with exactly one key, its kind)."""
+        if not isinstance(value, YMap) or len(value) != 1:
+            kinds = [k for k in value if k in NODE_KINDS] if isinstance(value, YMap) else []
+            hint = "kinds: " + ", ".join(NODE_KINDS)
+            if kinds and len(value) > 1:
+                hint = f"indent the other keys under '{kinds[0]}:' (they are its fields)"
+            got = (
+                f"a mapping with keys {list(value)}" if isinstance(value, YMap) else describe(value)
+            )
+            self.out.error(
+                mark,
+                path,
+                f"expected a node (a mapping with one key, the node kind), got {got}",
+                hint,
+            )
+            return None
+        kind = next(iter(value))
+        where = f"{path}.{kind}" if path else str(kind)
+        if kind not in NODE_KINDS:
+            hint = did_you_mean(str(kind), NODE_KINDS) or "kinds: " + ", ".join(NODE_KINDS)
+            self.out.error(value.key_marks[kind], where, f"unknown node kind {kind!r}", hint)
+            return None
+        body = value[kind]
+        if not isinstance(body, YMap):
+            self.out.error(
+                value.marks[kind],
+                where,
+                f"expected the fields of a {kind} node, got {describe(body)}",
+                "fields: " + ", ".join(NODE_KINDS[kind]),
+            )
+            return None
+        fields = read_fields(NODE_KINDS[kind], body, where, self.out, f"a {kind} node")
+        return getattr(self, f"_{kind}")(fields, body, where, scope)
+
+    # ------------------------------------------------------------------ helpers
+    def _children(
+        self, fields: dict, body: YMap, path: str, scope: Scope
+    ) -> list[Behaviour] | None:
+        items = fields["children"]
+        if items is MISSING:
+            return None
+        built: list[Behaviour | None] = []
+        explicit: dict[str, Mark] = {}
+        for i, item in enumerate(items):
+            child = self.node(item, items.marks[i], f"{path}.children[{i}]", scope)
+            built.append(child)
+            name_mark = self._explicit_name_mark(item)
+            if child is None or name_mark is None:
+                continue
+            if child.name in explicit:
+                first = explicit[child.name]
+                self.out.error(
+                    name_mark,
+                    f"{path}.children[{i}]",
+                    f"duplicate sibling name {child.name!r} (first at line {first.line})",
+                    "sibling names must be unique: rename one",
+                )
+            explicit[child.name] = name_mark
+        if any(child is None for child in built):
+            return None
+        seen = set(explicit)
+        for i, child in enumerate(built):
+            if self._explicit_name_mark(items[i]) is None and child.name in seen:
+                k = 2
+                while f"{child.name} ({k})" in seen:
+                    k += 1
+                child.name = f"{child.name} ({k})"
+            seen.add(child.name)
+        return built  # type: ignore[return-value]
+
+    @staticmethod
+    def _explicit_name_mark(item: Any) -> Mark | None:
+        if isinstance(item, YMap) and len(item) == 1:
+            body = next(iter(item.values()))
+            if isinstance(body, YMap) and isinstance(body.get("name"), str):
+                return body.marks["name"]
+        return None
+
+    def _condition(
+        self, value: Any, body: YMap, field: str, path: str, scope: Scope
+    ) -> Behaviour | None:
+        """An ``expr_or_node`` field: a string becomes a Check leaf, a mapping a node."""
+        if value is MISSING:
+            return None
+        if isinstance(value, str):
+            return self._check_of(value, body.marks[field], f"{path}.{field}", scope, None)
+        if isinstance(value, YMap):
+            return self.node(value, body.marks[field], f"{path}.{field}", scope)
+        self.out.error(
+            body.marks[field],
+            f"{path}.{field}",
+            f"expected an expression string or a node, got {describe(value)}",
+        )
+        return None
+
+    def _check_of(
+        self, source: str, mark: Mark, path: str, scope: Scope, name: str | None
+    ) -> Check | None:
+        try:
+            expression = parse(source)
+        except ExprError as exc:
+            self.out.error(
+                self._at(mark, exc.offset),
+                path,
+                f"bad expression {source!r}: {exc.message}",
+                exc.hint,
+            )
+            return None
+        getters = {}
+        for ident, offset in expression.names.items():
+            if ident in scope.keys:
+                getters[ident] = self.board.getter(ident)
+            elif ident in scope.params:
+                getters[ident] = (lambda v: lambda: v)(scope.params[ident])
+            elif ident in CONSTANTS:
+                getters[ident] = (lambda v: lambda: v)(CONSTANTS[ident])
+            else:
+                known = [*scope.keys, *scope.params, *CONSTANTS]
+                hint = (
+                    did_you_mean(ident, known)
+                    or f"declare it under 'blackboard:'; known names: {', '.join(known)}"
+                )
+                self.out.error(
+                    self._at(mark, offset),
+                    path,
+                    f"unknown name {ident!r} in expression {source!r}",
+                    hint,
+                )
+        if len(getters) != len(expression.names):
+            return None
+        return Check(name or source, source, expression.compile(getters.__getitem__))
+
+    @staticmethod
+    def _at(mark: Mark, offset: int) -> Mark:
+        """The mark of character ``offset`` inside a one-line scalar."""
+        quote = 1 if mark.style in ("'", '"') else 0
+        return Mark(mark.line, mark.column + quote + offset, mark.style, mark.raw)
+
+    # ------------------------------------------------------------------ composites
+    def _sequence(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        children = self._children(f, body, path, scope)
+        if children is None or f["memory"] is MISSING:
+            return None
+        return py_trees.composites.Sequence(
+            f["name"] or "sequence", memory=f["memory"], children=children
+        )
+
+    def _selector(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        children = self._children(f, body, path, scope)
+        if children is None or f["memory"] is MISSING:
+            return None
+        return py_trees.composites.Selector(
+            f["name"] or "selector", memory=f["memory"], children=children
+        )
+
+    def _parallel(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        children = self._children(f, body, path, scope)
+        if children is None or MISSING in (f["policy"], f["synchronise"]):
+            return None
+        policy = _PARALLEL[f["policy"]](f["synchronise"])
+        return py_trees.composites.Parallel(
+            f["name"] or "parallel", policy=policy, children=children
+        )
+
+    def _layer(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        children = self._children(f, body, path, scope)
+        if children is None or MISSING in (f["kind"], f["composite"], f["memory"]):
+            return None
+        name = f["name"] or f"{f['kind']} layer"
+        return make_layer(name, f["kind"], children, composite=f["composite"], memory=f["memory"])
+
+    # ------------------------------------------------------------------ TA-CoT
+    def _gate(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        condition = self._condition(f["condition"], body, "condition", path, scope)
+        branch = (
+            None
+            if f["branch"] is MISSING
+            else self.node(f["branch"], body.marks["branch"], f"{path}.branch", scope)
+        )
+        if condition is None or branch is None:
+            return None
+        default = (
+            f"gate: {f['condition']}"
+            if isinstance(f["condition"], str)
+            else f"gate: {condition.name}"
+        )
+        return Gate(f["name"] or default, condition, branch)
+
+    def _feedback(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        verify = self._condition(f["verify"], body, "verify", path, scope)
+        act = (
+            None
+            if f["act"] is MISSING
+            else self.node(f["act"], body.marks["act"], f"{path}.act", scope)
+        )
+        if verify is None or act is None or f["max_attempts"] is MISSING:
+            return None
+        default = f"feedback: {verify.name}"
+        return Feedback(f["name"] or default, verify, act, max_attempts=f["max_attempts"])
+
+    def _ask(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        key, answers = f["key"], f["answers"]
+        ok = MISSING not in (key, answers, f["question"])
+        if isinstance(key, str) and key not in scope.keys:
+            hint = (
+                did_you_mean(key, scope.keys) or f"declared keys: {', '.join(scope.keys) or 'none'}"
+            )
+            self.out.error(
+                body.marks["key"], f"{path}.key", f"blackboard key {key!r} is not declared", hint
+            )
+            ok = False
+        elif isinstance(key, str):
+            spec = scope.keys[key]
+            if spec.type not in ("str", "any"):
+                self.out.error(
+                    body.marks["key"],
+                    f"{path}.key",
+                    f"key {key!r} is declared {spec.type}; an ask writes a str answer",
+                )
+                ok = False
+            elif spec.enum is not None and answers is not MISSING:
+                for i, answer in enumerate(answers):
+                    if answer not in spec.enum:
+                        hint = did_you_mean(answer, map(str, spec.enum))
+                        self.out.error(
+                            answers.marks[i],
+                            f"{path}.answers[{i}]",
+                            f"answer {answer!r} is not in the enum of key {key!r}",
+                            hint,
+                        )
+                        ok = False
+        if not ok:
+            return None
+        return Ask(f["name"] or f"ask {key}", f["question"], answers, key, self.board)
+
+    def _check(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        if f["expr"] is MISSING:
+            return None
+        return self._check_of(f["expr"], body.marks["expr"], f"{path}.expr", scope, f["name"])
+
+    # ------------------------------------------------------------------ leaves and includes
+    def _skill(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        skill_name = f["skill"]
+        if skill_name is MISSING:
+            return None
+        cls = self.skills.get(skill_name)
+        if cls is None:
+            hint = (
+                did_you_mean(skill_name, self.skills)
+                or f"registered skills: {', '.join(sorted(self.skills)) or 'none'}"
+            )
+            self.out.error(
+                body.marks["skill"], f"{path}.skill", f"unknown skill {skill_name!r}", hint
+            )
+            return None
+        if f["params"] is MISSING:
+            return None
+        params = build_params(skill_name, cls.Params, f["params"], f"{path}.params", self.out)
+        if params is None:
+            return None
+        name = f["name"] or skill_name
+        try:
+            return cls(name, params)
+        except Exception as exc:  # noqa: BLE001 - the skill's constructor, named to the user
+            self.out.error(
+                body.mark,
+                path,
+                f"skill {skill_name!r} could not be created: {type(exc).__name__}: {exc}",
+            )
+            return None
+
+    def _subtree(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        reference, params = f["tree"], f["params"]
+        if MISSING in (reference, params):
+            return None
+        target, problem = resolve_subtree(reference, scope.path)
+        if target is None:
+            self.out.error(body.marks["tree"], f"{path}.tree", problem)
+            return None
+        if target in scope.chain:
+            names = [p.name for p in (*scope.chain[scope.chain.index(target) :], target)]
+            self.out.error(
+                body.marks["tree"],
+                f"{path}.tree",
+                "include cycle: " + " -> ".join(names),
+                "a tree cannot include itself, directly or through its subtrees",
+            )
+            return None
+        site = (self.out.file, body.marks.get("params", body.mark), f"{path}.params")
+        root = self.include(target, params, getattr(params, "marks", {}), site, scope.chain)
+        if root is not None and f["name"]:
+            root.name = f["name"]
+        return root
+
+    def _retry(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        child = self._child(f, body, path, scope)
+        if child is None or f["attempts"] is MISSING:
+            return None
+        return py_trees.decorators.Retry(
+            f["name"] or f"retry x{f['attempts']}", child, num_failures=f["attempts"]
+        )
+
+    def _timeout(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        child = self._child(f, body, path, scope)
+        if child is None or f["seconds"] is MISSING:
+            return None
+        seconds = float(f["seconds"])
+        return py_trees.decorators.Timeout(
+            f["name"] or f"timeout {seconds:g} s", child, duration=seconds
+        )
+
+    def _inverter(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        child = self._child(f, body, path, scope)
+        return (
+            None if child is None else py_trees.decorators.Inverter(f["name"] or "inverter", child)
+        )
+
+    def _oneshot(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        child = self._child(f, body, path, scope)
+        if child is None or f["policy"] is MISSING:
+            return None
+        return py_trees.decorators.OneShot(
+            f["name"] or "oneshot", child, policy=_ONESHOT[f["policy"]]
+        )
+
+    def _child(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        if f["child"] is MISSING:
+            return None
+        return self.node(f["child"], body.marks["child"], f"{path}.child", scope)

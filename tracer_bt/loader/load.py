@@ -1,0 +1,249 @@
+"""One load of a tree: read the files, bind params, declare keys, build nodes, then all or nothing.
+
+:func:`load_tree` raises :class:`~tracer_bt.errors.TreeLoadError` with every diagnostic of the
+file and of the files it includes; :func:`validate_files` returns them instead.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import pathlib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import py_trees
+
+from tracer_bt.blackboard import KeySpec, TypedBlackboard
+from tracer_bt.errors import Diagnostic, TreeLoadError, did_you_mean
+from tracer_bt.loader.builder import NodeBuilder
+from tracer_bt.loader.diagnostics import Collector
+from tracer_bt.loader.fields import MISSING
+from tracer_bt.loader.resolve import find_tree
+from tracer_bt.loader.scope import Scope
+from tracer_bt.loader.substitute import substitute
+from tracer_bt.loader.tree_file import TreeFile, read_tree_file
+from tracer_bt.loader.yamlpos import Mark, compose
+from tracer_bt.skill import Skill, registered_skills
+
+__all__ = ["LoadedTree", "TaskInfo", "default_skills", "load_tree", "validate_files"]
+
+
+@dataclass(frozen=True)
+class TaskInfo:
+    """A tree's ``task:`` section: the object ``run`` builds, the measure that decides success."""
+
+    tree: str
+    object: str | None
+    success: str | None
+
+
+@dataclass
+class LoadedTree:
+    """A built tree and what was declared with it.
+
+    Attributes:
+        name: the file's ``tree:`` name.
+        root: the root behaviour (subtrees already inlined).
+        blackboard: every declared key (of the tree and its subtrees).
+        task: the ``task:`` section, or ``None``.
+        files: every file read, the tree's own first.
+        description: the file's ``description:``.
+        store: the typed blackboard over those keys (defaults already written).
+        params: the bound param values of the top tree.
+    """
+
+    name: str
+    root: py_trees.behaviour.Behaviour
+    blackboard: dict[str, KeySpec]
+    task: TaskInfo | None
+    files: list[pathlib.Path]
+    description: str
+    store: TypedBlackboard | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+def default_skills() -> dict[str, type[Skill]]:
+    """The runtime registry's skills (entry points included) when it exists, else decorated ones."""
+    if importlib.util.find_spec("tracer_bt.registry") is not None:
+        from tracer_bt import registry  # noqa: PLC0415 - lazily: entry points load packages
+
+        return dict(registry.available_skills())
+    return registered_skills()
+
+
+def _display(path: pathlib.Path) -> str:
+    relative = os.path.relpath(path)
+    return path.as_posix() if relative.startswith("..") else relative
+
+
+class _Load:
+    """The state of one load: diagnostics, the shared blackboard, parsed files."""
+
+    def __init__(self, skills: Mapping[str, type[Skill]]):
+        self.out = Collector("")
+        self.board = TypedBlackboard({})
+        self.parsed: dict[pathlib.Path, TreeFile | None] = {}
+        self.files: list[pathlib.Path] = []
+        self.builder = NodeBuilder(skills, self.out, self.board, self.include)
+
+    def read(self, path: pathlib.Path, display: str) -> TreeFile | None:
+        key = path.resolve()
+        if key not in self.parsed:
+            self.files.append(path)
+            self.out.file = display
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as exc:
+                self.out.error(None, "", f"cannot read the file: {exc}")
+                self.parsed[key] = None
+                return None
+            document, problems = compose(text, display)
+            self.out.extend(problems)
+            self.parsed[key] = (
+                None if document is None else read_tree_file(document, display, self.out)
+            )
+        return self.parsed[key]
+
+    def bind(
+        self, tree: TreeFile, given: Mapping, marks: Mapping, site: tuple[str, Mark | None, str]
+    ) -> dict:
+        """Param values for one use of ``tree``; problems are reported at the using site."""
+        file, mark, where = site
+        values: dict[str, Any] = {}
+        for name, spec in tree.params.items():
+            if name in given:
+                problem = spec.problem(given[name])
+                if problem:
+                    self.out.error(
+                        marks.get(name, mark),
+                        f"{where}.{name}",
+                        f"param of tree {tree.name!r}: {problem}",
+                        file=file,
+                    )
+                values[name] = given[name]
+            elif name in tree.required_params:
+                self.out.error(
+                    mark,
+                    where,
+                    f"tree {tree.name!r} needs the param {name!r} ({spec.type})",
+                    file=file,
+                )
+            else:
+                values[name] = spec.default
+        for name in given:
+            if name not in tree.params:
+                hint = did_you_mean(str(name), tree.params) or (
+                    f"its params: {', '.join(tree.params)}"
+                    if tree.params
+                    else "it declares no params"
+                )
+                self.out.error(
+                    marks.get(name, mark),
+                    f"{where}.{name}",
+                    f"tree {tree.name!r} has no param {name!r}",
+                    hint,
+                    file=file,
+                )
+        return values
+
+    def build(
+        self,
+        path: pathlib.Path,
+        display: str,
+        given: Mapping,
+        marks: Mapping,
+        site: tuple[str, Mark | None, str] | None,
+        chain: tuple[pathlib.Path, ...],
+    ):
+        tree = self.read(path, display)
+        if tree is None:
+            return None, None, {}
+        values = self.bind(tree, given, marks, site or (display, Mark(1, 1), "params"))
+        previous, self.out.file = self.out.file, display
+        for name, spec in tree.keys.items():
+            conflict = self.board.declare(spec)
+            if conflict is not None:
+                self.out.error(
+                    tree.key_marks[name],
+                    f"blackboard.{name}",
+                    f"key {name!r} is declared differently by another file of this tree "
+                    f"({conflict.type}, default {conflict.default!r}, enum {conflict.enum})",
+                    "declare it the same way everywhere",
+                )
+        scope = Scope(path.resolve(), tree.keys, values, (*chain, path.resolve()))
+        root = None
+        if tree.root is not MISSING:
+            bound = substitute(tree.root, values, tree.root_mark or Mark(0, 0), "root", self.out)
+            root = self.builder.node(bound, tree.root_mark, "root", scope)
+        self.out.file = previous
+        return tree, root, values
+
+    def include(self, target: pathlib.Path, params: Mapping, marks: Mapping, site, chain):
+        _, root, _ = self.build(target, _display(target), params, marks, site, chain)
+        return root
+
+
+def _run(path: pathlib.Path, display: str, params: Mapping | None, skills) -> tuple[_Load, Any]:
+    load = _Load(default_skills() if skills is None else skills)
+    result = load.build(path, display, dict(params or {}), {}, None, ())
+    return load, result
+
+
+def load_tree(
+    name_or_path: str,
+    *,
+    params: dict | None = None,
+    skills: Mapping[str, type[Skill]] | None = None,
+) -> LoadedTree:
+    """Load and build a tree file (by path or installed name), all or nothing.
+
+    Args:
+        name_or_path: a file path, or an installed tree's name (``fold_hoodie``).
+        params: values for the tree's declared ``params``.
+        skills: skill classes by name (default: :func:`default_skills`).
+
+    Raises:
+        TreeLoadError: with every diagnostic of the tree and its subtrees.
+    """
+    path = find_tree(name_or_path)
+    display = name_or_path if path == pathlib.Path(name_or_path) else _display(path)
+    load, (tree, root, values) = _run(path, display, params, skills)
+    problems = load.out.unique()
+    if problems or tree is None or root is None:
+        raise TreeLoadError(problems or [Diagnostic(display, 0, 0, "", "the tree did not build")])
+    load.board.reset()
+    task = None
+    if tree.task is not None:
+        task = TaskInfo(tree.name, tree.task.get("object"), tree.task.get("success"))
+    return LoadedTree(
+        tree.name,
+        root,
+        dict(load.board.specs),
+        task,
+        list(load.files),
+        tree.description,
+        load.board,
+        values,
+    )
+
+
+def validate_files(
+    paths: Sequence[str], *, skills: Mapping[str, type[Skill]] | None = None
+) -> list[Diagnostic]:
+    """Every diagnostic of every file (an empty list: all of them load)."""
+    found: list[Diagnostic] = []
+    for name in paths:
+        try:
+            path = find_tree(name)
+        except TreeLoadError as exc:
+            found.extend(exc.diagnostics)
+            continue
+        display = name if path == pathlib.Path(name) else _display(path)
+        load, (tree, root, _) = _run(path, display, None, skills)
+        problems = load.out.unique()
+        if not problems and (tree is None or root is None):
+            problems = [Diagnostic(display, 0, 0, "", "the tree did not build")]
+        found.extend(problems)
+    return found

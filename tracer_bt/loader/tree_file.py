@@ -1,0 +1,158 @@
+"""One tree file's top level: its name, params, blackboard declarations, task and root node.
+
+Read once per file and load (a subtree included twice is parsed once); binding params and
+building nodes happen per include in :mod:`tracer_bt.loader.builder`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from tracer_bt.blackboard import KeySpec
+from tracer_bt.errors import did_you_mean
+from tracer_bt.expr import MULTI_STEP, SINGLE_STEP
+from tracer_bt.loader.diagnostics import Collector
+from tracer_bt.loader.fields import MISSING, describe, read_fields
+from tracer_bt.loader.schema import DECLARATION_FIELDS, FILE_FIELDS, TASK_FIELDS
+from tracer_bt.loader.yamlpos import Mark, YMap
+
+__all__ = ["OBJECTS", "TreeFile", "read_tree_file"]
+
+#: The 15 AGDDO15 objects a task may name.
+OBJECTS: tuple[str, ...] = tuple(sorted(MULTI_STEP + SINGLE_STEP))
+_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass
+class TreeFile:
+    """The checked top level of one file (``root`` still raw YAML)."""
+
+    display: str  # the path as diagnostics name it
+    name: str
+    description: str
+    params: dict[str, KeySpec] = field(default_factory=dict)
+    required_params: set[str] = field(default_factory=set)
+    keys: dict[str, KeySpec] = field(default_factory=dict)
+    key_marks: dict[str, Mark] = field(default_factory=dict)
+    task: dict[str, Any] | None = None
+    root: Any = MISSING
+    root_mark: Mark | None = None
+    mark: Mark = Mark(1, 1)
+
+
+def _declarations(
+    section: Any, where: str, out: Collector, params: bool
+) -> dict[str, tuple[KeySpec, bool, Mark]]:
+    """``{name: (spec, has_default, mark)}`` of a ``params`` or ``blackboard`` section."""
+    found: dict[str, tuple[KeySpec, bool, Mark]] = {}
+    if not isinstance(section, YMap):
+        return found
+    for name, decl in section.items():
+        path, mark = f"{where}.{name}", section.key_marks[name]
+        if not isinstance(name, str) or not _IDENTIFIER.match(name):
+            out.error(mark, path, f"{name!r} is not a valid name", "use letters, digits and '_'")
+            continue
+        if not isinstance(decl, YMap):
+            hint = "e.g. {type: str, default: null}"
+            out.error(
+                section.marks[name],
+                path,
+                f"expected a declaration mapping, got {describe(decl)}",
+                hint,
+            )
+            continue
+        what = "a param declaration" if params else "a blackboard key declaration"
+        values = read_fields(DECLARATION_FIELDS, decl, path, out, what)
+        if MISSING in values.values():
+            continue
+        enum = values["enum"]
+        if enum is not None and not (isinstance(enum, list) and enum):
+            out.error(
+                decl.marks["enum"],
+                f"{path}.enum",
+                f"expected a non-empty list, got {describe(enum)}",
+            )
+            continue
+        spec = KeySpec(
+            name,
+            values["type"],
+            values["default"],
+            tuple(enum) if enum else None,
+            values["description"],
+        )
+        problem = spec.problem(spec.default)
+        if problem:
+            out.error(
+                decl.marks.get("default", decl.mark), f"{path}.default", f"the default: {problem}"
+            )
+            continue
+        for i, option in enumerate(spec.enum or ()):
+            problem = KeySpec(name, spec.type).problem(option)
+            if problem:
+                out.error(decl.marks["enum"], f"{path}.enum[{i}]", f"enum value: {problem}")
+        found[name] = (spec, "default" in decl, mark)
+    return found
+
+
+def read_tree_file(document: Any, display: str, out: Collector) -> TreeFile | None:
+    """Check the top level of a composed document; ``None`` when it is not a mapping at all."""
+    if not isinstance(document, YMap):
+        out.error(
+            getattr(document, "mark", Mark(1, 1)),
+            "",
+            f"a tree file is a mapping, got {describe(document)}",
+            "start with 'tree: <name>' and 'root:'",
+        )
+        return None
+    values = read_fields(FILE_FIELDS, document, "", out, "a tree file")
+    name = values["tree"]
+    if name is not MISSING and not _IDENTIFIER.match(name):
+        out.error(
+            document.marks["tree"],
+            "tree",
+            f"the tree name {name!r} is not an identifier",
+            "use letters, digits and '_'",
+        )
+    tree = TreeFile(
+        display,
+        name if isinstance(name, str) else "tree",
+        values["description"] if isinstance(values["description"], str) else "",
+        mark=document.mark,
+    )
+    for pname, (spec, has_default, _) in _declarations(
+        values["params"], "params", out, True
+    ).items():
+        tree.params[pname] = spec
+        if not has_default:
+            tree.required_params.add(pname)
+    for kname, (spec, _, mark) in _declarations(
+        values["blackboard"], "blackboard", out, False
+    ).items():
+        if kname in tree.params:
+            out.error(
+                mark,
+                f"blackboard.{kname}",
+                f"{kname!r} is both a param and a blackboard key",
+                "rename one of them",
+            )
+        tree.keys[kname] = spec
+        tree.key_marks[kname] = mark
+    task = values["task"]
+    if isinstance(task, YMap):
+        fields = read_fields(TASK_FIELDS, task, "task", out, "task")
+        obj = fields["object"]
+        if isinstance(obj, str) and obj not in OBJECTS:
+            out.error(
+                task.marks["object"],
+                "task.object",
+                f"unknown object {obj!r}; AGDDO15 objects: {', '.join(OBJECTS)}",
+                did_you_mean(obj, OBJECTS),
+            )
+        tree.task = {k: (v if v is not MISSING else None) for k, v in fields.items()}
+    elif task is not None and task is not MISSING:
+        out.error(document.marks["task"], "task", f"expected a mapping, got {describe(task)}")
+    tree.root = values["root"]
+    tree.root_mark = document.marks.get("root")
+    return tree

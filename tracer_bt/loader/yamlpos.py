@@ -1,0 +1,150 @@
+"""YAML with positions: plain dicts and lists that remember where each key and value was written.
+
+``yaml.safe_load`` forgets line numbers, merges duplicate keys silently and reports a syntax
+error as one exception. Here the file is *composed* (libyaml's C composer when present), then
+converted to :class:`YMap` / :class:`YList` whose ``marks`` give every key's and value's
+line / column, so each later error can point at its spot. Syntax errors and duplicate keys
+become :class:`~tracer_bt.errors.Diagnostic` records instead of exceptions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import yaml
+
+from tracer_bt.errors import Diagnostic
+
+__all__ = ["Mark", "YList", "YMap", "compose"]
+
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_CONSTRUCTOR = yaml.constructor.SafeConstructor()
+_STR = "tag:yaml.org,2002:str"
+
+
+class Mark(NamedTuple):
+    """Where a value was written: 1-based ``line`` and ``column``, scalar ``style`` and text."""
+
+    line: int
+    column: int
+    style: str | None = None  # '"' or "'" for quoted scalars, None for plain / collections
+    raw: str | None = None  # the scalar as written (``yes`` that YAML read as true)
+
+
+class YMap(dict):
+    """A mapping with ``mark`` (itself), ``key_marks`` and ``marks`` (of the values) per key."""
+
+    __slots__ = ("mark", "key_marks", "marks")
+
+    def __init__(self, mark: Mark):
+        super().__init__()
+        self.mark = mark
+        self.key_marks: dict[Any, Mark] = {}
+        self.marks: dict[Any, Mark] = {}
+
+
+class YList(list):
+    """A sequence with ``mark`` (itself) and ``marks`` (of each item)."""
+
+    __slots__ = ("mark", "marks")
+
+    def __init__(self, mark: Mark):
+        super().__init__()
+        self.mark = mark
+        self.marks: list[Mark] = []
+
+
+@dataclass
+class _Converter:
+    file: str
+    diagnostics: list[Diagnostic]
+
+    def value(self, node: yaml.Node, path: str) -> tuple[Any, Mark]:
+        start = node.start_mark
+        if isinstance(node, yaml.ScalarNode):
+            mark = Mark(start.line + 1, start.column + 1, node.style, node.value)
+            if node.tag == _STR:
+                return node.value, mark
+            try:
+                return _CONSTRUCTOR.yaml_constructors[node.tag](_CONSTRUCTOR, node), mark
+            except (KeyError, ValueError, yaml.YAMLError):
+                return node.value, mark  # an unusual tag: keep the text
+        mark = Mark(start.line + 1, start.column + 1)
+        if isinstance(node, yaml.SequenceNode):
+            items = YList(mark)
+            for i, child in enumerate(node.value):
+                item, item_mark = self.value(child, f"{path}[{i}]")
+                items.append(item)
+                items.marks.append(item_mark)
+            return items, mark
+        mapping = YMap(mark)
+        for key_node, value_node in node.value:
+            key, key_mark = self.value(key_node, path)
+            where = f"{path}.{key}" if path else str(key)
+            if not isinstance(key, (str, int, float, bool)) or key is None:
+                self.error(key_mark, where, "a mapping key must be a plain scalar")
+                continue
+            if key in mapping:
+                first = mapping.key_marks[key]
+                self.error(
+                    key_mark,
+                    where,
+                    f"duplicate key {key!r} (first written at line {first.line})",
+                    "YAML keeps only one of them: merge or rename them",
+                )
+                continue
+            mapping[key], mapping.marks[key] = self.value(value_node, where)
+            mapping.key_marks[key] = key_mark
+        return mapping, mark
+
+    def error(self, mark: Mark, path: str, message: str, hint: str = "") -> None:
+        self.diagnostics.append(Diagnostic(self.file, mark.line, mark.column, path, message, hint))
+
+
+def _syntax_diagnostic(file: str, exc: yaml.YAMLError) -> Diagnostic:
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    line, column = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
+    problem = getattr(exc, "problem", None) or str(exc)
+    context = getattr(exc, "context", None)
+    hint = "check this line's indentation against the lines above it"
+    if "\\t" in problem or "tab" in problem:
+        problem, hint = "a tab character; YAML indents with spaces only", "replace tabs by spaces"
+    elif "expected a single document" in problem:
+        hint = "a tree file holds one document: remove the extra '---'"
+    elif "found undefined alias" in problem:
+        hint = "define the anchor (&name) before using the alias (*name)"
+    message = f"YAML syntax error: {problem}" + (f" ({context})" if context else "")
+    return Diagnostic(file, line, column, "", message, hint)
+
+
+def compose(text: str, file: str) -> tuple[Any, list[Diagnostic]]:
+    """Parse one YAML document into :class:`YMap` / :class:`YList` / scalars.
+
+    Args:
+        text: the YAML source.
+        file: the path to name in diagnostics.
+
+    Returns:
+        ``(document, diagnostics)``; ``document`` is ``None`` when the YAML did not parse.
+    """
+    if "\t" in text:  # libyaml names the tab only sometimes; find the first indenting one
+        for number, line in enumerate(text.splitlines(), start=1):
+            indent = len(line) - len(line.lstrip(" \t"))
+            if "\t" in line[:indent]:
+                column = line.index("\t") + 1
+                message = "a tab character in the indentation; YAML indents with spaces only"
+                return None, [
+                    Diagnostic(file, number, column, "", message, "replace tabs by spaces")
+                ]
+    try:
+        node = yaml.compose(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        return None, [_syntax_diagnostic(file, exc)]
+    if node is None:
+        return None, [
+            Diagnostic(file, 1, 1, "", "the file is empty", "a tree needs 'tree:' and 'root:'")
+        ]
+    diagnostics: list[Diagnostic] = []
+    document, _ = _Converter(file, diagnostics).value(node, "")
+    return document, diagnostics
