@@ -17,9 +17,9 @@ from dataclasses import dataclass
 from enum import Enum
 
 from tracer_bt.errors import TracerError
-from tracer_bt.protocols import MotionHandle
+from tracer_bt.protocols import MotionHandle, Robot
 
-__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step"]
+__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step", "Wait"]
 
 
 class SequenceState(Enum):
@@ -69,6 +69,38 @@ class AllHandles:
     def cancel(self) -> None:
         for h in self.handles:
             h.cancel()
+
+
+class Wait:
+    """A pause measured on the robot's own clock (simulated time in simulation).
+
+    Lets cloth settle after a release without blocking a tick: done once
+    ``robot.state().time`` has advanced by ``seconds`` since the handle was made.
+    """
+
+    def __init__(self, robot: Robot, seconds: float):
+        self.robot = robot
+        self.seconds = float(seconds)
+        self.start = robot.state().time
+        self._cancelled = False
+
+    def _elapsed(self) -> float:
+        return self.robot.state().time - self.start
+
+    @property
+    def done(self) -> bool:
+        return self._cancelled or self._elapsed() >= self.seconds
+
+    @property
+    def progress(self) -> float:
+        return 1.0 if self.seconds <= 0 else min(1.0, self._elapsed() / self.seconds)
+
+    @property
+    def error(self) -> str | None:
+        return None
+
+    def cancel(self) -> None:
+        self._cancelled = True
 
 
 class MotionSequence:

@@ -78,3 +78,15 @@ def test_all_handles_waits_for_the_slowest(fake_robot):
         robot.spin(0.02)
         assert both.done is expected
     assert both.error is None and both.progress == 1.0
+
+
+def test_wait_counts_robot_time_not_wall_time(fake_robot):
+    from skills.motions import Wait
+
+    robot = fake_robot()
+    wait = Wait(robot, 0.1)
+    for _ in range(4):
+        robot.spin(0.02)
+    assert not wait.done and 0.7 < wait.progress < 0.9
+    robot.spin(0.02)
+    assert wait.done

@@ -1,0 +1,1 @@
+"""Vision-language backends behind :class:`tracer_bt.protocols.VLM` (``--vlm NAME``)."""

@@ -1,0 +1,277 @@
+"""``pick_place``: affordance-grounded pick-and-place with one or both arms.
+
+The TRACER execution pipeline (design.md, "The skill pipeline"): camera RGB-D -> heatmap of the
+pick affordance and of the place affordance -> regions -> one pixel per arm -> depth
+deprojection -> world frame via the hand-eye calibration -> top-down TCP poses -> IK and Ruckig
+inside the robot's ``move_poses`` -> approach, descend, close, lift, carry, lower, open, retreat.
+A grasp check after the lift and after the carry catches a slipped cloth; the skill then opens,
+backs off, looks again and retries (``attempts``), since the cloth has moved.
+
+Planning runs in ``start`` (a render and two heatmaps, tens of ms); motions run on the robot's
+handles and are only polled, so no tick blocks. Every plan (pixels, world points, poses, region
+summaries, the overlay PNG) is written to the journal and to the blackboard key
+``/skills/last_plan``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import py_trees
+
+from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
+from skills.planning import PickPlacePlan, plan_pick_place
+from skills.run_files import plan_image_path
+from skills.targets import tcp_pose_above
+from tracer_bt.geometry import Pose
+from tracer_bt.skill import Skill, register_skill
+
+__all__ = ["PickPlace", "home_joints", "perceive"]
+
+Status = py_trees.common.Status
+
+AFFORDANCES = (
+    "clip", "grasp_hat", "grasp_pantswaist", "grasp_shoulder", "grasp_sleeve", "grasp_strap",
+    "hang", "pick", "place", "pull", "pull_out", "put_center", "put_hem", "put_pantslegs", "roll",
+)  # fmt: skip
+
+
+def home_joints(skill: Skill) -> dict[str, list[float]]:
+    """The joints both arms had when the first skill of the run started (clear of the camera)."""
+    settings = skill.context.settings
+    if "home_q" not in settings:
+        state = skill.context.robot.state()
+        settings["home_q"] = {a: [float(x) for x in s.q] for a, s in state.arms.items()}
+    return settings["home_q"]
+
+
+def perceive(skill: Skill, affordances: tuple[str, ...]):
+    """One camera frame and a heatmap per affordance (from the run's perception provider).
+
+    Returns:
+        ``(frame, {affordance: heatmap})``.
+    """
+    ctx = skill.context
+    frame = ctx.robot.camera()
+    storage = py_trees.blackboard.Blackboard.storage
+    object_name = storage.get("/category") or getattr(ctx.world, "object_name", None)
+    heats = {a: np.asarray(ctx.perception.predict(frame, a, object_name)) for a in affordances}
+    return frame, heats
+
+
+def missing_context(skill: Skill) -> str:
+    """Why the run context cannot serve a perception-driven skill ('' when it can)."""
+    if skill.context.robot is None:
+        return "no robot in the run context"
+    if skill.context.perception is None:
+        return "no perception provider in the run context"
+    return ""
+
+
+@register_skill("pick_place")
+class PickPlace(Skill):
+    """Pick at the ``pick`` affordance and release at the ``place`` affordance (one or two arms)."""
+
+    @dataclass
+    class Params:
+        """Affordances, arms and heights [m, world frame; the table top is z = 0].
+
+        Attributes:
+            pick: affordance of the grasp region (e.g. ``grasp_sleeve``).
+            place: affordance of the release region (e.g. ``put_hem``).
+            arm: ``left``, ``right``, ``both``, or ``auto`` (one arm, on the pick's side).
+            threshold: heat threshold of a candidate region.
+            approach_height: TCP height above the pick / place point before descending.
+            grasp_height: TCP height above the cloth point when the gripper closes.
+            lift_height: least carry height of the TCP above the table.
+            lift_ratio: carry height as a fraction of the carry distance (a fold lifts the
+                edge about half the distance it travels), when that is higher.
+            place_height: TCP height above the place point when the gripper opens.
+            settle_s: simulated / robot time to let the cloth settle after the release.
+            attempts: grasp attempts (a lost grasp re-perceives and tries again).
+        """
+
+        pick: str = "pick"
+        place: str = "place"
+        arm: Literal["left", "right", "both", "auto"] = "auto"
+        threshold: float = 0.5
+        approach_height: float = 0.08
+        grasp_height: float = 0.0
+        lift_height: float = 0.08
+        lift_ratio: float = 0.5
+        place_height: float = 0.02
+        settle_s: float = 0.4
+        attempts: int = 2
+
+        def __post_init__(self) -> None:
+            from tracer_bt.errors import SkillError, did_you_mean
+
+            for field_name in ("pick", "place"):
+                value = getattr(self, field_name)
+                if value not in AFFORDANCES:
+                    hint = did_you_mean(value, AFFORDANCES)
+                    raise SkillError(
+                        f"pick_place {field_name}={value!r} is not an affordance"
+                        f"{'; ' + hint if hint else ''} (choose from: {', '.join(AFFORDANCES)})"
+                    )
+            if self.attempts < 1:
+                raise SkillError(f"pick_place attempts must be >= 1, got {self.attempts}")
+
+    def __init__(self, name: str, params: Params | None = None):
+        super().__init__(name, params)
+        self.sequence: MotionSequence | None = None
+        self.plan: PickPlacePlan | None = None
+        self.attempt = 0
+        self._recovering = False
+
+    # -- contract ----------------------------------------------------------------------------
+    def start(self) -> None:
+        self.attempt = 0
+        self._recovering = False
+        self.sequence = None
+        reason = missing_context(self)
+        if reason:
+            self.fail(reason)
+            return
+        home_joints(self)
+        self._begin_attempt()
+
+    def poll(self) -> Status:
+        seq = self.sequence
+        if seq is None:
+            return self.fail(self.reason or "no motion planned")
+        state = seq.poll()
+        if state is SequenceState.RUNNING:
+            self.feedback_message = f"attempt {self.attempt}: {seq.step}"
+            return Status.RUNNING
+        if self._recovering:
+            if state is not SequenceState.DONE:
+                return self.fail(f"recovery failed: {seq.reason}")
+            self._recovering = False
+            self._begin_attempt()
+            return Status.RUNNING if not self.reason else Status.FAILURE
+        if state is SequenceState.DONE:
+            self.context.record("pick_place_done", node=self.name, attempts=self.attempt)
+            return Status.SUCCESS
+        if "grasp lost" in seq.reason and self.attempt < self.params.attempts:
+            self.context.record(
+                "grasp_retry", node=self.name, attempt=self.attempt, reason=seq.reason
+            )
+            self._recovering = True
+            self.sequence = MotionSequence(self._recovery_steps(), on_step=self._on_step)
+            return Status.RUNNING
+        return self.fail(f"attempt {self.attempt}: {seq.reason}")
+
+    def halt(self) -> None:
+        if self.sequence is not None:
+            self.sequence.cancel()
+
+    # -- pipeline ----------------------------------------------------------------------------
+    def _begin_attempt(self) -> None:
+        self.attempt += 1
+        p = self.params
+        frame, heats = perceive(self, (p.pick, p.place))
+        plan = plan_pick_place(frame, heats[p.pick], heats[p.place], p.arm, p.threshold)
+        self.plan = plan
+        record = {"node": self.name, "attempt": self.attempt, "pick": p.pick, "place": p.place}
+        record.update(plan.to_dict())
+        record["heat_peak"] = {a: round(float(h.max()), 3) for a, h in heats.items()}
+        image = plan_image_path(self.context, self.name, self.attempt)
+        if image is not None:
+            from skills.overlay import save_pick_place_overlay
+
+            save_pick_place_overlay(
+                image,
+                frame.rgb,
+                heats[p.pick],
+                heats[p.place],
+                plan.pick_px,
+                plan.place_px,
+                titles=(f"pick: {p.pick}", f"place: {p.place}"),
+                threshold=p.threshold,
+            )
+            record["overlay"] = str(image)
+        if not plan.ok:
+            self.context.record("pick_place_plan", **record)
+            self.fail(plan.reason)
+            return
+        steps, poses = self._steps(plan)
+        record["poses"] = {k: {a: v.to_dict() for a, v in d.items()} for k, d in poses.items()}
+        self.context.record("pick_place_plan", **record)
+        py_trees.blackboard.Blackboard.set(
+            "/skills/last_plan", {"node": self.name, "heatmaps": heats, **record}
+        )
+        self.sequence = MotionSequence(steps, on_step=self._on_step)
+        if self.sequence.state is SequenceState.FAILED:
+            self.fail(f"attempt {self.attempt}: {self.sequence.reason}")
+
+    def _on_step(self, step: str) -> None:
+        self.context.record("motion_step", node=self.name, attempt=self.attempt, step=step)
+
+    def _holding(self, arms: tuple[str, ...], when: str):
+        def check() -> str:
+            arms_state = self.context.robot.state().arms
+            lost = [a for a in arms if not arms_state[a].holding]
+            return f"grasp lost ({', '.join(lost)}) {when}" if lost else ""
+
+        return check
+
+    def _steps(self, plan: PickPlacePlan) -> tuple[list[Step], dict[str, dict[str, Pose]]]:
+        """The eight motions (plus home and settle) and the poses they go to."""
+        p = self.params
+        robot = self.context.robot
+        arms = plan.arms
+        carry_z = max(p.lift_height, p.lift_ratio * plan.carry_distance_m)
+
+        def above(points: dict[str, np.ndarray], height: float) -> dict[str, Pose]:
+            return {a: tcp_pose_above(points[a], height, min_z_m=0.004) for a in arms}
+
+        def at_z(points: dict[str, np.ndarray], z: float) -> dict[str, Pose]:
+            return {a: tcp_pose_above(points[a] * [1, 1, 0], z) for a in arms}
+
+        poses = {
+            "approach": above(plan.pick_world, p.approach_height),
+            "grasp": above(plan.pick_world, p.grasp_height),
+            "lift": at_z(plan.pick_world, carry_z),
+            "carry": at_z(plan.place_world, carry_z),
+            "release": above(plan.place_world, p.place_height),
+            "retreat": above(plan.place_world, p.approach_height),
+        }
+        home = home_joints(self)
+
+        def grippers(close: bool):
+            return lambda: AllHandles([robot.set_gripper(a, close) for a in arms])
+
+        def line(key: str):
+            return lambda: robot.move_poses(poses[key], linear=True)
+
+        steps = [
+            Step("approach", lambda: robot.move_poses(poses["approach"])),
+            Step("descend", line("grasp")),
+            Step("close", grippers(True)),
+            Step("lift", line("lift"), self._holding(arms, "after the lift")),
+            Step("carry", line("carry"), self._holding(arms, "during the carry")),
+            Step("lower", line("release")),
+            Step("open", grippers(False)),
+            Step("retreat", line("retreat")),
+            Step("home", lambda: robot.move_joints({a: home[a] for a in arms})),
+            Step("settle", lambda: Wait(robot, p.settle_s)),
+        ]
+        return steps, poses
+
+    def _recovery_steps(self) -> list[Step]:
+        """Open, back off upwards, go home and let the cloth settle before looking again."""
+        robot = self.context.robot
+        arms = self.plan.arms if self.plan else robot.arms
+        home = home_joints(self)
+        tcp = {a: s.tcp for a, s in robot.state().arms.items()}
+        rise = np.array([0.0, 0.0, self.params.approach_height])
+        up = {a: Pose(tcp[a].position + rise, tcp[a].quaternion) for a in arms}
+        return [
+            Step("open", lambda: AllHandles([robot.set_gripper(a, False) for a in arms])),
+            Step("back off", lambda: robot.move_poses(up, linear=True)),
+            Step("home", lambda: robot.move_joints({a: home[a] for a in arms})),
+            Step("settle", lambda: Wait(robot, self.params.settle_s)),
+        ]

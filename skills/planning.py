@@ -1,0 +1,158 @@
+"""From two heatmaps to a pick-and-place plan: pixels and world points per arm.
+
+Pure computation (no robot, no clock), so that it is tested against hand-computed pinhole
+values: pick pixels from the pick heatmap, place pixels from the place heatmap, pairing of each
+arm's pick with a place (the pairing with the shorter total path, so arms never cross), and the
+deprojection of every pixel into the ``world`` frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from skills.grasp_points import PixelChoice, left_arm_image_side, pixels_per_arm
+from skills.targets import pixel_to_world
+from tracer_bt.errors import PerceptionError
+from tracer_bt.protocols import CameraFrame
+
+__all__ = ["PickPlacePlan", "choose_arm", "plan_pick_place"]
+
+
+@dataclass(frozen=True)
+class PickPlacePlan:
+    """Where each arm grasps and releases, or why there is no plan.
+
+    Attributes:
+        arms: the arms that act.
+        pick_px / place_px: arm -> ``(u, v)`` image pixel.
+        pick_world / place_world: arm -> (3,) world point [m] (on the cloth or table surface).
+        pick_choice / place_choice: the region search results (for the journal and overlays).
+        reason: empty when the plan is usable.
+    """
+
+    arms: tuple[str, ...] = ()
+    pick_px: dict[str, tuple[int, int]] = field(default_factory=dict)
+    place_px: dict[str, tuple[int, int]] = field(default_factory=dict)
+    pick_world: dict[str, np.ndarray] = field(default_factory=dict)
+    place_world: dict[str, np.ndarray] = field(default_factory=dict)
+    pick_choice: PixelChoice | None = None
+    place_choice: PixelChoice | None = None
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.reason
+
+    @property
+    def carry_distance_m(self) -> float:
+        """Longest horizontal pick -> place distance over the arms [m]."""
+        return max(
+            (
+                float(np.linalg.norm(self.place_world[a][:2] - self.pick_world[a][:2]))
+                for a in self.arms
+            ),
+            default=0.0,
+        )
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly summary for the journal."""
+
+        def pts(d: dict[str, np.ndarray]) -> dict[str, list[float]]:
+            return {a: [round(float(x), 4) for x in p] for a, p in d.items()}
+
+        return {
+            "arms": list(self.arms),
+            "pick_px": {a: list(p) for a, p in self.pick_px.items()},
+            "place_px": {a: list(p) for a, p in self.place_px.items()},
+            "pick_world": pts(self.pick_world),
+            "place_world": pts(self.place_world),
+            "pick_regions": [r.to_dict() for r in self.pick_choice.regions]
+            if self.pick_choice
+            else [],
+            "place_regions": [r.to_dict() for r in self.place_choice.regions]
+            if self.place_choice
+            else [],
+            "reason": self.reason,
+        }
+
+
+def choose_arm(point_world: np.ndarray) -> str:
+    """The arm on the point's side of the cell: ``left`` for y >= 0 (the left base is at +y)."""
+    return "left" if float(point_world[1]) >= 0.0 else "right"
+
+
+def _deproject_all(frame: CameraFrame, pixels: dict[str, tuple[int, int]]) -> dict[str, np.ndarray]:
+    return {arm: pixel_to_world(frame, px) for arm, px in pixels.items()}
+
+
+def plan_pick_place(
+    frame: CameraFrame,
+    pick_heat: np.ndarray,
+    place_heat: np.ndarray,
+    arm: str,
+    threshold: float = 0.5,
+    min_area_px: int = 20,
+    min_separation_px: float = 30.0,
+) -> PickPlacePlan:
+    """Plan one pick-and-place from the two heatmaps of a frame.
+
+    Args:
+        frame: the RGB-D frame both heatmaps were computed on.
+        pick_heat: (H, W) heatmap in [0, 1] of the pick affordance.
+        place_heat: (H, W) heatmap in [0, 1] of the place affordance.
+        arm: ``"left"``, ``"right"``, ``"both"``, or ``"auto"`` (one arm, the one on the
+            side of the pick region).
+        threshold: heat threshold of a region.
+        min_area_px: smallest region kept [px].
+        min_separation_px: least distance between two arms' pixels [px].
+    """
+    options = ("left", "right", "both", "auto")
+    if arm not in options:
+        raise ValueError(f"arm must be one of {options}, got {arm!r}")
+    left_side = left_arm_image_side(frame.camera_in_world)
+    search = {"threshold": threshold, "min_area_px": min_area_px, "left_side": left_side}
+    arms: Sequence[str] = ("left", "right") if arm == "both" else (arm,)
+    if arm == "auto":
+        probe = pixels_per_arm(pick_heat, ("left",), **search)
+        if not probe.ok:
+            return PickPlacePlan(pick_choice=probe, reason=f"pick: {probe.reason}")
+        try:
+            arms = (choose_arm(pixel_to_world(frame, probe.pixels["left"])),)
+        except PerceptionError as exc:
+            return PickPlacePlan(pick_choice=probe, reason=f"pick: {exc}")
+    arms = tuple(arms)
+    picks = pixels_per_arm(pick_heat, arms, min_separation_px=min_separation_px, **search)
+    if not picks.ok:
+        return PickPlacePlan(arms=arms, pick_choice=picks, reason=f"pick: {picks.reason}")
+    places = pixels_per_arm(place_heat, arms, min_separation_px=min_separation_px, **search)
+    if not places.ok:
+        return PickPlacePlan(
+            arms=arms, pick_choice=picks, place_choice=places, reason=f"place: {places.reason}"
+        )
+    try:
+        pick_world = _deproject_all(frame, picks.pixels)
+        place_world = _deproject_all(frame, places.pixels)
+    except PerceptionError as exc:
+        return PickPlacePlan(arms=arms, pick_choice=picks, place_choice=places, reason=str(exc))
+    place_px = dict(places.pixels)
+    if len(arms) == 2:  # pair picks with places along the shorter total path (arms never cross)
+        a, b = arms
+
+        def dist(p: str, q: str) -> float:
+            return float(np.linalg.norm(pick_world[p][:2] - place_world[q][:2]))
+
+        if dist(a, b) + dist(b, a) < dist(a, a) + dist(b, b):
+            place_world = {a: place_world[b], b: place_world[a]}
+            place_px = {a: place_px[b], b: place_px[a]}
+    return PickPlacePlan(
+        arms=arms,
+        pick_px=dict(picks.pixels),
+        place_px=place_px,
+        pick_world=pick_world,
+        place_world=place_world,
+        pick_choice=picks,
+        place_choice=places,
+    )

@@ -1,0 +1,25 @@
+"""Where skills put their images in the run folder (``context.settings["run_dir"]``).
+
+Names sort in the order the images were made (``heatmaps/003_cuffs-to-hem_a1.png``), so the
+folder reads as the story of the run.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from tracer_bt.context import RunContext
+
+__all__ = ["plan_image_path"]
+
+
+def plan_image_path(context: RunContext, node: str, attempt: int) -> Path | None:
+    """Next overlay path for ``node``'s ``attempt``, or ``None`` when the run has no folder."""
+    run_dir = context.settings.get("run_dir")
+    if not run_dir:
+        return None
+    count = int(context.settings.get("_overlay_count", 0)) + 1
+    context.settings["_overlay_count"] = count
+    slug = re.sub(r"[^A-Za-z0-9]+", "-", node).strip("-").lower() or "skill"
+    return Path(run_dir) / "heatmaps" / f"{count:03d}_{slug}_a{attempt}.png"

@@ -1,0 +1,173 @@
+"""The pick_place skill ticked in a py_trees tree against the fake robot and scripted heatmaps."""
+
+import numpy as np
+import py_trees
+import pytest
+
+from skills.pick_place import PickPlace
+from tracer_bt.context import RunContext
+from tracer_bt.errors import SkillError
+
+Status = py_trees.common.Status
+
+
+def blobs(centres, shape=(120, 160), radius=6):
+    h, w = shape
+    vv, uu = np.mgrid[0:h, 0:w]
+    out = np.zeros(shape, np.float32)
+    for u, v in centres:
+        out[(uu - u) ** 2 + (vv - v) ** 2 <= radius**2] = 1.0
+    return out
+
+
+class ScriptedHeat:
+    """Perception double: a fixed heatmap per affordance; counts the calls."""
+
+    def __init__(self, maps):
+        self.maps = maps
+        self.calls = []
+
+    def predict(self, frame, affordance, object_name=None):
+        self.calls.append(affordance)
+        return self.maps[affordance]
+
+
+class Journal:
+    def __init__(self):
+        self.events = []
+
+    def event(self, name, **data):
+        self.events.append((name, data))
+
+
+def make(robot, params, maps, tmp_path=None):
+    ctx = RunContext(robot=robot, perception=ScriptedHeat(maps), journal=Journal())
+    if tmp_path is not None:
+        ctx.settings["run_dir"] = str(tmp_path)
+    skill = PickPlace("fold sleeves", PickPlace.Params(**params))
+    skill.setup(context=ctx)
+    return skill, ctx
+
+
+def tick_until_done(skill, robot, limit=200):
+    for n in range(limit):
+        skill.tick_once()
+        if skill.status != Status.RUNNING:
+            return n
+        robot.spin(0.05)
+    raise AssertionError("skill never finished")
+
+
+MAPS = {
+    "grasp_sleeve": blobs([(40, 60), (120, 60)]),
+    "put_hem": blobs([(40, 100), (120, 100)]),
+}
+
+
+def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, tmp_path):
+    robot = fake_robot(frame=down_frame())
+    skill, ctx = make(
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS, tmp_path
+    )
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    kinds = [(e[0], e[2] if e[0] == "move_poses" else None) for e in robot.log]
+    assert kinds == [
+        ("move_poses", False),  # approach
+        ("move_poses", True),  # descend
+        ("set_gripper", None), ("set_gripper", None),  # close both
+        ("move_poses", True),  # lift
+        ("move_poses", True),  # carry
+        ("move_poses", True),  # lower
+        ("set_gripper", None), ("set_gripper", None),  # open both
+        ("move_poses", True),  # retreat
+        ("move_joints", None),  # home
+    ]  # fmt: skip
+    descend, lift, carry, lower = (robot.log[i][1] for i in (1, 4, 5, 6))
+    np.testing.assert_allclose(descend["left"].position, [0.5, 0.4, 0.004])  # floor above table
+    # carry height: max(lift_height 0.08, 0.5 * carry distance 0.4 m) = 0.2 m
+    np.testing.assert_allclose(lift["right"].position, [0.5, -0.4, 0.2])
+    np.testing.assert_allclose(carry["right"].position, [0.1, -0.4, 0.2])
+    np.testing.assert_allclose(lower["left"].position, [0.1, 0.4, 0.02])
+    names = [e[0] for e in ctx.journal.events]
+    assert names.count("pick_place_plan") == 1 and names[-1] == "pick_place_done"
+    plan = next(d for e, d in ctx.journal.events if e == "pick_place_plan")
+    assert plan["pick_px"] == {"left": [40, 60], "right": [120, 60]}
+    assert (tmp_path / "heatmaps").is_dir() and plan["overlay"].endswith("_a1.png")
+    assert py_trees.blackboard.Blackboard.get("/skills/last_plan")["node"] == "fold sleeves"
+
+
+def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_frame):
+    robot = fake_robot(frame=down_frame())
+    maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": MAPS["put_hem"]}
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
+    skill.tick_once()
+    assert skill.status == Status.FAILURE
+    assert skill.reason.startswith("pick: no region found")
+    assert robot.log == []
+    assert ctx.journal.events[-1][0] == "skill_failure"
+
+
+def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame):
+    robot = fake_robot(frame=down_frame())
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "left"}, MAPS)
+    slipped = []
+
+    original = robot.move_poses
+
+    def move_poses(targets, *, linear=False):
+        handle = original(targets, linear=linear)
+        lifts = [e for e in robot.log if e[0] == "move_poses"]
+        if len(lifts) == 3 and not slipped:  # the first lift: the cloth slips out
+            robot.holding["left"] = False
+            slipped.append(True)
+        return handle
+
+    robot.move_poses = move_poses
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    names = [e for e, _ in ctx.journal.events]
+    assert names.count("grasp_retry") == 1 and names.count("pick_place_plan") == 2
+    retry = next(d for e, d in ctx.journal.events if e == "grasp_retry")
+    assert retry["reason"] == "lift: grasp lost (left) after the lift"
+    assert ctx.perception.calls == ["grasp_sleeve", "put_hem"] * 2  # perceived again
+
+
+def test_grasp_lost_twice_fails_after_the_attempts(fake_robot, down_frame):
+    robot = fake_robot(frame=down_frame())
+    skill, _ = make(
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "right", "attempts": 2}, MAPS
+    )
+    original = robot.set_gripper
+
+    def never_holds(arm, close):
+        handle = original(arm, close)
+        robot.holding[arm] = False
+        return handle
+
+    robot.set_gripper = never_holds
+    tick_until_done(skill, robot)
+    assert skill.status == Status.FAILURE
+    assert skill.reason == "attempt 2: lift: grasp lost (right) after the lift"
+
+
+def test_unreachable_target_fails_naming_the_step(fake_robot, down_frame):
+    robot = fake_robot(frame=down_frame(), unreachable_below_x=0.2)
+    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.FAILURE
+    assert "carry: IK found no solution" in skill.reason
+
+
+def test_halt_cancels_the_running_motion(fake_robot, down_frame):
+    robot = fake_robot(frame=down_frame(), spins_per_motion=10)
+    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS)
+    skill.tick_once()
+    assert skill.status == Status.RUNNING
+    skill.stop(Status.INVALID)
+    assert robot.handles[-1].cancelled
+
+
+def test_params_are_checked_when_built():
+    with pytest.raises(SkillError, match="did you mean 'grasp_sleeve'"):
+        PickPlace.Params(pick="grasp_sleve", place="put_hem")

@@ -1,0 +1,309 @@
+# The universal TA-CoT tree (TRACER, Sec. "Tree-structured Affordance Chain-of-Thought").
+#
+# One tree for all 15 AGDDO15 objects. The type layer asks the category: a single-step object
+# gets its one affordance primitive; a multi-step object goes down the structure, attribute and
+# finalization layers. Every target state is checked by asking the VLM (a `feedback` node), so an
+# already-met target skips its action. Named tasks (fold_hoodie.yaml, ...) include this tree and
+# add the `task:` metadata.
+tree: tacot
+description: >-
+  Universal TA-CoT tree: type -> structure -> attribute -> finalization, gated on VLM answers,
+  acting through affordance-grounded pick-and-place skills.
+params:
+  arms: {type: str, default: both, enum: [left, right, both]}
+blackboard:
+  category:
+    type: str
+    default: null
+    enum: [bag, cloth_hat, cloth_sleeveless, curtains, dress, hat, long_T-shirt, mask, pants,
+           short_T-shirt, shorts, socks, tie, tissue, towel]
+    description: the AGDDO15 object in view (type layer)
+  hood: {type: str, default: null, enum: ["yes", "no"], description: a hood is present}
+  hood_folded: {type: str, default: null, enum: ["yes", "no"]}
+  sleeve: {type: str, default: null, enum: [sleeveless, short, long, none]}
+  sleeves_at_center: {type: str, default: null, enum: ["yes", "no"]}
+  cuffs_at_hem: {type: str, default: null, enum: ["yes", "no"]}
+  leg: {type: str, default: null, enum: [short, long, none]}
+  legs_folded: {type: str, default: null, enum: ["yes", "no"]}
+  rolled: {type: str, default: null, enum: ["yes", "no"]}
+  final_fold: {type: str, default: null, enum: ["yes", "no"]}
+  tissue_pulled: {type: str, default: null, enum: ["yes", "no"]}
+  lifted: {type: str, default: null, enum: ["yes", "no"]}
+  curtains_pulled: {type: str, default: null, enum: ["yes", "no"]}
+root:
+  sequence:
+    name: TA-CoT
+    memory: true
+    children:
+      - layer:
+          kind: type
+          name: type layer
+          children:
+            - ask:
+                name: ask category
+                question: Which object is this?
+                answers: [bag, cloth_hat, cloth_sleeveless, curtains, dress, hat, long_T-shirt,
+                          mask, pants, short_T-shirt, shorts, socks, tie, tissue, towel]
+                key: category
+            - selector:
+                name: route by type
+                memory: true
+                children:
+                  - gate:
+                      name: single-step object
+                      condition: category in single_step
+                      branch:
+                        selector:
+                          name: single-step primitive
+                          memory: true
+                          children:
+                            - gate:
+                                name: tissue
+                                condition: category == "tissue"
+                                branch:
+                                  feedback:
+                                    name: pull out tissue
+                                    max_attempts: 2
+                                    verify:
+                                      sequence:
+                                        name: tissue pulled?
+                                        memory: true
+                                        children:
+                                          - ask: {question: "Is the tissue pulled out?", answers: ["yes", "no"], key: tissue_pulled}
+                                          - check: {expr: tissue_pulled == "yes"}
+                                    act:
+                                      skill: {skill: pull_out, params: {affordance: pull_out}}
+                            - gate:
+                                name: curtains
+                                condition: category == "curtains"
+                                branch:
+                                  feedback:
+                                    name: pull curtain
+                                    max_attempts: 2
+                                    verify:
+                                      sequence:
+                                        name: curtain pulled?
+                                        memory: true
+                                        children:
+                                          - ask: {question: "Is the curtain pulled across?", answers: ["yes", "no"], key: curtains_pulled}
+                                          - check: {expr: curtains_pulled == "yes"}
+                                    act:
+                                      skill: {skill: pull, params: {affordance: pull}}
+                            - gate:
+                                name: hangable (mask, hat, bag, socks)
+                                condition: category in ["mask", "hat", "bag", "socks"]
+                                branch:
+                                  feedback:
+                                    name: hang it
+                                    max_attempts: 2
+                                    verify:
+                                      sequence:
+                                        name: lifted?
+                                        memory: true
+                                        children:
+                                          - ask: {question: "Is it lifted off the table, hanging?", answers: ["yes", "no"], key: lifted}
+                                          - check: {expr: lifted == "yes"}
+                                    act:
+                                      skill: {skill: hang, params: {affordance: hang}}
+                            - gate:
+                                name: tie
+                                condition: category == "tie"
+                                branch:
+                                  feedback:
+                                    name: roll it
+                                    max_attempts: 2
+                                    verify:
+                                      sequence:
+                                        name: rolled?
+                                        memory: true
+                                        children:
+                                          - ask: {question: "Is the tie rolled up?", answers: ["yes", "no"], key: rolled}
+                                          - check: {expr: rolled == "yes"}
+                                    act:
+                                      skill: {skill: pick_place, params: {pick: roll, place: clip, arm: auto}}
+                  - gate:
+                      name: multi-step object
+                      condition: category in multi_step
+                      branch:
+                        sequence:
+                          name: fold
+                          memory: true
+                          children:
+                            - layer:
+                                kind: structure
+                                name: structure layer
+                                composite: selector
+                                children:
+                                  - gate:
+                                      name: no accessory (pants, shorts, towel)
+                                      condition: category in ["pants", "shorts", "towel"]
+                                      branch:
+                                        skill:
+                                          name: flatten (pick -> place)
+                                          skill: pick_place
+                                          params: {pick: pick, place: place, arm: $arms}
+                                  - gate:
+                                      name: hood
+                                      condition:
+                                        sequence:
+                                          name: hood present?
+                                          memory: true
+                                          children:
+                                            - ask: {question: "Does the garment have a hood?", answers: ["yes", "no"], key: hood}
+                                            - check: {expr: hood == "yes"}
+                                      branch:
+                                        feedback:
+                                          name: fold the hood back
+                                          verify:
+                                            sequence:
+                                              name: hood folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the hood folded onto the body?", answers: ["yes", "no"], key: hood_folded}
+                                                - check: {expr: hood_folded == "yes"}
+                                          act:
+                                            skill: {skill: pick_place, params: {pick: grasp_hat, place: put_center, arm: auto}}
+                                  - check: {name: no hood, expr: hood == "no"}
+                            - layer:
+                                kind: attribute
+                                name: attribute layer
+                                composite: selector
+                                children:
+                                  - gate:
+                                      name: tops and dresses
+                                      condition: category in ["cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress"]
+                                      branch:
+                                        sequence:
+                                          name: sleeves
+                                          memory: true
+                                          children:
+                                            - ask: {question: "How long are the sleeves?", answers: [sleeveless, short, long, none], key: sleeve}
+                                            - selector:
+                                                name: by sleeve
+                                                memory: true
+                                                children:
+                                                  - gate:
+                                                      name: sleeveless
+                                                      condition: sleeve == "sleeveless"
+                                                      branch:
+                                                        feedback:
+                                                          name: straps to centre
+                                                          verify:
+                                                            sequence:
+                                                              name: straps at centre?
+                                                              memory: true
+                                                              children:
+                                                                - ask: {question: "Are the straps at the centre?", answers: ["yes", "no"], key: sleeves_at_center}
+                                                                - check: {expr: sleeves_at_center == "yes"}
+                                                          act:
+                                                            skill: {skill: pick_place, params: {pick: grasp_strap, place: put_center, arm: $arms}}
+                                                  - gate:
+                                                      name: short sleeves
+                                                      condition: sleeve == "short"
+                                                      branch:
+                                                        feedback:
+                                                          name: cuffs to centre
+                                                          verify:
+                                                            sequence:
+                                                              name: cuffs at centre?
+                                                              memory: true
+                                                              children:
+                                                                - ask: {question: "Are the sleeves folded to the centre?", answers: ["yes", "no"], key: sleeves_at_center}
+                                                                - check: {expr: sleeves_at_center == "yes"}
+                                                          act:
+                                                            skill: {skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms}}
+                                                  - gate:
+                                                      name: long sleeves
+                                                      condition: sleeve == "long"
+                                                      branch:
+                                                        feedback:
+                                                          name: cuffs to hem
+                                                          verify:
+                                                            sequence:
+                                                              name: cuffs at hem?
+                                                              memory: true
+                                                              children:
+                                                                - ask: {question: "Are the cuffs at the hem?", answers: ["yes", "no"], key: cuffs_at_hem}
+                                                                - check: {expr: cuffs_at_hem == "yes"}
+                                                          act:
+                                                            skill: {skill: pick_place, params: {pick: grasp_sleeve, place: put_hem, arm: $arms}}
+                                  - gate:
+                                      name: pants and shorts
+                                      condition: category in ["pants", "shorts"]
+                                      branch:
+                                        sequence:
+                                          name: legs
+                                          memory: true
+                                          children:
+                                            - ask: {question: "How long are the legs?", answers: [short, long, none], key: leg}
+                                            - selector:
+                                                name: by leg
+                                                memory: true
+                                                children:
+                                                  - gate:
+                                                      name: long legs
+                                                      condition: leg == "long"
+                                                      branch:
+                                                        feedback:
+                                                          name: leg fold
+                                                          verify:
+                                                            sequence:
+                                                              name: legs folded?
+                                                              memory: true
+                                                              children:
+                                                                - ask: {question: "Are the legs folded?", answers: ["yes", "no"], key: legs_folded}
+                                                                - check: {expr: legs_folded == "yes"}
+                                                          act:
+                                                            skill: {skill: pick_place, params: {pick: pick, place: put_pantslegs, arm: $arms}}
+                                                  - check: {name: short legs, expr: leg == "short"}
+                                  - check: {name: nothing to adapt (towel), expr: category == "towel"}
+                            - layer:
+                                kind: finalization
+                                name: finalization layer
+                                composite: selector
+                                children:
+                                  - gate:
+                                      name: tops and dresses
+                                      condition: category in ["cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress"]
+                                      branch:
+                                        feedback:
+                                          name: shoulder to hem
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            skill: {skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms}}
+                                  - gate:
+                                      name: pants and shorts
+                                      condition: category in ["pants", "shorts"]
+                                      branch:
+                                        feedback:
+                                          name: waist to legs
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is it folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            skill: {skill: pick_place, params: {pick: grasp_pantswaist, place: put_hem, arm: $arms}}
+                                  - gate:
+                                      name: towel
+                                      condition: category == "towel"
+                                      branch:
+                                        feedback:
+                                          name: half fold
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the towel folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            skill: {skill: pick_place, params: {pick: pick, place: place, arm: $arms}}
