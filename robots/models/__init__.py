@@ -1,0 +1,78 @@
+"""The dual-arm GoFa cell: one MJCF file for MuJoCo and Pinocchio, and the names in it.
+
+``CELL_XML`` is the path; ``cell_spec()`` returns a fresh, editable ``mujoco.MjSpec`` of it
+(the world engineer adds garments to it, then compiles). The naming helpers are the one place
+that spells joint, site and actuator names (docs/contracts.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from tracer_bt.errors import RobotError, did_you_mean
+
+if TYPE_CHECKING:  # mujoco is heavy: imported only when a spec is built
+    import mujoco
+
+__all__ = [
+    "ARMS",
+    "CAMERA_NAME",
+    "CELL_XML",
+    "arm_joint_names",
+    "cell_spec",
+    "check_arm",
+    "finger_joint_names",
+    "gripper_actuator",
+    "gripper_body",
+    "tcp_site",
+]
+
+CELL_XML: Path = Path(__file__).with_name("gofa_dual") / "cell.xml"
+ARMS: tuple[str, ...] = ("left", "right")
+CAMERA_NAME = "ego_camera"
+GRIPPER_MAX_OPENING = 0.08  # [m] between the fingers
+
+
+def check_arm(arm: str) -> str:
+    """Return ``arm`` if it names an arm of the cell, else raise RobotError with the options."""
+    if arm not in ARMS:
+        hint = did_you_mean(arm, ARMS)
+        raise RobotError(
+            f"unknown arm {arm!r}; the cell has {list(ARMS)}" + (f" ({hint})" if hint else "")
+        )
+    return arm
+
+
+def arm_joint_names(arm: str) -> tuple[str, ...]:
+    """The six revolute joints of ``arm``, base to flange: ``<arm>_joint_1..6``."""
+    check_arm(arm)
+    return tuple(f"{arm}_joint_{i}" for i in range(1, 7))
+
+
+def finger_joint_names(arm: str) -> tuple[str, str]:
+    """The two slide joints of ``arm``'s gripper (each 0..0.04 m; opening = their sum)."""
+    check_arm(arm)
+    return (f"{arm}_finger_a", f"{arm}_finger_b")
+
+
+def tcp_site(arm: str) -> str:
+    """Site between the fingertips; its z axis points out of the gripper."""
+    return f"{check_arm(arm)}_tcp"
+
+
+def gripper_body(arm: str) -> str:
+    """The hand body; its frame coincides with the TCP site (grasp equalities attach here)."""
+    return f"{check_arm(arm)}_gripper"
+
+
+def gripper_actuator(arm: str) -> str:
+    """Position actuator whose ctrl is the finger opening [m] in 0..0.08."""
+    return f"{check_arm(arm)}_gripper"
+
+
+def cell_spec() -> mujoco.MjSpec:
+    """A fresh editable spec of the cell (arms, grippers, table, camera, lights)."""
+    import mujoco
+
+    return mujoco.MjSpec.from_file(str(CELL_XML))
