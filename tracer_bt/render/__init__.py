@@ -42,7 +42,7 @@ def render(root: Any, fmt: str = "ascii", name: str | None = None) -> str:
     """
     if fmt == "xml":
         return to_btcpp_xml(root, name)
-    view = view_of(root)
+    view = view_of(root, static=True)
     if fmt in ("ascii", "unicode"):
         return render_text(view, style=fmt)
     if fmt == "dot":

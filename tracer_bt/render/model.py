@@ -176,15 +176,20 @@ def _preorder(node: py_trees.behaviour.Behaviour) -> Iterator[py_trees.behaviour
 
 
 def tacot_labels(
-    root: py_trees.behaviour.Behaviour, ticked: Collection[Any] | None = None
+    root: py_trees.behaviour.Behaviour,
+    ticked: Collection[Any] | None = None,
+    *,
+    static: bool = False,
 ) -> dict[Any, str]:
     """TA-CoT labels by node id (empty labels left out).
 
     Uses ``tracer_bt.tacot.annotate`` (dormant nodes included; ``ticked`` is the set of node ids
     ticked in this run) and falls back to each node's own ``tacot_state()`` when the TA-CoT
-    package is absent, so hand-built trees still draw their labels.
+    package is absent, so hand-built trees still draw their labels. ``static`` (a tree that
+    has not run, as ``tracer-bt show`` draws it) leaves out "dormant" and labels a feedback
+    node with its bound (``max 3``).
     """
-    annotate = _annotate()
+    annotate = None if static else _annotate()
     if annotate is not None:
         return {k: v for k, v in annotate(root, ticked).items() if v}
     labels: dict[Any, str] = {}
@@ -192,6 +197,8 @@ def tacot_labels(
         state = getattr(node, "tacot_state", None)
         if callable(state):
             value = state()
+            if not value and static and node_kind(node) == "feedback":
+                value = f"max {getattr(node, 'max_attempts', '?')}"
             if value:
                 labels[node.id] = str(value)
     return labels
@@ -218,6 +225,8 @@ def view_of(
     nodes: tuple[NodeInfo, ...] | None = None,
     paths: Mapping[Any, str] | None = None,
     ticked: Collection[Any] | None = None,
+    *,
+    static: bool = False,
 ) -> TreeView:
     """Snapshot a live tree.
 
@@ -226,6 +235,7 @@ def view_of(
         nodes: from :func:`structure`, to reuse (computed when ``None``).
         paths: node id -> path from :func:`structure`.
         ticked: ids of nodes ticked so far in the run (for "dormant"; see ``tacot.annotate``).
+        static: draw a tree that has not run (no "dormant"; see :func:`tacot_labels`).
     """
     if nodes is None or paths is None:
         nodes, paths = structure(root)
@@ -237,5 +247,9 @@ def view_of(
         message = _message(node)
         if message:
             messages[path] = message
-    labels = {paths[i]: label for i, label in tacot_labels(root, ticked).items() if i in paths}
+    labels = {
+        paths[i]: label
+        for i, label in tacot_labels(root, ticked, static=static).items()
+        if i in paths
+    }
     return TreeView(nodes=nodes, status=status, labels=labels, messages=messages)

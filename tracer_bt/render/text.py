@@ -53,7 +53,7 @@ def _describe(node: NodeInfo) -> str:
         return f" ({node.kind}{'' if memory in (None, True) else ', reactive'})"
     if node.kind in ("parallel", "decorator"):
         return f" ({node.cls.lower()})"
-    if node.kind == "leaf" and "source" in detail:
+    if node.kind == "leaf" and detail.get("source") not in (None, node.name):
         return f" ({detail['source']})"
     return ""
 
