@@ -1,0 +1,253 @@
+"""Add an object to a cell spec: the cloth as a flex, its texture, fixtures, grasp equalities.
+
+The cloth is a ``flexcomp type="direct"`` (one body with 3 slide joints per vertex) parsed from a
+small MJCF string and attached to the cell spec under the prefix ``obj_``. Its points are given
+in world coordinates (flat rest shape, already placed), so a vertex's rest position is its body
+position and its slide ``qpos`` is its displacement. ``<edge equality="true"/>`` keeps the edges
+at rest length with any integrator (the cell uses implicitfast); ``selfcollide="auto"`` lets a
+folded layer rest on the one below. Grasp equalities (``connect``) are declared inactive here,
+``GRASP_SLOTS`` per gripper, and retargeted at run time by ``robots.world.grasp`` (MuJoCo cannot
+add equalities after compile).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from robots.world.mesh import Mesh2D, triangulate
+from robots.world.objects import CURTAIN_ROD, TISSUE_BOX, ObjectDef
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from robots.world.randomise import Placement
+
+__all__ = ["BuiltObject", "add_object", "GRASP_SLOTS", "PREFIX", "FLEX_NAME", "ARMS"]
+
+PREFIX = "obj_"
+FLEX_NAME = "cloth"
+GRASP_SLOTS = 3
+ARMS = ("left", "right")
+RADIUS = 0.003  # [m] flex vertex radius: the cloth's half thickness for contacts
+
+
+@dataclass
+class BuiltObject:
+    """What ``add_object`` put into the spec, in terms the world needs after compile."""
+
+    odef: ObjectDef
+    mesh: Mesh2D  # nominal flat mesh (u, v) [m]
+    flat_uv: np.ndarray  # (n, 2) scaled flat coordinates [m]
+    rest: np.ndarray  # (n, 3) world rest positions [m]
+    regions: dict[str, np.ndarray]  # region -> vertex indices
+    keypoints: dict[str, int]  # keypoint -> vertex index
+    grasp_equalities: dict[str, list[str]]  # arm -> equality names
+    fixture_equalities: list[str] = field(default_factory=list)
+    ring_joints: list[str] = field(default_factory=list)  # curtain rings' slide joints
+    ring_vertices: list[int] = field(default_factory=list)  # the cloth vertex each ring holds
+    flex_name: str = PREFIX + FLEX_NAME
+
+
+def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement) -> np.ndarray:
+    """World rest positions (n, 3) of scaled flat points for the object's mount."""
+    n = len(uv)
+    if odef.mount == "box":
+        x0, y0 = placement.centre
+        return np.stack([np.full(n, x0), y0 + uv[:, 0], 0.006 + uv[:, 1]], axis=1)
+    if odef.mount == "rod":
+        y0 = placement.centre[1]
+        top = CURTAIN_ROD["height"] - 0.01
+        return np.stack(
+            [np.full(n, CURTAIN_ROD["x"]), y0 + uv[:, 0], top - (uv[:, 1].max() - uv[:, 1])], axis=1
+        )
+    c, s = np.cos(placement.yaw), np.sin(placement.yaw)
+    # Flat frame -> world: v along +x (away from the robot), u along +y (robot's left).
+    x = placement.centre[0] + c * uv[:, 1] - s * uv[:, 0]
+    y = placement.centre[1] + s * uv[:, 1] + c * uv[:, 0]
+    return np.stack([x, y, np.full(n, RADIUS + 0.001)], axis=1)
+
+
+def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, mass: float) -> str:
+    fmt = " ".join
+    return f"""<mujoco><worldbody>
+  <flexcomp name="{FLEX_NAME}" type="direct" dim="2" radius="{RADIUS}" mass="{mass}"
+      point="{fmt(f"{p:.5f}" for p in points.ravel())}"
+      element="{fmt(str(i) for i in triangles.ravel())}"
+      texcoord="{fmt(f"{t:.4f}" for t in texcoord.ravel())}" rgba="1 1 1 1">
+    <edge equality="true" damping="0.002"/>
+    <contact selfcollide="auto" condim="3" friction="0.9 0.005 0.0001" solref="0.005 1"
+        solimp="0.95 0.99 0.0001"/>
+  </flexcomp>
+</worldbody></mujoco>"""
+
+
+def _add_tissue_box(spec: mujoco.MjSpec, centre: tuple[float, float]) -> None:
+    import mujoco
+
+    b = TISSUE_BOX
+    body = spec.worldbody.add_body(name=PREFIX + "tissue_box", pos=[centre[0], centre[1], 0.0])
+    box, wall, h = mujoco.mjtGeom.mjGEOM_BOX, b["wall"], b["height"]
+    rgba = [0.85, 0.85, 0.9, 1.0]
+    half_gap = b["slot"] / 2 + wall
+    body.add_geom(
+        name=PREFIX + "box_floor",
+        type=box,
+        size=[b["half_x"], b["half_y"], 0.003],
+        pos=[0, 0, 0.003],
+        rgba=rgba,
+    )
+    for side in (-1, 1):  # long walls either side of the slot, and the top plates
+        body.add_geom(
+            type=box,
+            size=[wall / 2, b["half_y"], h / 2],
+            pos=[side * (half_gap - wall / 2), 0, h / 2],
+            rgba=rgba,
+        )
+        body.add_geom(
+            type=box,
+            size=[wall / 2, b["half_y"], h / 2],
+            pos=[side * (b["half_x"] - wall / 2), 0, h / 2],
+            rgba=rgba,
+        )
+        body.add_geom(
+            type=box,
+            size=[b["half_x"], wall / 2, h / 2],
+            pos=[0, side * (b["half_y"] - wall / 2), h / 2],
+            rgba=rgba,
+        )
+        span = (b["half_x"] - half_gap) / 2
+        body.add_geom(
+            type=box,
+            size=[span, b["half_y"], wall / 2],
+            pos=[side * (half_gap + span), 0, h - wall / 2],
+            rgba=rgba,
+        )
+
+
+def _add_rod(
+    spec: mujoco.MjSpec,
+    built_rest: np.ndarray,
+    top: np.ndarray,
+    centre_y: float,
+    built: BuiltObject,
+) -> None:
+    import mujoco
+
+    x, z = CURTAIN_ROD["x"], CURTAIN_ROD["height"]
+    spec.worldbody.add_geom(
+        name=PREFIX + "rod",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[x, centre_y - 0.3, z, x, centre_y + 0.3, z],
+        size=[0.006],
+        rgba=[0.6, 0.6, 0.6, 1],
+        contype=0,
+        conaffinity=0,
+    )
+    for k, i in enumerate(top):
+        ring = spec.worldbody.add_body(name=f"{PREFIX}ring_{k}", pos=list(built_rest[i]))
+        ring.add_joint(
+            name=f"{PREFIX}ring_{k}",
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[0, 1, 0],
+            damping=0.5,
+            frictionloss=0.02,
+            range=[-0.3, 0.3],
+        )
+        ring.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.008],
+            mass=0.005,
+            contype=0,
+            conaffinity=0,
+            rgba=[0.4, 0.4, 0.4, 1],
+        )
+        name = f"{PREFIX}ring_hold_{k}"
+        spec.add_equality(
+            name=name,
+            type=mujoco.mjtEq.mjEQ_CONNECT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            name1=f"{PREFIX}ring_{k}",
+            name2=f"{PREFIX}{FLEX_NAME}_{i}",
+            data=np.zeros(12),
+            active=True,
+        )
+        built.fixture_equalities.append(name)
+        built.ring_joints.append(f"{PREFIX}ring_{k}")
+        built.ring_vertices.append(int(i))
+
+
+def add_object(
+    spec: mujoco.MjSpec, odef: ObjectDef, placement: Placement, texture: np.ndarray
+) -> BuiltObject:
+    """Add ``odef`` to ``spec`` at ``placement`` with ``texture`` (H, W, 3) uint8 RGB."""
+    import mujoco
+
+    for arm in ARMS:
+        if spec.body(f"{arm}_gripper") is None:
+            raise ValueError(
+                f"spec has no body '{arm}_gripper': make_world needs the cell's "
+                "gripper bodies left_gripper and right_gripper (docs/contracts.md)"
+            )
+    mesh = triangulate(list(odef.rings), odef.spacing)
+    uv = mesh.points * placement.scale
+    rest = _place(odef, uv, placement)
+    lo, span = uv.min(axis=0), np.ptp(uv, axis=0)
+    texcoord = (uv - lo) / span.max()
+    child = mujoco.MjSpec.from_string(_flex_xml(rest, mesh.triangles, texcoord, odef.mass))
+    spec.attach(child, frame=spec.worldbody.add_frame(), prefix=PREFIX)
+
+    tex_name, mat_name = PREFIX + "cloth_tex", PREFIX + "cloth_mat"
+    tex = spec.add_texture(
+        name=tex_name,
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        width=texture.shape[1],
+        height=texture.shape[0],
+        nchannel=3,
+    )
+    tex.data = np.ascontiguousarray(texture[::-1]).tobytes()
+    mat = spec.add_material(name=mat_name, specular=0.05, shininess=0.1)
+    textures = [""] * len(mat.textures) if len(mat.textures) else [""] * 10
+    textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = tex_name
+    mat.textures = textures
+    flex = spec.flex(PREFIX + FLEX_NAME)
+    flex.material = mat_name
+
+    regions = {name: np.flatnonzero(fn(mesh.points)) for name, fn in odef.regions.items()}
+    keypoints = {
+        name: int(np.argmin(np.hypot(*(mesh.points - np.asarray(p)).T)))
+        for name, p in odef.keypoints.items()
+    }
+    grasp = {}
+    for arm in ARMS:
+        grasp[arm] = []
+        for k in range(GRASP_SLOTS):
+            name = f"{PREFIX}{arm}_grasp_{k}"
+            spec.add_equality(
+                name=name,
+                type=mujoco.mjtEq.mjEQ_CONNECT,
+                objtype=mujoco.mjtObj.mjOBJ_BODY,
+                name1=f"{arm}_gripper",
+                name2=f"{PREFIX}{FLEX_NAME}_0",
+                data=np.zeros(12),
+                active=False,
+                solref=[0.01, 1.0],
+            )
+            grasp[arm].append(name)
+    built = BuiltObject(
+        odef=odef,
+        mesh=mesh,
+        flat_uv=uv,
+        rest=rest,
+        regions=regions,
+        keypoints=keypoints,
+        grasp_equalities=grasp,
+    )
+    if odef.mount == "box":
+        _add_tissue_box(spec, placement.centre)
+    elif odef.mount == "rod":
+        top = np.flatnonzero(uv[:, 1] >= uv[:, 1].max() - 1e-6)
+        _add_rod(spec, rest, top, placement.centre[1], built)
+    return built

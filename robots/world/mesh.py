@@ -1,0 +1,136 @@
+"""Triangulate a garment outline into a cloth mesh (numpy + OpenCV's Delaunay, no SciPy).
+
+Why this shape of mesh: MuJoCo's ``flexcomp type="direct"`` simulates any triangle soup, and a
+Delaunay mesh of boundary samples plus an interior grid gives near-equilateral triangles (stable
+edge constraints) and a boundary that follows the outline exactly (clean cuffs, hems, corners).
+Coordinates are the outline's flat frame: ``u`` across the garment (+u = the garment's left),
+``v`` along it (+v towards the neck / waist), metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Mesh2D", "triangulate", "points_in_polygon", "polygon_area"]
+
+
+@dataclass(frozen=True)
+class Mesh2D:
+    """A flat triangle mesh: ``points`` (n, 2) [m] and ``triangles`` (t, 3) vertex indices (CCW)."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+
+    @property
+    def area(self) -> float:
+        """Total area [m^2]."""
+        a, b, c = (self.points[self.triangles[:, i]] for i in range(3))
+        return float(0.5 * np.abs(np.cross(b - a, c - a)).sum())
+
+
+def polygon_area(polygon: np.ndarray) -> float:
+    """Signed area [m^2] of a closed polygon (n, 2); positive when counter-clockwise."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return float(0.5 * (x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+
+
+def points_in_polygon(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
+    """Even-odd inside test of ``points`` (k, 2) against one or more rings (outline and holes)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    inside = np.zeros(len(points), dtype=bool)
+    px, py = points[:, 0:1], points[:, 1:2]
+    for ring in rings:
+        x0, y0 = ring[:, 0], ring[:, 1]
+        x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+        crosses = (y0 > py) != (y1 > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_at = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
+        inside ^= (crosses & (px < x_at)).sum(axis=1) % 2 == 1
+    return inside
+
+
+def _resample(ring: np.ndarray, spacing: float) -> np.ndarray:
+    """Points along a closed ring every ~``spacing`` [m], keeping every corner."""
+    out = []
+    for a, b in zip(ring, np.roll(ring, -1, axis=0)):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        out.extend(a + (b - a) * t for t in np.arange(n) / n)
+    return np.array(out)
+
+
+def _distance_to_rings(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
+    """Distance [m] of each point (k, 2) to the nearest ring segment."""
+    best = np.full(len(points), np.inf)
+    for ring in rings:
+        a, b = ring, np.roll(ring, -1, axis=0)
+        ab = b - a
+        t = ((points[:, None, :] - a[None]) * ab[None]).sum(-1) / np.maximum(
+            (ab * ab).sum(-1)[None], 1e-12
+        )
+        closest = a[None] + np.clip(t, 0, 1)[..., None] * ab[None]
+        best = np.minimum(best, np.linalg.norm(points[:, None, :] - closest, axis=-1).min(axis=1))
+    return best
+
+
+def triangulate(rings: list[np.ndarray], spacing: float) -> Mesh2D:
+    """Mesh the region inside ``rings[0]`` and outside ``rings[1:]`` (holes).
+
+    Args:
+        rings: closed polygons (n, 2) [m]; the first is the outline, the others are holes.
+        spacing: target edge length [m]; about ``area / spacing^2 * 1.15`` vertices result.
+
+    Returns:
+        The mesh; triangles are kept when their centroid lies inside the region.
+    """
+    import cv2
+
+    rings = [np.asarray(r, dtype=float) for r in rings]
+    boundary = np.concatenate([_resample(r, spacing) for r in rings])
+    lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
+    # A triangular lattice (rows offset by half a step) gives equilateral interior triangles.
+    dy = spacing * np.sqrt(3) / 2
+    grid = [
+        (x + (0.5 * spacing if j % 2 else 0.0), y)
+        for j, y in enumerate(np.arange(lo[1] + dy / 2, hi[1], dy))
+        for x in np.arange(lo[0] + spacing / 2, hi[0], spacing)
+    ]
+    grid = np.array(grid).reshape(-1, 2)
+    grid = grid[points_in_polygon(grid, rings)]
+    grid = grid[_distance_to_rings(grid, rings) > 0.45 * spacing]
+    points = np.concatenate([boundary, grid])
+
+    scale = 1e4  # Subdiv2D works in float32: scale to keep sub-millimetre precision
+    centre, half = (lo + hi) / 2 * scale, float(np.max(hi - lo)) * scale + 10.0
+    subdiv = cv2.Subdiv2D(
+        (int(centre[0] - 2 * half), int(centre[1] - 2 * half), int(4 * half), int(4 * half))
+    )
+    key = {}
+    for i, p in enumerate(points):
+        subdiv.insert((float(p[0] * scale), float(p[1] * scale)))
+        key[(round(p[0] * scale), round(p[1] * scale))] = i
+    triangles = []
+    for tri in subdiv.getTriangleList():
+        idx = [key.get((round(tri[2 * k]), round(tri[2 * k + 1]))) for k in range(3)]
+        if None in idx:
+            continue
+        triangles.append(idx)
+    triangles = np.array(triangles, dtype=int).reshape(-1, 3)
+    centroids = points[triangles].mean(axis=1)
+    triangles = triangles[points_in_polygon(centroids, rings)]
+    a, b, c = (points[triangles[:, i]] for i in range(3))
+    cross = np.cross(b - a, c - a)
+    triangles = triangles[np.abs(cross) > 1e-3 * spacing**2]
+    flip = (
+        np.cross(
+            points[triangles[:, 1]] - points[triangles[:, 0]],
+            points[triangles[:, 2]] - points[triangles[:, 0]],
+        )
+        < 0
+    )
+    triangles[flip] = triangles[flip][:, [0, 2, 1]]
+    used = np.unique(triangles)
+    remap = -np.ones(len(points), dtype=int)
+    remap[used] = np.arange(len(used))
+    return Mesh2D(points=points[used], triangles=remap[triangles])

@@ -1,0 +1,317 @@
+"""The World: one object in a simulated cell, with its ground truth, grasping and measures.
+
+``make_world`` edits a cell spec (adds the object, its texture and fixtures, the grasp
+equalities) and returns a :class:`World`; after ``spec.compile()`` the robot backend calls
+``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
+``after_step()`` after every ``mj_step``. The World implements ``tracer_bt.protocols.World``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robots.world import gt
+from robots.world.build import ARMS, PREFIX, BuiltObject, add_object
+from robots.world.grasp import Grasper, GraspEvent, GraspOptions
+from robots.world.measures import MEASURES, MeasureInput, compute
+from robots.world.objects import object_def
+from robots.world.randomise import (
+    Deformation,
+    Placement,
+    deform,
+    sample_deformation,
+    sample_placement,
+)
+from robots.world.regions import AFFORDANCES, affordance_regions
+from robots.world.textures import make_texture, texture_kind
+from tracer_bt.protocols import CameraFrame, Measure
+
+if TYPE_CHECKING:
+    import mujoco
+
+__all__ = ["World", "WorldOptions", "make_world"]
+
+
+@dataclass(frozen=True)
+class WorldOptions:
+    """Scene randomisation and grasp model (defaults: mild, the tasks can handle them).
+
+    Attributes:
+        max_yaw_deg: placement yaw range +- [deg].
+        jitter: placement offset range +- [m] around the workspace centre.
+        fold_probability: chance of a corner folded over at the start.
+        wrinkle_probability: chance of a wrinkle band at the start.
+        light_jitter: relative jitter of the lights' intensity and position.
+        camera_jitter: +- [m] offset of ``ego_camera`` (0: off; the hand-eye file stays nominal,
+            so a jittered camera also models a calibration error).
+        grasp: the grasp model.
+        heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
+    """
+
+    max_yaw_deg: float = 12.0
+    jitter: float = 0.04
+    fold_probability: float = 0.2
+    wrinkle_probability: float = 0.5
+    light_jitter: float = 0.2
+    camera_jitter: float = 0.0
+    grasp: GraspOptions = field(default_factory=GraspOptions)
+    heatmap_tau_px: float = 3.0
+
+
+def _jitter_scene(spec: mujoco.MjSpec, options: WorldOptions, rng: np.random.Generator) -> None:
+    for light in spec.lights:
+        if options.light_jitter > 0:
+            light.diffuse = np.clip(
+                np.asarray(light.diffuse) * (1 + rng.uniform(-1, 1) * options.light_jitter), 0, 1
+            )
+            light.pos = np.asarray(light.pos) + rng.uniform(-1, 1, 3) * 0.2 * options.light_jitter
+    camera = spec.camera("ego_camera")
+    if options.camera_jitter > 0 and camera is not None:
+        camera.pos = np.asarray(camera.pos) + rng.uniform(-1, 1, 3) * options.camera_jitter
+
+
+def make_world(
+    spec: mujoco.MjSpec,
+    object_name: str,
+    *,
+    seed: int,
+    texture: str | None = None,
+    options: WorldOptions | None = None,
+) -> World:
+    """Add ``object_name`` to ``spec`` (randomised from ``seed``) and return its World.
+
+    Args:
+        spec: an editable cell spec with ``left_gripper`` / ``right_gripper`` bodies.
+        object_name: one of ``robots.world.OBJECTS``.
+        seed: everything random (placement, deformation, texture, lights) comes from it.
+        texture: a kind of ``robots.world.TEXTURES``, an image file, or None for a random kind.
+        options: randomisation and grasp settings.
+    """
+    options = options or WorldOptions()
+    odef = object_def(object_name)
+    rng = np.random.default_rng(seed)
+    kind = texture_kind(texture, rng)
+    image = make_texture(kind, rng)
+    placement = sample_placement(odef, rng, max_yaw_deg=options.max_yaw_deg, jitter=options.jitter)
+    deformation = sample_deformation(
+        odef,
+        rng,
+        fold_probability=options.fold_probability,
+        wrinkle_probability=options.wrinkle_probability,
+    )
+    _jitter_scene(spec, options, rng)
+    built = add_object(spec, odef, placement, image)
+    return World(
+        built,
+        seed=seed,
+        texture=kind,
+        placement=placement,
+        deformation=deformation,
+        options=options,
+        rng=rng,
+    )
+
+
+class World:
+    """Ground truth, grasping and measures of one object in a compiled, bound cell."""
+
+    def __init__(
+        self,
+        built: BuiltObject,
+        *,
+        seed: int,
+        texture: str,
+        placement: Placement,
+        deformation: Deformation,
+        options: WorldOptions,
+        rng: np.random.Generator,
+    ):
+        self.built = built
+        self.object_name: str = built.odef.name
+        self.seed, self.texture = seed, texture
+        self.placement, self.deformation, self.options = placement, deformation, options
+        self._rng = rng
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self.grasper: Grasper | None = None
+        self._frame_cache: tuple[int, np.ndarray] | None = None
+
+    # -- hooks ------------------------------------------------------------------------------
+    def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Resolve ids in the compiled model and put the cloth in its initial deformed state."""
+        import mujoco
+
+        self.model, self.data = model, data
+        flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, self.built.flex_name)
+        if flex < 0:
+            raise ValueError(
+                f"model has no flex {self.built.flex_name!r}: compile the spec that "
+                "make_world edited"
+            )
+        adr, n = model.flex_vertadr[flex], model.flex_vertnum[flex]
+        self._bodies = model.flex_vertbodyid[adr : adr + n].copy()
+        jnt = model.body_jntadr[self._bodies]
+        self._qadr = np.stack([model.jnt_qposadr[jnt + k] for k in range(3)], axis=1)
+        self._rest = model.body_pos[self._bodies].copy()  # world: vertex bodies hang off world
+        self._rings = np.array(
+            [
+                model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
+                for j in self.built.ring_joints
+            ],
+            dtype=int,
+        )
+        box = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PREFIX + "tissue_box")
+        self._box_centre = tuple(model.body_pos[box][:2]) if box >= 0 else (0.0, 0.0)
+        self.grasper = Grasper(
+            model, data, self.built, self._bodies, self.positions, self.options.grasp, self._rng
+        )
+        self._apply_deformation()
+        mujoco.mj_forward(model, data)
+
+    def _apply_deformation(self) -> None:
+        if self.deformation.fold is None and self.deformation.wrinkle is None:
+            return
+        flat3 = deform(self.built.flat_uv, self.deformation, self.placement.scale)
+        c, s = np.cos(self.placement.yaw), np.sin(self.placement.yaw)
+        u, v, h = flat3.T
+        target = np.stack(
+            [
+                self.placement.centre[0] + c * v - s * u,
+                self.placement.centre[1] + s * v + c * u,
+                self._rest[:, 2] + h,
+            ],
+            axis=1,
+        )
+        self.data.qpos[self._qadr] = target - self._rest
+
+    def on_gripper(self, arm: str, closed: bool) -> GraspEvent | None:
+        """A gripper closed (attach the nearest vertices) or opened (release)."""
+        self._require()
+        if arm not in ARMS:
+            raise ValueError(f"unknown arm {arm!r}; arms: {', '.join(ARMS)}")
+        return self.grasper.close(arm) if closed else self.grasper.open(arm)
+
+    def after_step(self) -> None:
+        """Slip checks after each ``mj_step``."""
+        if self.grasper is not None:
+            self.grasper.after_step()
+
+    # -- state ------------------------------------------------------------------------------
+    def _require(self) -> None:
+        if self.model is None:
+            raise RuntimeError(
+                "World is not bound: compile the spec and call bind(model, data) "
+                "(MujocoRobot does this)"
+            )
+
+    def positions(self) -> np.ndarray:
+        """Current vertex positions (n, 3) in world [m] (from qpos: never stale after mj_step)."""
+        self._require()
+        return self._rest + self.data.qpos[self._qadr]
+
+    def region_points(self, region: str) -> np.ndarray:
+        """World positions (k, 3) [m] of a semantic region's vertices now."""
+        if region not in self.built.regions:
+            from tracer_bt.errors import did_you_mean
+
+            raise KeyError(
+                f"{self.object_name} has no region {region!r} "
+                f"{did_you_mean(region, self.built.regions)} "
+                f"regions: {', '.join(sorted(self.built.regions))}"
+            )
+        return self.positions()[self.built.regions[region]]
+
+    def regions(self) -> tuple[str, ...]:
+        """Names of this object's semantic regions."""
+        return tuple(sorted(self.built.regions))
+
+    def settle(self, robot_or_data: Any = None, seconds: float = 1.0) -> None:
+        """Let the object come to rest for ``seconds`` of simulated time.
+
+        Args:
+            robot_or_data: a Robot with ``spin`` (stepped through it, so its hooks run), or
+                None / the bound MjData (stepped here, calling ``after_step``).
+            seconds: simulated time [s].
+        """
+        import mujoco
+
+        self._require()
+        if robot_or_data is not None and hasattr(robot_or_data, "spin"):
+            robot_or_data.spin(seconds)
+            return
+        for _ in range(int(round(seconds / self.model.opt.timestep))):
+            mujoco.mj_step(self.model, self.data)
+            self.after_step()
+
+    # -- ground truth -----------------------------------------------------------------------
+    def _visible(self, frame: CameraFrame) -> np.ndarray:
+        key = id(frame)
+        if self._frame_cache is None or self._frame_cache[0] != key:
+            ids = gt.visible_triangles(self.positions(), self.built.mesh.triangles, frame)
+            self._frame_cache = (key, ids, frame)  # keep the frame alive so its id stays unique
+        return self._frame_cache[1]
+
+    def object_mask(self, frame: CameraFrame) -> np.ndarray:
+        """Object mask (H, W) bool of the frame: visible cloth pixels."""
+        return self._visible(frame) >= 0
+
+    def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
+        """GT soft heatmap (H, W) float32 in [0, 1]; zeros where the affordance does not apply."""
+        names = affordance_regions(self.built.odef, affordance)
+        ids = self._visible(frame)
+        mask = ids >= 0
+        tris = self.built.mesh.triangles
+        member = np.zeros(len(self.built.flat_uv), bool)
+        for name in names:
+            member[self.built.regions[name]] = True
+        tri_in = member[tris].sum(axis=1) >= 2
+        region = mask & tri_in[np.maximum(ids, 0)]
+        tau = self.options.heatmap_tau_px * frame.depth.shape[1] / 640.0
+        return gt.soft_mask(region, mask, max(tau, 0.5))
+
+    def measure(self, name: str) -> Measure:
+        """Measure ``name`` now (see ``robots.world.measures`` for each threshold)."""
+        self._require()
+        if name not in MEASURES:
+            from tracer_bt.errors import did_you_mean
+
+            raise KeyError(
+                f"unknown measure {name!r} {did_you_mean(name, MEASURES)} "
+                f"measures: {', '.join(MEASURES)}"
+            )
+        rings = self.data.qpos[self._rings] if len(self._rings) else None
+        return compute(
+            name,
+            MeasureInput(
+                self.positions(), self.built, self.placement.scale, self._box_centre, rings
+            ),
+        )
+
+    def measures(self) -> tuple[str, ...]:
+        """The measures that apply to this object (its success measure last)."""
+        return self.built.odef.measures
+
+    def fact(self, topic: str) -> str | None:
+        """Ground truth for the oracle VLM: category/hood/sleeve/leg, or a measure -> yes/no."""
+        if topic in self.built.odef.facts:
+            return self.built.odef.facts[topic]
+        if topic in MEASURES and self.model is not None:
+            return "yes" if self.measure(topic).passed else "no"
+        return None
+
+    def describe(self) -> dict:
+        """Everything needed to rebuild this scene (printed so a run can be repeated)."""
+        return {
+            "object": self.object_name,
+            "seed": self.seed,
+            "texture": self.texture,
+            "scale": round(self.placement.scale, 4),
+            "centre": [round(c, 4) for c in self.placement.centre],
+            "yaw_deg": round(float(np.degrees(self.placement.yaw)), 2),
+            "deformation": asdict(self.deformation),
+            "vertices": len(self.built.flat_uv),
+            "affordances": [a for a in AFFORDANCES if self.built.odef.affordances.get(a)],
+        }
