@@ -94,7 +94,8 @@ class NodeBuilder:
                 "fields: " + ", ".join(NODE_KINDS[kind]),
             )
             return None
-        fields = read_fields(NODE_KINDS[kind], body, where, self.out, f"a {kind} node")
+        article = "an" if kind[0] in "aeiou" else "a"
+        fields = read_fields(NODE_KINDS[kind], body, where, self.out, f"{article} {kind} node")
         return getattr(self, f"_{kind}")(fields, body, where, scope)
 
     # ------------------------------------------------------------------ helpers

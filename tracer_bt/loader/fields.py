@@ -49,13 +49,13 @@ def type_problem(spec: Field, value: Any) -> str | None:
         if not isinstance(value, int) or isinstance(value, bool):
             return "expected an integer"
         if spec.minimum is not None and value < spec.minimum:
-            return f"expected an integer >= {spec.minimum:g}, got {value}"
+            return f"expected an integer >= {spec.minimum:g}"
         return None
     if kind == "float":
         if not isinstance(value, (int, float)) or isinstance(value, bool):
             return "expected a number"
         if spec.minimum is not None and value <= spec.minimum:
-            return f"expected a number > {spec.minimum:g}, got {value}"
+            return f"expected a number > {spec.minimum:g}"
         return None
     if kind in ("str", "expr"):
         return None if isinstance(value, str) else "expected a string"

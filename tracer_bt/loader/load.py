@@ -73,6 +73,13 @@ def default_skills() -> dict[str, type[Skill]]:
     return registered_skills()
 
 
+def _placeholder(spec: KeySpec) -> Any:
+    """A valid stand-in for a missing or bad param, so its uses do not repeat the error."""
+    if spec.enum:
+        return spec.enum[0]
+    return {"str": "", "int": 0, "float": 0.0, "bool": False, "list": [], "dict": {}}.get(spec.type)
+
+
 def _display(path: pathlib.Path) -> str:
     relative = os.path.relpath(path)
     return path.as_posix() if relative.startswith("..") else relative
@@ -122,7 +129,7 @@ class _Load:
                         f"param of tree {tree.name!r}: {problem}",
                         file=file,
                     )
-                values[name] = given[name]
+                values[name] = _placeholder(spec) if problem else given[name]
             elif name in tree.required_params:
                 self.out.error(
                     mark,
@@ -130,6 +137,7 @@ class _Load:
                     f"tree {tree.name!r} needs the param {name!r} ({spec.type})",
                     file=file,
                 )
+                values[name] = _placeholder(spec)
             else:
                 values[name] = spec.default
         for name in given:
@@ -157,11 +165,13 @@ class _Load:
         site: tuple[str, Mark | None, str] | None,
         chain: tuple[pathlib.Path, ...],
     ):
+        previous = self.out.file
         tree = self.read(path, display)
         if tree is None:
+            self.out.file = previous
             return None, None, {}
         values = self.bind(tree, given, marks, site or (display, Mark(1, 1), "params"))
-        previous, self.out.file = self.out.file, display
+        self.out.file = display
         for name, spec in tree.keys.items():
             conflict = self.board.declare(spec)
             if conflict is not None:

@@ -1,0 +1,5 @@
+tree: bad_layer_kind
+root:
+  layer:
+    kind: structur
+    children: []

@@ -1,0 +1,6 @@
+tree: duplicate_key
+root:
+  sequence:
+    memory: true
+    memory: false
+    children: []

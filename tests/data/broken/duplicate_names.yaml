@@ -1,0 +1,7 @@
+tree: duplicate_names
+root:
+  selector:
+    memory: false
+    children:
+      - check: {name: ready, expr: "true"}
+      - check: {name: ready, expr: "false"}

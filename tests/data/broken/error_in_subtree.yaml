@@ -1,0 +1,3 @@
+tree: error_in_subtree
+root:
+  subtree: {tree: parts/broken_part.yaml}

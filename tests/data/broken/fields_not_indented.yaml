@@ -1,0 +1,5 @@
+tree: fields_not_indented
+root:
+  sequence:
+  memory: true
+  children: []

@@ -1,0 +1,3 @@
+tree: include_cycle
+root:
+  subtree: {tree: parts/cycle_b.yaml}

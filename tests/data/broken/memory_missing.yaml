@@ -1,0 +1,5 @@
+tree: memory_missing
+root:
+  sequence:
+    children:
+      - check: {expr: "true"}

@@ -1,0 +1,3 @@
+tree: missing_subtree
+root:
+  subtree: {tree: sleeve_fold}

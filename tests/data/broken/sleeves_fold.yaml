@@ -1,0 +1,5 @@
+tree: sleeves_fold
+params:
+  arm: {type: str, enum: [left, right]}
+root:
+  skill: {skill: t_wave, params: {arm: $arm}}

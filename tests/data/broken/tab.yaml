@@ -1,0 +1,5 @@
+tree: tab
+root:
+  sequence:
+	memory: true
+    children: []

@@ -1,0 +1,5 @@
+tree: unknown_field
+root:
+  selector:
+    memory: true
+    childs: []
