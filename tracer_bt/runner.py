@@ -172,6 +172,10 @@ class Runner:
         journal = self.context.journal
         py_trees.trees.setup(self.root, context=self.context)
         self.watch = watch = TreeWatch(self.root)
+        if journal is not None and journal.records == 0:  # a bare journal: replayable anyway
+            journal.header(
+                tree=self.name, options=self.options, structure=[n.to_dict() for n in watch.nodes]
+            )
         previous = self._install_signals()
         robot = self.context.robot
         timeout = self.options.timeout_s
@@ -180,6 +184,8 @@ class Runner:
         deadline = start
         try:
             while True:
+                if journal is not None:
+                    journal.set_tick(ticks, ticks * self.dt)
                 with self._lock:
                     stop_reason = self._stop_reason
                 if stop_reason is not None:
@@ -190,8 +196,6 @@ class Runner:
                     outcome, reason = "timeout", f"timeout after {timeout:g} s"
                     self._halt(reason)
                     break
-                if journal is not None:
-                    journal.set_tick(ticks, ticks * self.dt)
                 status = watch.tick()
                 changes = watch.diff()
                 if journal is not None:

@@ -59,6 +59,7 @@ class FakeMotion:
     def __init__(self, robot: FakeRobot, targets: Mapping[str, np.ndarray]):
         self._robot = robot
         self.targets = {arm: np.asarray(q, dtype=float).copy() for arm, q in targets.items()}
+        self._goal = {arm: q.copy() for arm, q in self.targets.items()}
         self._start = {arm: robot.q[arm].copy() for arm in self.targets}
         self.cancelled = False
         self._error: str | None = None
@@ -71,10 +72,10 @@ class FakeMotion:
 
     @property
     def progress(self) -> float:
-        total = max(float(np.max(np.abs(q - self._start[a]))) for a, q in self.targets.items())
+        total = max(float(np.max(np.abs(q - self._start[a]))) for a, q in self._goal.items())
         if total == 0.0:
             return 1.0
-        left = max(float(np.max(np.abs(q - self._robot.q[a]))) for a, q in self.targets.items())
+        left = max(float(np.max(np.abs(q - self._robot.q[a]))) for a, q in self._goal.items())
         return float(np.clip(1.0 - left / total, 0.0, 1.0))
 
     @property
@@ -346,6 +347,7 @@ class ScriptedSkill(Skill):
 
     def halt(self) -> None:
         self.stops += 1
+        self.context.record("scripted_halted", node=self.name)
 
 
 @register_skill("fake_move")
@@ -376,3 +378,4 @@ class MoveJoints(Skill):
     def halt(self) -> None:
         if self.handle is not None:
             self.handle.cancel()
+            self.context.record("motion_cancelled", node=self.name, progress=self.handle.progress)

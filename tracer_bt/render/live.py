@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 from tracer_bt.render.model import TreeView
 from tracer_bt.render.text import render_text
-from tracer_bt.watch import TickChanges
+
+if TYPE_CHECKING:  # watch imports render.model; a runtime import here would be circular
+    from tracer_bt.watch import TickChanges
 
 __all__ = ["LiveDisplay"]
 

@@ -1,0 +1,152 @@
+"""The tick loop: outcomes, exit codes, halting on timeout, realtime pacing, action counting."""
+
+import time
+
+import py_trees
+import pytest
+
+from tracer_bt.context import RunContext
+from tracer_bt.journal import Journal, read_journal
+from tracer_bt.protocols import Measure
+from tracer_bt.providers import ProviderError, RunOptions
+from tracer_bt.runner import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, Runner
+from tracer_bt.tacot import Check, Gate
+from tracer_bt.testing import FakeRobot, MoveJoints, ScriptedSkill
+
+Status = py_trees.common.Status
+
+
+def scripted(name, ticks=1, outcome="success", reason="scripted failure"):
+    return ScriptedSkill(name, ScriptedSkill.Params(ticks=ticks, outcome=outcome, reason=reason))
+
+
+def move(name, q0, arm="left"):
+    return MoveJoints(name, MoveJoints.Params(arm=arm, q=[q0, 0, 0, 0, 0, 0]))
+
+
+def seq(name, *children):
+    return py_trees.composites.Sequence(name, memory=True, children=list(children))
+
+
+def test_success_counts_ticks_actions_and_sim_time():
+    robot = FakeRobot(max_speed=1.0)
+    # 0.5 rad at 1 rad/s = 25 ticks of 20 ms; then 3 ticks of the scripted skill
+    root = seq("root", move("reach", 0.5), scripted("wait", ticks=3))
+    result = Runner(root, RunContext(robot=robot), RunOptions(rate_hz=50)).run()
+    assert result.outcome == "success" and result.exit_code == EXIT_OK
+    assert result.actions == 2
+    assert result.ticks == 26 + 2  # the move ends on the tick after the 25th spin; then 3 ticks
+    assert result.sim_time_s == pytest.approx(result.ticks / 50)
+    assert robot.q["left"][0] == pytest.approx(0.5)
+    assert robot.time == pytest.approx(result.sim_time_s)
+
+
+def test_failure_reports_the_failed_leaf_reason():
+    root = seq(
+        "root",
+        scripted("ok"),
+        scripted("grasp", ticks=2, outcome="failure", reason="no grasp point"),
+    )
+    result = Runner(root, RunContext(), RunOptions()).run()
+    assert result.exit_code == EXIT_FAILURE and result.outcome == "failure"
+    assert result.reason == "grasp: no grasp point"
+    assert result.actions == 1
+
+
+def test_success_measure_decides_the_exit_code():
+    root = scripted("done")
+
+    def failing():
+        return Measure("final_fold", 0.2, 0.5, False)
+
+    result = Runner(root, RunContext(), RunOptions(), measure=failing).run()
+    assert result.status == "SUCCESS"
+    assert result.exit_code == EXIT_FAILURE
+    assert "final_fold" in result.reason and result.measure.value == 0.2
+
+
+def test_timeout_halts_running_leaves_and_brakes_the_robot(tmp_path):
+    robot = FakeRobot(max_speed=1.0)
+    arm_move = move("long move", 3.0)  # needs 3 s; the timeout is 0.5 s
+    side = scripted("side", ticks=10_000)
+    root = py_trees.composites.Parallel(
+        "both", policy=py_trees.common.ParallelPolicy.SuccessOnAll(), children=[arm_move, side]
+    )
+    journal = Journal(tmp_path / "journal.jsonl")
+    context = RunContext(robot=robot, journal=journal)
+    result = Runner(root, context, RunOptions(timeout_s=0.5)).run()
+    journal.close()
+    assert result.outcome == "timeout" and result.exit_code == EXIT_FAILURE
+    assert result.ticks == 25
+    assert side.stops == 1  # terminate(INVALID) reached the skill's halt()
+    assert arm_move.handle.cancelled
+    assert ("stop", None) in robot.calls
+    assert robot.q["left"][0] == pytest.approx(0.5)  # stopped where it was: 25 ticks * 20 mrad
+    assert all(n.status == Status.INVALID for n in root.iterate())
+    records = list(read_journal(tmp_path / "journal.jsonl"))
+    halt = next(r for r in records if r["type"] == "halt")
+    assert set(halt["running"]) == {"both", "long move", "side"}
+    stopped = next(r for r in records if r.get("event") == "robot_stopped")
+    assert stopped["at_rest"] is True
+
+
+def test_request_stop_from_another_thread_interrupts():
+    root = scripted("forever", ticks=10**9)
+    runner = Runner(root, RunContext(robot=FakeRobot()), RunOptions(rate_hz=200, realtime=True))
+    import threading
+
+    threading.Timer(0.1, runner.request_stop, args=("interrupted (test)",)).start()
+    result = runner.run()
+    assert result.exit_code == EXIT_INTERRUPTED
+    assert result.reason == "interrupted (test)"
+    assert root.stops == 1
+
+
+def test_realtime_holds_the_rate():
+    root = scripted("wait", ticks=10)
+    start = time.monotonic()
+    result = Runner(
+        root, RunContext(robot=FakeRobot()), RunOptions(rate_hz=50, realtime=True)
+    ).run()
+    wall = time.monotonic() - start
+    assert result.ticks == 10
+    assert wall >= 9 * 0.02 * 0.95  # nine sleeps between ten ticks, at least
+
+
+def test_gate_reject_keeps_branch_untouched_and_counts_no_action():
+    never = scripted("never")
+    root = py_trees.composites.Selector(
+        "route",
+        memory=True,
+        children=[
+            Gate("hood?", Check("hood", "hood == 'yes'", lambda: False), never),
+            scripted("else"),
+        ],
+    )
+    result = Runner(root, RunContext(), RunOptions()).run()
+    assert result.outcome == "success"
+    assert never.starts == 0 and result.actions == 1
+
+
+def test_bad_options_raise_provider_errors():
+    with pytest.raises(ProviderError, match="rate_hz"):
+        RunOptions(rate_hz=0)
+    with pytest.raises(ProviderError, match="timeout_s"):
+        RunOptions(timeout_s=-1)
+
+
+def test_a_leaf_that_raises_halts_and_reports_error():
+    class Broken(py_trees.behaviour.Behaviour):
+        def update(self):
+            raise RuntimeError("sensor unplugged")
+
+    robot = FakeRobot()
+    root = py_trees.composites.Parallel(
+        "p",
+        policy=py_trees.common.ParallelPolicy.SuccessOnAll(),
+        children=[move("m", 1.0), Broken("b")],
+    )
+    result = Runner(root, RunContext(robot=robot), RunOptions()).run()
+    assert result.outcome == "error" and result.exit_code == EXIT_FAILURE
+    assert "sensor unplugged" in result.reason
+    assert ("stop", None) in robot.calls
