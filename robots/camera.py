@@ -95,7 +95,8 @@ def load_hand_eye(path: Path | str = HAND_EYE_YAML) -> Pose:
         ) from e
     except (KeyError, TypeError, ValueError) as e:
         raise RobotError(
-            f"{path}: expected camera_in_world: {{position: [x, y, z], quaternion: [w, x, y, z]}} ({e})"
+            f"{path}: expected camera_in_world: "
+            f"{{position: [x, y, z], quaternion: [w, x, y, z]}} ({e})"
         ) from e
 
 

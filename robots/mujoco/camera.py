@@ -30,7 +30,7 @@ def camera_in_world(model, data, name: str = CAMERA_NAME) -> Pose:
 
 
 def segmentation_id(model, kind: str, index: int) -> int:
-    """The value a segmentation pixel holds for a geom or a flex: ``geom id`` or ``ngeom + flex id``."""
+    """Segmentation pixel value of a geom (its id) or a flex (``ngeom + flex id``)."""
     if kind == "geom":
         return int(index)
     if kind == "flex":

@@ -36,7 +36,7 @@ from robots.models import (
 )
 from robots.mujoco.camera import MujocoCamera, camera_in_world
 from robots.mujoco.handles import Handle, failed
-from robots.trajectory import Segment, TrajectoryError, plan_brake, plan_joint_motion
+from robots.trajectory import Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
@@ -192,7 +192,8 @@ class MujocoRobot:
 
     def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
         """Move the named arms' TCPs to world poses: IK seeded from the current joints, then
-        a joint-space Ruckig motion, or a straight TCP line when ``linear`` (arms at rest)."""
+        a joint-space Ruckig motion, or a straight TCP line when ``linear`` (arms at rest).
+        """
         try:
             arms = self._check_targets(targets)
             if linear:

@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (the MJCF template keeps one XML element per line)
 """Write ``cell.xml`` from one arm template, so that both arms are the same by construction.
 
 Run ``python -m robots.models.gofa_dual.generate`` after editing; a test checks that the

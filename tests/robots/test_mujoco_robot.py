@@ -1,0 +1,208 @@
+"""MujocoRobot: the protocol, poses reached in physics, grippers, braking, camera, hooks."""
+
+import numpy as np
+import pytest
+
+from robots.kinematics import top_down_pose
+from robots.limits import cell_limits
+from robots.models import cell_spec
+from robots.mujoco import MujocoRobot
+from robots.trajectory import check_limits
+from tracer_bt.protocols import MotionHandle, Robot
+
+
+class RecordingHook:
+    def __init__(self):
+        self.events = []
+        self.steps = 0
+        self.bound = None
+
+    def bind(self, model, data):
+        self.bound = (model, data)
+
+    def on_gripper(self, arm, closed):
+        self.events.append((arm, closed, self.steps))
+
+    def after_step(self):
+        self.steps += 1
+
+
+STEP = np.array([1.0, 0.3, -0.5, 0.8, -0.6, 1.0])  # [rad], stays within limits from home
+
+
+@pytest.fixture(scope="module")
+def model():
+    return cell_spec().compile()
+
+
+@pytest.fixture
+def robot(model):
+    r = MujocoRobot(model)
+    yield r
+    r.close()
+
+
+def run(robot, handle, limit_s=10.0, dt=0.01):
+    t0 = robot.time
+    while not handle.done:
+        robot.spin(dt)
+        assert robot.time - t0 < limit_s, f"{handle} did not finish"
+    return handle
+
+
+def test_implements_the_protocol(robot):
+    assert isinstance(robot, Robot)
+    assert isinstance(robot.move_joints({"left": robot.state().arms["left"].q}), MotionHandle)
+
+
+def test_reaches_commanded_poses_in_physics(robot, model):
+    targets = {
+        "left": top_down_pose([0.55, 0.15, 0.05], 0.4),
+        "right": top_down_pose([0.4, -0.3, 0.2], -1.2),
+    }
+    run(robot, robot.move_poses(targets))
+    robot.spin(0.01)
+    import mujoco
+
+    mujoco.mj_forward(model, robot.data)  # MuJoCo's own site poses, from the simulated joints
+    for arm, target in targets.items():
+        site = robot.data.site_xpos[model.site(f"{arm}_tcp").id]
+        assert np.linalg.norm(site - target.position) < 0.002
+        rot = robot.data.site_xmat[model.site(f"{arm}_tcp").id].reshape(3, 3)
+        assert np.degrees(np.arccos((np.trace(rot.T @ target.rotation) - 1) / 2)) < 0.5
+
+
+def test_both_arms_arrive_together_and_stream_within_limits(robot):
+    start_q = {a: s.q for a, s in robot.state().arms.items()}
+    far = start_q["left"] + np.array([1.2, 0.2, -0.3, 0.5, -0.4, 1.0])
+    near = start_q["right"] + 0.05
+    h = robot.move_joints({"left": far, "right": near})
+    stream, stopped = [], {}
+    while not h.done:
+        robot.spin(robot.dt)
+        s = robot.state()
+        stream.append(np.concatenate([s.arms["left"].q, s.arms["right"].q]))
+        for a in ("left", "right"):
+            if a not in stopped and np.abs(s.arms[a].dq).max() < 1e-9 and len(stream) > 5:
+                stopped[a] = s.time
+    assert abs(stopped["left"] - stopped["right"]) <= 2 * robot.dt
+    assert check_limits(np.array(stream), robot.dt, cell_limits()) == []
+    np.testing.assert_allclose(robot.state().arms["left"].q, far, atol=1e-9)
+
+
+def test_progress_grows_to_one(robot):
+    h = robot.move_joints({"right": robot.state().arms["right"].q + STEP * 0.3})
+    seen = []
+    while not h.done:
+        robot.spin(0.05)
+        seen.append(h.progress)
+    assert seen == sorted(seen) and seen[-1] == 1.0 and h.error is None
+
+
+def test_cancel_brakes_to_rest(robot):
+    q0 = robot.state().arms["left"].q
+    h = robot.move_joints({"left": q0 + STEP})
+    assert h.error is None
+    robot.spin(0.4)
+    assert np.abs(robot.state().arms["left"].dq).max() > 0.1
+    h.cancel()
+    run(robot, h, limit_s=2.0)
+    assert h.error == "cancelled"
+    s = robot.state().arms["left"]
+    assert np.abs(s.dq).max() < 1e-9
+    assert np.abs(s.q - (q0 + STEP)).max() > 0.05  # stopped short of the target
+
+
+def test_stop_brakes_every_arm(robot):
+    h1 = robot.move_joints({"left": robot.state().arms["left"].q - STEP})
+    h2 = robot.move_joints({"right": robot.state().arms["right"].q + STEP})
+    robot.spin(0.3)
+    stop = robot.stop()
+    run(robot, stop, limit_s=2.0)
+    assert h1.done and h2.done and h1.error == "cancelled" == h2.error
+    assert all(np.abs(s.dq).max() < 1e-9 for s in robot.state().arms.values())
+
+
+def test_new_command_supersedes(robot):
+    h1 = robot.move_joints({"left": robot.state().arms["left"].q + STEP})
+    robot.spin(0.2)
+    target = robot.state().arms["left"].q - 0.2
+    h2 = robot.move_joints({"left": target})
+    assert h1.done and "superseded" in h1.error
+    run(robot, h2)
+    np.testing.assert_allclose(robot.state().arms["left"].q, target, atol=1e-9)
+
+
+def test_unreachable_pose_fails_with_reason(robot):
+    h = robot.move_poses({"left": top_down_pose([1.6, 0.0, 0.1], 0.0)})
+    assert h.done and "unreachable" in h.error
+
+
+def test_unknown_arm_fails_with_hint(robot):
+    h = robot.move_joints({"rigth": np.zeros(6)})
+    assert h.done and "did you mean 'right'" in h.error
+
+
+def test_linear_descent_keeps_the_tcp_on_the_line(robot):
+    above = top_down_pose([0.5, 0.25, 0.2], 0.0)
+    run(robot, robot.move_poses({"left": above}))
+    h = robot.move_poses({"left": top_down_pose([0.5, 0.25, 0.005], 0.0)}, linear=True)
+    worst = 0.0
+    while not h.done:
+        robot.spin(0.02)
+        p = robot.state().arms["left"].tcp.position
+        worst = max(worst, np.hypot(p[0] - 0.5, p[1] - 0.25))
+    assert h.error is None and worst < 1e-5
+    assert robot.state().arms["left"].tcp.position[2] == pytest.approx(0.005, abs=1e-6)
+
+
+def test_gripper_closes_opens_and_calls_hooks(model):
+    hook = RecordingHook()
+    robot = MujocoRobot(model, hooks=[hook])
+    assert hook.bound[0] is model
+    assert robot.gripper_opening("left") == pytest.approx(0.08, abs=1e-3)
+    h = robot.set_gripper("left", True)
+    run(robot, h, limit_s=1.5)
+    assert robot.gripper_opening("left") < 0.002
+    # attach once, when the close ended (within the last spin of 5 steps)
+    assert [e[:2] for e in hook.events] == [("left", True)]
+    assert hook.steps - 5 <= hook.events[0][2] <= hook.steps
+    h = robot.set_gripper("left", False)
+    assert hook.events[-1][:2] == ("left", False)  # released as soon as opening starts
+    run(robot, h, limit_s=1.5)
+    assert robot.gripper_opening("left") == pytest.approx(0.08, abs=1e-3)
+    assert hook.steps > 0
+
+
+def test_camera_frame(model):
+    robot = MujocoRobot(model, camera_size=(160, 120))
+    f = robot.camera()
+    assert f.rgb.shape == (120, 160, 3) and f.rgb.dtype == np.uint8
+    assert f.depth.shape == (120, 160) and f.depth.dtype == np.float32
+    assert f.segmentation.shape == (120, 160)
+    assert f.intrinsics.width == 160
+    robot.close()
+
+
+def test_spin_advances_simulated_time(robot):
+    t0 = robot.time
+    robot.spin(0.1)
+    assert robot.time - t0 == pytest.approx(0.1, abs=1e-9)
+
+
+def test_records_gif_and_mp4(model, tmp_path):
+    import cv2
+
+    robot = MujocoRobot(model)
+    gif = robot.record(tmp_path / "a.gif", fps=10, size=(64, 48))
+    mp4 = robot.record(tmp_path / "a.mp4", fps=10, size=(64, 48))
+    assert robot.move_joints({"left": robot.state().arms["left"].q + STEP}).error is None
+    robot.spin(0.5)
+    robot.close()
+    assert gif.frames_written == 5 and mp4.frames_written == 5
+    cap = cv2.VideoCapture(str(tmp_path / "a.mp4"))
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    assert n == 5
+    assert (tmp_path / "a.gif").read_bytes()[:3] == b"GIF"
