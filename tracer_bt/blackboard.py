@@ -75,14 +75,14 @@ class TypedBlackboard:
             self._client.register_key(key=key, access=py_trees.common.Access.WRITE)
 
     def declare(self, spec: KeySpec) -> KeySpec | None:
-        """Add a key; return an earlier, different declaration of it (a conflict), else ``None``."""
+        """Add a key; return an earlier declaration with another type or enum, else ``None``.
+
+        A second declaration with the same type and enum is accepted and keeps the first default:
+        a tree's own declaration is read before its subtrees', so the including tree decides.
+        """
         existing = self.specs.get(spec.name)
         if existing is not None:
-            same = (existing.type, existing.default, existing.enum) == (
-                spec.type,
-                spec.default,
-                spec.enum,
-            )
+            same = (existing.type, existing.enum) == (spec.type, spec.enum)
             return None if same else existing
         self.specs[spec.name] = spec
         self._client.register_key(key=spec.name, access=py_trees.common.Access.WRITE)

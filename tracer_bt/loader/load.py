@@ -179,8 +179,8 @@ class _Load:
                     tree.key_marks[name],
                     f"blackboard.{name}",
                     f"key {name!r} is declared differently by another file of this tree "
-                    f"({conflict.type}, default {conflict.default!r}, enum {conflict.enum})",
-                    "declare it the same way everywhere",
+                    f"(type {conflict.type}, enum {conflict.enum and list(conflict.enum)})",
+                    "declare the same type and enum everywhere",
                 )
         scope = Scope(path.resolve(), tree.keys, values, (*chain, path.resolve()))
         root = None

@@ -1,0 +1,360 @@
+"""Loading good trees: node kinds map onto py_trees, params are typed, subtrees are bound."""
+
+import json
+import pathlib
+import textwrap
+import threading
+import time
+
+import py_trees
+import pytest
+
+from tracer_bt.context import RunContext
+from tracer_bt.errors import TreeLoadError
+from tracer_bt.loader import TaskInfo, find_tree, list_trees, load_tree, validate_files
+from tracer_bt.loader.jsonschema import SCHEMA_PATH, generate_schema, schema_text
+from tracer_bt.loader.schema import NODE_KINDS
+from tracer_bt.protocols import VLMAnswer
+from tracer_bt.tacot import Ask, Check, Feedback, Gate, LayerSelector, TickTracker, annotate
+
+from .loader_skills import SKILLS, Grasp, Side, Wave
+
+S, F, R = (
+    py_trees.common.Status.SUCCESS,
+    py_trees.common.Status.FAILURE,
+    py_trees.common.Status.RUNNING,
+)
+
+
+def write(folder: pathlib.Path, name: str, text: str) -> pathlib.Path:
+    path = folder / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+ALL_KINDS = """
+tree: all_kinds
+description: one of each kind
+blackboard:
+  category: {type: str, default: null, enum: [towel, tissue, cloth_hat]}
+  count: {type: int, default: 2}
+task: {object: towel, success: final_fold}
+root:
+  sequence:
+    name: main
+    memory: true
+    children:
+      - ask: {question: Which object?, answers: [towel, tissue], key: category}
+      - layer:
+          kind: type
+          composite: selector
+          children:
+            - gate: {condition: 'category in single_step', branch: {check: {expr: "false"}}}
+            - gate:
+                name: multi
+                condition: category in multi_step and count >= 2
+                branch:
+                  parallel:
+                    policy: success_on_all
+                    synchronise: false
+                    children:
+                      - retry: {attempts: 3, child: {skill: {skill: t_wave, params: {times: 1}}}}
+                      - timeout:
+                          seconds: 2.5
+                          child: {inverter: {child: {check: {expr: "false"}}}}
+      - oneshot:
+          policy: on_successful_completion
+          child:
+            feedback:
+              verify: count == 3
+              act:
+                skill:
+                  skill: t_grasp
+                  params: {affordance: pick, speed: 1, side: right, point: [0.5, -0.25]}
+              max_attempts: 2
+      - selector:
+          memory: false
+          children:
+            - check: {expr: "count > 100"}
+            - check: {expr: "count > 100"}
+            - check: {name: fallback, expr: "true"}
+"""
+
+
+def test_every_kind_maps_onto_its_behaviour(tmp_path):
+    tree = load_tree(str(write(tmp_path, "all.yaml", ALL_KINDS)), skills=SKILLS)
+    assert tree.name == "all_kinds" and tree.description == "one of each kind"
+    assert tree.task == TaskInfo("all_kinds", "towel", "final_fold")
+    assert tree.files == [tmp_path / "all.yaml"]
+    main = tree.root
+    assert isinstance(main, py_trees.composites.Sequence) and main.memory and main.name == "main"
+    ask, layer, oneshot, selector = main.children
+    assert (
+        isinstance(ask, Ask) and ask.answers == ("towel", "tissue") and ask.name == "ask category"
+    )
+    assert isinstance(layer, LayerSelector) and layer.tacot_state() == "type"
+    reject_gate, gate = layer.children
+    assert isinstance(gate, Gate) and gate.name == "multi"
+    assert reject_gate.name == "gate: category in single_step"
+    parallel = gate.branch
+    assert isinstance(parallel.policy, py_trees.common.ParallelPolicy.SuccessOnAll)
+    assert parallel.policy.synchronise is False
+    retry, timeout = parallel.children
+    assert isinstance(retry, py_trees.decorators.Retry) and retry.num_failures == 3
+    assert isinstance(retry.decorated, Wave) and retry.decorated.params.times == 1
+    assert isinstance(timeout, py_trees.decorators.Timeout) and timeout.duration == 2.5
+    assert isinstance(timeout.decorated, py_trees.decorators.Inverter)
+    assert isinstance(oneshot, py_trees.decorators.OneShot)
+    assert oneshot.policy == py_trees.common.OneShotPolicy.ON_SUCCESSFUL_COMPLETION
+    feedback = oneshot.decorated
+    assert isinstance(feedback, Feedback) and feedback.max_attempts == 2
+    assert isinstance(feedback.verify, Check) and feedback.verify.source == "count == 3"
+    grasp = feedback.act
+    assert isinstance(grasp, Grasp)
+    assert grasp.params == Grasp.Params("pick", 1.0, Side.RIGHT, (0.5, -0.25))
+    assert isinstance(grasp.params.speed, float)
+    assert not selector.memory
+    # derived names that collide get a suffix; explicit ones are kept
+    assert [c.name for c in selector.children] == ["count > 100", "count > 100 (2)", "fallback"]
+    # blackboard: declared keys with defaults written
+    assert set(tree.blackboard) == {"category", "count"}
+    assert py_trees.blackboard.Blackboard.storage["/count"] == 2
+    assert py_trees.blackboard.Blackboard.storage["/category"] is None
+
+
+class AnswerVLM:
+    def __init__(self, answer):
+        self.answer = answer
+
+    def ask(self, query):
+        time.sleep(0.01)  # slower than a tick: the tree must keep ticking meanwhile
+        return VLMAnswer(self.answer)
+
+
+def run(root, context, limit=500):
+    for node in root.iterate():
+        node.setup(context=context)
+    tracker = TickTracker()
+    statuses = []
+    for _ in range(limit):
+        statuses.append(tracker.tick(root))
+        if statuses[-1] != R:
+            return statuses, tracker
+        time.sleep(0.001)
+    raise AssertionError("tree did not finish")
+
+
+@pytest.mark.parametrize("answer", ["towel", "tissue"])
+def test_loaded_tree_runs_with_a_vlm_and_reports_gate_states(tmp_path, answer):
+    tree = load_tree(str(write(tmp_path, "all.yaml", ALL_KINDS)), skills=SKILLS)
+    statuses, tracker = run(tree.root, RunContext(vlm=AnswerVLM(answer)))
+    assert statuses[0] == R  # the ask is still in flight
+    assert statuses[-1] == F
+    assert tree.store.get("category") == answer
+    ask, layer, oneshot, selector = tree.root.children
+    single_gate, multi_gate = layer.children
+    feedback = oneshot.decorated
+    labels = annotate(tree.root, tracker.ticked)
+    if answer == "towel":  # multi-step: the type layer passes, the feedback never sees count == 3
+        assert (single_gate.decision, multi_gate.decision) == ("reject", "accept")
+        assert labels[single_gate.branch.id] == "dormant"
+        assert labels[multi_gate.id] == "accept" and labels[layer.id] == "type"
+        assert feedback.attempts == 2 and labels[feedback.id] == "exhausted"
+    else:  # single-step: its gate accepts, its branch fails, the multi-step gate rejects
+        assert (single_gate.decision, multi_gate.decision) == ("accept", "reject")
+        assert labels[single_gate.branch.id] == ""
+        assert labels[multi_gate.branch.id] == "dormant"
+        assert {labels[n.id] for n in oneshot.iterate()} == {"dormant"}  # never reached
+    assert {labels[n.id] for n in selector.iterate()} == {"dormant"}
+
+
+def test_subtree_params_typed_and_substituted(tmp_path):
+    write(
+        tmp_path,
+        "fold_sleeve.yaml",
+        """
+        tree: fold_sleeve
+        params:
+          arm: {type: str, enum: [left, right]}
+          times: {type: int, default: 1}
+        blackboard:
+          sleeve: {type: str, default: null}
+        root:
+          gate:
+            name: fold $arm sleeve
+            condition: 'sleeve == "long" and times >= 1'
+            branch:
+              skill: {name: "wave ${arm}", skill: t_wave, params: {arm: $arm, times: $times}}
+        """,
+    )
+    main = write(
+        tmp_path,
+        "main.yaml",
+        """
+        tree: main
+        params:
+          arm: {type: str, default: right}
+        blackboard:
+          sleeve: {type: str, default: long}
+        root:
+          sequence:
+            memory: true
+            children:
+              - subtree: {tree: fold_sleeve, params: {arm: left, times: 3}}
+              - subtree: {name: other arm, tree: ./fold_sleeve.yaml, params: {arm: $arm}}
+        """,
+    )
+    tree = load_tree(str(main), skills=SKILLS)
+    first, second = tree.root.children
+    assert first.name == "fold left sleeve" and second.name == "other arm"
+    assert first.branch.name == "wave left" and first.branch.params == Wave.Params("left", 3)
+    assert second.branch.params == Wave.Params("right", 1)
+    assert first.branch is not second.branch  # each include is built afresh
+    assert tree.files == [main, (tmp_path / "fold_sleeve.yaml").resolve()]
+    assert TickTracker().tick(first) == R  # sleeve == "long" (parent's default): gate accepts
+    assert first.decision == "accept"
+    # the caller's params override the top tree's defaults
+    tree = load_tree(str(main), params={"arm": "left"}, skills=SKILLS)
+    assert tree.root.children[1].branch.params.arm == "left" and tree.params == {"arm": "left"}
+
+
+def test_conflicting_key_declarations_across_files(tmp_path):
+    write(
+        tmp_path,
+        "part.yaml",
+        "tree: part\nblackboard:\n  x: {type: int, default: 0}\nroot:\n  check: {expr: x > 1}\n",
+    )
+    main = write(
+        tmp_path,
+        "main.yaml",
+        "tree: main\nblackboard:\n  x: {type: str, default: a}\nroot:\n  subtree: {tree: part}\n",
+    )
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(main), skills=SKILLS)
+    (diag,) = info.value.diagnostics
+    assert diag.file.endswith("part.yaml") and diag.line == 3 and diag.key_path == "blackboard.x"
+    assert "declared differently" in diag.message
+
+
+def test_top_level_param_errors_name_the_param(tmp_path):
+    path = write(
+        tmp_path,
+        "p.yaml",
+        "tree: p\nparams:\n  n: {type: int, default: 1}\nroot:\n  check: {expr: n > 0}\n",
+    )
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(path), params={"nn": 2, "n": "x"}, skills=SKILLS)
+    messages = [d.message for d in info.value.diagnostics]
+    assert messages == [
+        "param of tree 'p': expected int, got str 'x'",
+        "tree 'p' has no param 'nn'",
+    ]
+    assert info.value.diagnostics[1].hint == "did you mean 'n'?"
+
+
+def test_find_tree_by_path_and_name(tmp_path):
+    path = write(tmp_path, "x.yaml", "tree: x\nroot: {check: {expr: 'true'}}\n")
+    assert find_tree(str(path)) == path
+    installed = list_trees()
+    for name, file in installed.items():
+        assert find_tree(name) == file and file.suffix in (".yaml", ".yml")
+    if installed:
+        name = next(iter(installed))
+        with pytest.raises(TreeLoadError, match=f"did you mean '{name}'"):
+            find_tree(name[:-1] + "x" if len(name) > 3 else name + "x")
+    with pytest.raises(TreeLoadError, match="unknown tree 'no_such_tree_at_all'"):
+        find_tree("no_such_tree_at_all")
+    with pytest.raises(TreeLoadError, match="no tree file 'missing/dir.yaml'"):
+        find_tree("missing/dir.yaml")
+
+
+def test_find_tree_works_from_any_directory(tmp_path, monkeypatch):
+    before = list_trees()
+    monkeypatch.chdir(tmp_path)
+    assert list_trees() == before
+
+
+def test_validate_files_is_empty_for_good_files(tmp_path):
+    path = write(tmp_path, "all.yaml", ALL_KINDS)
+    assert validate_files([str(path)], skills=SKILLS) == []
+
+
+def test_a_failing_skill_constructor_is_a_diagnostic(tmp_path):
+    class Boom(Wave):
+        def __init__(self, name, params):
+            raise RuntimeError("no arm free")
+
+    path = write(tmp_path, "b.yaml", "tree: b\nroot:\n  skill: {skill: boom}\n")
+    with pytest.raises(
+        TreeLoadError, match="skill 'boom' could not be created: RuntimeError: no arm free"
+    ):
+        load_tree(str(path), skills={"boom": Boom})
+
+
+def test_yaml_anchors_and_quoted_expression_columns(tmp_path):
+    path = write(
+        tmp_path,
+        "a.yaml",
+        """
+        tree: a
+        blackboard:
+          s: {type: str, default: null}
+        root:
+          sequence:
+            memory: true
+            children:
+              - &c {check: {expr: "s == 'x'"}}
+              - *c
+              - check: {expr: "s === 'x'"}
+        """,
+    )
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(path), skills=SKILLS)
+    (diag,) = info.value.diagnostics
+    # line 11 (leading blank line); the quote is at column 23, the third "=" at 23 + 1 + 4
+    assert (diag.line, diag.column) == (11, 28)
+    assert "unexpected character '='" in diag.message
+
+
+def test_committed_schema_is_fresh_and_covers_every_kind():
+    assert SCHEMA_PATH.read_text() == schema_text(), "run python -m tracer_bt.loader.jsonschema"
+    schema = json.loads(SCHEMA_PATH.read_text())
+    assert schema == generate_schema()
+    for kind, fields in NODE_KINDS.items():
+        properties = schema["$defs"][kind]["properties"][kind]["properties"]
+        assert set(properties) == set(fields)
+    assert schema["$defs"]["sequence"]["properties"]["sequence"]["required"] == [
+        "memory",
+        "children",
+    ]
+
+
+def test_ask_inside_a_gate_condition_runs_off_the_tick(tmp_path):
+    path = write(
+        tmp_path,
+        "g.yaml",
+        """
+        tree: g
+        blackboard:
+          hood: {type: str, default: null, enum: ["yes", "no"]}
+        root:
+          gate:
+            condition: {ask: {question: Is there a hood?, answers: ["yes", "no"], key: hood}}
+            branch: {check: {expr: hood == "yes"}}
+        """,
+    )
+    release = threading.Event()
+
+    class SlowVLM:
+        def ask(self, query):
+            release.wait(5)
+            return VLMAnswer("yes")
+
+    tree = load_tree(str(path), skills=SKILLS)
+    for node in tree.root.iterate():
+        node.setup(context=RunContext(vlm=SlowVLM()))
+    assert TickTracker().tick(tree.root) == R
+    assert tree.root.decision is None
+    release.set()
+    statuses, _ = run(tree.root, RunContext(vlm=SlowVLM()))
+    assert statuses[-1] == S and tree.root.decision == "accept"
