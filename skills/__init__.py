@@ -10,6 +10,7 @@ pixel per arm), :mod:`skills.targets` (pixel -> world -> top-down pose), :mod:`s
 :mod:`skills.motions` (the tick-driven motion sequence), :mod:`skills.overlay`.
 """
 
+from skills.grasp_move import GraspMove, Hang, Pull, PullOut
 from skills.pick_place import PickPlace
 
-__all__ = ["PickPlace"]
+__all__ = ["GraspMove", "Hang", "PickPlace", "Pull", "PullOut"]

@@ -21,6 +21,7 @@ from typing import Literal
 import numpy as np
 import py_trees
 
+from perception.oracle import AFFORDANCES
 from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from skills.planning import PickPlacePlan, plan_pick_place
 from skills.run_files import plan_image_path
@@ -28,14 +29,9 @@ from skills.targets import tcp_pose_above
 from tracer_bt.geometry import Pose
 from tracer_bt.skill import Skill, register_skill
 
-__all__ = ["PickPlace", "home_joints", "perceive"]
+__all__ = ["AFFORDANCES", "PickPlace", "home_joints", "missing_context", "perceive"]
 
 Status = py_trees.common.Status
-
-AFFORDANCES = (
-    "clip", "grasp_hat", "grasp_pantswaist", "grasp_shoulder", "grasp_sleeve", "grasp_strap",
-    "hang", "pick", "place", "pull", "pull_out", "put_center", "put_hem", "put_pantslegs", "roll",
-)  # fmt: skip
 
 
 def home_joints(skill: Skill) -> dict[str, list[float]]:
@@ -178,6 +174,8 @@ class PickPlace(Skill):
         record = {"node": self.name, "attempt": self.attempt, "pick": p.pick, "place": p.place}
         record.update(plan.to_dict())
         record["heat_peak"] = {a: round(float(h.max()), 3) for a, h in heats.items()}
+        # heatmaps as uint8 (0..255): the journal stores big arrays as .npy beside itself
+        record["heatmaps"] = {a: np.round(h * 255).astype(np.uint8) for a, h in heats.items()}
         image = plan_image_path(self.context, self.name, self.attempt)
         if image is not None:
             from skills.overlay import save_pick_place_overlay
@@ -200,9 +198,7 @@ class PickPlace(Skill):
         steps, poses = self._steps(plan)
         record["poses"] = {k: {a: v.to_dict() for a, v in d.items()} for k, d in poses.items()}
         self.context.record("pick_place_plan", **record)
-        py_trees.blackboard.Blackboard.set(
-            "/skills/last_plan", {"node": self.name, "heatmaps": heats, **record}
-        )
+        py_trees.blackboard.Blackboard.set("/skills/last_plan", {**record, "heatmaps": heats})
         self.sequence = MotionSequence(steps, on_step=self._on_step)
         if self.sequence.state is SequenceState.FAILED:
             self.fail(f"attempt {self.attempt}: {self.sequence.reason}")

@@ -1,4 +1,4 @@
-"""Where skills put their images in the run folder (``context.settings["run_dir"]``).
+"""Where skills put their images in the run folder (``settings["run_dir"]`` or the journal's).
 
 Names sort in the order the images were made (``heatmaps/003_cuffs-to-hem_a1.png``), so the
 folder reads as the story of the run.
@@ -15,10 +15,16 @@ __all__ = ["plan_image_path"]
 
 
 def plan_image_path(context: RunContext, node: str, attempt: int) -> Path | None:
-    """Next overlay path for ``node``'s ``attempt``, or ``None`` when the run has no folder."""
+    """Next overlay path for ``node``'s ``attempt``, or ``None`` when the run has no folder.
+
+    The folder is ``settings["run_dir"]``, else the journal's folder (the run folder).
+    """
     run_dir = context.settings.get("run_dir")
     if not run_dir:
-        return None
+        path = getattr(context.journal, "path", None)
+        if path is None:
+            return None
+        run_dir = Path(path).parent
     count = int(context.settings.get("_overlay_count", 0)) + 1
     context.settings["_overlay_count"] = count
     slug = re.sub(r"[^A-Za-z0-9]+", "-", node).strip("-").lower() or "skill"

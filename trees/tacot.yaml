@@ -72,7 +72,7 @@ root:
                                           - ask: {question: "Is the tissue pulled out?", answers: ["yes", "no"], key: tissue_pulled}
                                           - check: {expr: tissue_pulled == "yes"}
                                     act:
-                                      skill: {skill: pull_out, params: {affordance: pull_out}}
+                                      skill: {name: pull out the tip, skill: pull_out, params: {affordance: pull_out}}
                             - gate:
                                 name: curtains
                                 condition: category == "curtains"
@@ -88,7 +88,7 @@ root:
                                           - ask: {question: "Is the curtain pulled across?", answers: ["yes", "no"], key: curtains_pulled}
                                           - check: {expr: curtains_pulled == "yes"}
                                     act:
-                                      skill: {skill: pull, params: {affordance: pull}}
+                                      skill: {name: pull the edge, skill: pull, params: {affordance: pull}}
                             - gate:
                                 name: hangable (mask, hat, bag, socks)
                                 condition: category in ["mask", "hat", "bag", "socks"]
@@ -104,7 +104,7 @@ root:
                                           - ask: {question: "Is it lifted off the table, hanging?", answers: ["yes", "no"], key: lifted}
                                           - check: {expr: lifted == "yes"}
                                     act:
-                                      skill: {skill: hang, params: {affordance: hang}}
+                                      skill: {name: lift by the hang region, skill: hang, params: {affordance: hang}}
                             - gate:
                                 name: tie
                                 condition: category == "tie"
@@ -120,7 +120,7 @@ root:
                                           - ask: {question: "Is the tie rolled up?", answers: ["yes", "no"], key: rolled}
                                           - check: {expr: rolled == "yes"}
                                     act:
-                                      skill: {skill: pick_place, params: {pick: roll, place: clip, arm: auto}}
+                                      skill: {name: roll -> clip, skill: pick_place, params: {pick: roll, place: clip, arm: auto}}
                   - gate:
                       name: multi-step object
                       condition: category in multi_step
@@ -162,7 +162,7 @@ root:
                                                 - ask: {question: "Is the hood folded onto the body?", answers: ["yes", "no"], key: hood_folded}
                                                 - check: {expr: hood_folded == "yes"}
                                           act:
-                                            skill: {skill: pick_place, params: {pick: grasp_hat, place: put_center, arm: auto}}
+                                            skill: {name: grasp_hat -> put_center, skill: pick_place, params: {pick: grasp_hat, place: put_center, arm: auto}}
                                   - check: {name: no hood, expr: hood == "no"}
                             - layer:
                                 kind: attribute
@@ -196,7 +196,7 @@ root:
                                                                 - ask: {question: "Are the straps at the centre?", answers: ["yes", "no"], key: sleeves_at_center}
                                                                 - check: {expr: sleeves_at_center == "yes"}
                                                           act:
-                                                            skill: {skill: pick_place, params: {pick: grasp_strap, place: put_center, arm: $arms}}
+                                                            skill: {name: grasp_strap -> put_center, skill: pick_place, params: {pick: grasp_strap, place: put_center, arm: $arms}}
                                                   - gate:
                                                       name: short sleeves
                                                       condition: sleeve == "short"
@@ -211,7 +211,7 @@ root:
                                                                 - ask: {question: "Are the sleeves folded to the centre?", answers: ["yes", "no"], key: sleeves_at_center}
                                                                 - check: {expr: sleeves_at_center == "yes"}
                                                           act:
-                                                            skill: {skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms}}
+                                                            skill: {name: grasp_sleeve -> put_center, skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms}}
                                                   - gate:
                                                       name: long sleeves
                                                       condition: sleeve == "long"
@@ -226,7 +226,7 @@ root:
                                                                 - ask: {question: "Are the cuffs at the hem?", answers: ["yes", "no"], key: cuffs_at_hem}
                                                                 - check: {expr: cuffs_at_hem == "yes"}
                                                           act:
-                                                            skill: {skill: pick_place, params: {pick: grasp_sleeve, place: put_hem, arm: $arms}}
+                                                            skill: {name: grasp_sleeve -> put_hem, skill: pick_place, params: {pick: grasp_sleeve, place: put_hem, arm: $arms}}
                                   - gate:
                                       name: pants and shorts
                                       condition: category in ["pants", "shorts"]
@@ -254,7 +254,7 @@ root:
                                                                 - ask: {question: "Are the legs folded?", answers: ["yes", "no"], key: legs_folded}
                                                                 - check: {expr: legs_folded == "yes"}
                                                           act:
-                                                            skill: {skill: pick_place, params: {pick: pick, place: put_pantslegs, arm: $arms}}
+                                                            skill: {name: pick -> put_pantslegs, skill: pick_place, params: {pick: pick, place: put_pantslegs, arm: $arms}}
                                                   - check: {name: short legs, expr: leg == "short"}
                                   - check: {name: nothing to adapt (towel), expr: category == "towel"}
                             - layer:
@@ -276,7 +276,7 @@ root:
                                                 - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
                                                 - check: {expr: final_fold == "yes"}
                                           act:
-                                            skill: {skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms}}
+                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms}}
                                   - gate:
                                       name: pants and shorts
                                       condition: category in ["pants", "shorts"]
@@ -291,7 +291,7 @@ root:
                                                 - ask: {question: "Is it folded in half?", answers: ["yes", "no"], key: final_fold}
                                                 - check: {expr: final_fold == "yes"}
                                           act:
-                                            skill: {skill: pick_place, params: {pick: grasp_pantswaist, place: put_hem, arm: $arms}}
+                                            skill: {name: grasp_pantswaist -> put_hem, skill: pick_place, params: {pick: grasp_pantswaist, place: put_hem, arm: $arms}}
                                   - gate:
                                       name: towel
                                       condition: category == "towel"
@@ -306,4 +306,4 @@ root:
                                                 - ask: {question: "Is the towel folded in half?", answers: ["yes", "no"], key: final_fold}
                                                 - check: {expr: final_fold == "yes"}
                                           act:
-                                            skill: {skill: pick_place, params: {pick: pick, place: place, arm: $arms}}
+                                            skill: {name: pick -> place, skill: pick_place, params: {pick: pick, place: place, arm: $arms}}

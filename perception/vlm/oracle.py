@@ -15,6 +15,9 @@ from tracer_bt.protocols import VLMAnswer, VLMQuery
 __all__ = ["OracleVLM"]
 
 
+_ATTRIBUTES = ("category", "hood", "sleeve", "leg")
+
+
 class OracleVLM:
     """Answer each query by topic from ``session.world.fact``; ``factory(session)`` of the seam."""
 
@@ -33,16 +36,15 @@ class OracleVLM:
         Raises:
             VLMError: the world knows no such topic, or its fact is not an allowed answer.
         """
-        try:
-            fact = self.world.fact(query.topic)
-        except KeyError as exc:
-            known = tuple(getattr(self.world, "facts", lambda: ())())
+        fact = self.world.fact(query.topic)
+        if fact is None:
+            known = self._topics()
             hint = did_you_mean(query.topic, known)
             raise VLMError(
-                f"oracle VLM: the world states no fact {query.topic!r}"
-                f"{'; ' + hint if hint else ''}"
-                + (f" (known: {', '.join(known)})" if known else f" ({exc})")
-            ) from exc
+                f"oracle VLM: the world states no fact {query.topic!r} about its "
+                f"{self.world.object_name}{'; ' + hint if hint else ''}"
+                f" (known: {', '.join(known)})"
+            )
         answer = str(fact)
         if answer not in query.answers:
             raise VLMError(
@@ -50,3 +52,7 @@ class OracleVLM:
                 f"question's answers {list(query.answers)}"
             )
         return VLMAnswer(answer=answer, confidence=1.0, raw=f"oracle: {query.topic} = {answer}")
+
+    def _topics(self) -> tuple[str, ...]:
+        """Topics this world answers: the attributes and its measures."""
+        return _ATTRIBUTES + tuple(self.world.measures())

@@ -1,0 +1,193 @@
+"""Single-step primitives of the type layer: grasp one affordance region and move it.
+
+``pull_out`` (a tissue from its box: up), ``pull`` (a curtain along its rod: sideways) and
+``hang`` (a mask by its strap: up and held) are one motion pattern with different directions:
+perceive the affordance, grasp its region top-down with the arm on its side, move the TCP by a
+displacement in the world frame while checking the grasp, then release and go home, or keep
+holding (``hang``: the object hangs from the gripper).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import py_trees
+
+from skills.grasp_points import left_arm_image_side, pixels_per_arm
+from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
+from skills.pick_place import AFFORDANCES, home_joints, missing_context, perceive
+from skills.planning import choose_arm
+from skills.run_files import plan_image_path
+from skills.targets import pixel_to_world, tcp_pose_above
+from tracer_bt.errors import PerceptionError, SkillError, did_you_mean
+from tracer_bt.skill import Skill, register_skill
+
+__all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
+
+Status = py_trees.common.Status
+
+
+class GraspMove(Skill):
+    """Grasp the ``affordance`` region, move it by ``(dx, dy, dz)`` [m, world], maybe release."""
+
+    @dataclass
+    class Params:
+        """What to grasp and where to move it.
+
+        Attributes:
+            affordance: the grasp region's affordance.
+            arm: ``left``, ``right`` or ``auto`` (the arm on the region's side).
+            dx / dy / dz: TCP displacement while holding [m, world frame].
+            release: open the gripper at the end (``False``: keep holding).
+            threshold: heat threshold of a candidate region.
+            approach_height: TCP height above the grasp point before descending [m].
+            grasp_height: TCP height above the grasp point when closing [m].
+            settle_s: time to let the object settle after the release [s].
+        """
+
+        affordance: str = "pick"
+        arm: Literal["left", "right", "auto"] = "auto"
+        dx: float = 0.0
+        dy: float = 0.0
+        dz: float = 0.15
+        release: bool = True
+        threshold: float = 0.5
+        approach_height: float = 0.08
+        grasp_height: float = 0.0
+        settle_s: float = 0.4
+
+        def __post_init__(self) -> None:
+            if self.affordance not in AFFORDANCES:
+                hint = did_you_mean(self.affordance, AFFORDANCES)
+                raise SkillError(
+                    f"affordance {self.affordance!r} is not one of the 15"
+                    f"{'; ' + hint if hint else ''} (choose from: {', '.join(AFFORDANCES)})"
+                )
+
+    def __init__(self, name: str, params: Params | None = None):
+        super().__init__(name, params)
+        self.sequence: MotionSequence | None = None
+
+    def start(self) -> None:
+        self.sequence = None
+        reason = missing_context(self)
+        if reason:
+            self.fail(reason)
+            return
+        p = self.params
+        home = home_joints(self)
+        frame, heats = perceive(self, (p.affordance,))
+        heat = heats[p.affordance]
+        side = left_arm_image_side(frame.camera_in_world)
+        probe = pixels_per_arm(heat, ("left",), left_side=side, threshold=p.threshold)
+        record = {"node": self.name, "affordance": p.affordance, "heat_peak": float(heat.max())}
+        image = plan_image_path(self.context, self.name, 1)
+        if image is not None:
+            from skills.overlay import save_pick_place_overlay
+
+            save_pick_place_overlay(
+                image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, "")
+            )
+            record["overlay"] = str(image)
+        if not probe.ok:
+            self.context.record("grasp_move_plan", reason=probe.reason, **record)
+            self.fail(probe.reason)
+            return
+        try:
+            point = pixel_to_world(frame, probe.pixels["left"])
+        except PerceptionError as exc:
+            self.fail(str(exc))
+            return
+        arm = choose_arm(point) if p.arm == "auto" else p.arm
+        move = np.array([p.dx, p.dy, p.dz])
+        poses = {
+            "approach": tcp_pose_above(point, p.approach_height, min_z_m=0.004),
+            "grasp": tcp_pose_above(point, p.grasp_height, min_z_m=0.004),
+            "moved": tcp_pose_above(point + move, p.grasp_height, min_z_m=0.004),
+        }
+        record.update(
+            arm=arm,
+            pixel=list(probe.pixels["left"]),
+            point=[round(float(x), 4) for x in point],
+            poses={k: v.to_dict() for k, v in poses.items()},
+        )
+        self.context.record("grasp_move_plan", **record)
+        robot = self.context.robot
+
+        def held() -> str:
+            return "" if robot.state().arms[arm].holding else f"grasp lost ({arm}) while moving"
+
+        steps = [
+            Step("approach", lambda: robot.move_poses({arm: poses["approach"]})),
+            Step("descend", lambda: robot.move_poses({arm: poses["grasp"]}, linear=True)),
+            Step("close", lambda: AllHandles([robot.set_gripper(arm, True)])),
+            Step("move", lambda: robot.move_poses({arm: poses["moved"]}, linear=True), held),
+        ]
+        if p.release:
+            rise = tcp_pose_above(point + move, p.approach_height, min_z_m=0.004)
+            steps += [
+                Step("open", lambda: AllHandles([robot.set_gripper(arm, False)])),
+                Step("retreat", lambda: robot.move_poses({arm: rise}, linear=True)),
+                Step("home", lambda: robot.move_joints({arm: home[arm]})),
+                Step("settle", lambda: Wait(robot, p.settle_s)),
+            ]
+        self.sequence = MotionSequence(steps, on_step=self._on_step)
+
+    def _on_step(self, step: str) -> None:
+        self.context.record("motion_step", node=self.name, step=step)
+
+    def poll(self) -> Status:
+        seq = self.sequence
+        if seq is None:
+            return self.fail(self.reason or "no motion planned")
+        state = seq.poll()
+        if state is SequenceState.RUNNING:
+            self.feedback_message = seq.step
+            return Status.RUNNING
+        if state is SequenceState.DONE:
+            return Status.SUCCESS
+        return self.fail(seq.reason)
+
+    def halt(self) -> None:
+        if self.sequence is not None:
+            self.sequence.cancel()
+
+
+@register_skill("pull_out")
+class PullOut(GraspMove):
+    """Pull a sheet out of its holder (a tissue from its box): grasp ``pull_out``, lift 0.15 m."""
+
+    @dataclass
+    class Params(GraspMove.Params):
+        """``GraspMove.Params`` with the tissue's defaults."""
+
+        affordance: str = "pull_out"
+        dz: float = 0.15
+
+
+@register_skill("pull")
+class Pull(GraspMove):
+    """Pull an edge sideways (a curtain along its rod): grasp ``pull``, move 0.25 m along -y."""
+
+    @dataclass
+    class Params(GraspMove.Params):
+        """``GraspMove.Params`` with the curtain's defaults."""
+
+        affordance: str = "pull"
+        dy: float = -0.25
+        dz: float = 0.0
+
+
+@register_skill("hang")
+class Hang(GraspMove):
+    """Lift an object by its ``hang`` region and keep holding it, hanging from the gripper."""
+
+    @dataclass
+    class Params(GraspMove.Params):
+        """``GraspMove.Params`` with the hanging defaults."""
+
+        affordance: str = "hang"
+        dz: float = 0.20
+        release: bool = False
