@@ -28,7 +28,11 @@ class Wave(Skill):
 
     def poll(self):
         self.ticks += 1
-        return py_trees.common.Status.SUCCESS if self.ticks >= self.params.times else py_trees.common.Status.RUNNING
+        return (
+            py_trees.common.Status.SUCCESS
+            if self.ticks >= self.params.times
+            else py_trees.common.Status.RUNNING
+        )
 
 
 @register_skill("t_grasp")

@@ -37,6 +37,8 @@ def test_broken_file_reports_expected_diagnostics(name, monkeypatch):
 def test_validate_files_collects_every_file(monkeypatch):
     monkeypatch.chdir(CORPUS)
     found = validate_files(CASES, skills=SKILLS)
-    expected = sum(len((CORPUS / n).with_suffix(".expected").read_text().splitlines()) for n in CASES)
+    expected = sum(
+        len((CORPUS / n).with_suffix(".expected").read_text().splitlines()) for n in CASES
+    )
     assert len(found) == expected
     assert {d.file for d in found} >= set(CASES) - {"error_in_subtree.yaml", "include_cycle.yaml"}
