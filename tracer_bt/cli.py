@@ -256,18 +256,23 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_trees(args: argparse.Namespace) -> int:
+    import yaml
+
     from tracer_bt.loader import list_trees
 
-    trees = list(list_trees())
+    trees = list_trees()
     if not trees:
         print("no trees installed")
-    for item in trees:
-        if isinstance(item, str):
-            print(item)
-            continue
-        name = getattr(item, "name", str(item))
-        description = getattr(item, "description", "") or ""
-        print(f"{name:<24} {description}".rstrip())
+    for name, path in trees.items():
+        try:  # only the header fields: listing must not build (or import skills for) every tree
+            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        except (OSError, yaml.YAMLError):
+            data = {}
+        data = data if isinstance(data, dict) else {}
+        task = data.get("task") if isinstance(data.get("task"), dict) else {}
+        obj = f"[{task['object']}]" if task.get("object") else ""
+        description = " ".join(str(data.get("description", "")).split())
+        print(f"{name:<20} {obj:<16} {description}".rstrip())
     return EXIT_OK
 
 
