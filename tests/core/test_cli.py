@@ -1,0 +1,163 @@
+"""The command line: exit codes, clean messages for bad input, help, and halting on signals."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import tracer_bt.testing  # noqa: F401  (registers the test-double skills for in-process calls)
+from tracer_bt.cli import PLUGIN_VERBS, build_parser, main
+
+DATA = Path(__file__).parent / "data"
+SCRIPTED = str(DATA / "scripted_task.yaml")
+SLOW = str(DATA / "slow_task.yaml")
+
+
+def cli(*args, timeout=60):
+    """Run ``python -m tracer_bt`` in a fresh process (what a user's shell does)."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.run(
+        [sys.executable, "-m", "tracer_bt", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
+
+
+def test_every_verb_has_help_with_examples(capsys):
+    for verb in ("run", "show", "validate", "trees", "skills", "replay"):
+        with pytest.raises(SystemExit) as exit_info:
+            main([verb, "--help"])
+        assert exit_info.value.code == 0
+        out = capsys.readouterr().out
+        assert f"usage: tracer-bt {verb}" in out
+        if verb in ("run", "show", "validate", "replay", "skills"):
+            assert "examples:" in out
+
+
+def test_plugin_verbs_are_listed_only_when_their_module_exists():
+    help_text = build_parser([]).format_help()
+    for verb, (module, _) in PLUGIN_VERBS.items():
+        import importlib.util
+
+        try:
+            present = importlib.util.find_spec(module) is not None
+        except ImportError:
+            present = False
+        assert (verb in help_text) == present, verb
+
+
+def test_validate_clean_file_exits_0(capsys):
+    assert main(["validate", SCRIPTED]) == 0
+    assert "ok: 1 file(s) valid" in capsys.readouterr().out
+
+
+def test_validate_prints_every_error_of_every_file_and_exits_1(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "tree: bad\nroot:\n  sequence:\n    memory: true\n    children:\n"
+        "      - skill: {skill: scriptd}\n      - skill: {skill: scripted, params: {tiks: 2}}\n"
+    )
+    worse = tmp_path / "worse.yaml"
+    worse.write_text("tree: worse\nroot:\n  sequnce: {memory: true, children: []}\n")
+    assert main(["validate", str(bad), str(worse), SCRIPTED]) == 1
+    out = capsys.readouterr().out
+    assert "did you mean 'scripted'?" in out
+    assert "tiks" in out
+    assert "sequnce" in out
+    assert f"{bad}:6:" in out  # file:line of the unknown skill
+    assert "in 2 of 3 file(s)" in out
+
+
+def test_show_writes_formats_to_files(tmp_path, capsys):
+    out = tmp_path / "tree.xml"
+    assert main(["show", SCRIPTED, "--format", "xml", "-o", str(out)]) == 0
+    assert out.read_text().startswith(
+        '<?xml version="1.0" encoding="UTF-8"?>\n<root BTCPP_format="4"'
+    )
+    assert main(["show", SCRIPTED]) == 0
+    assert " |   `- [ ] towel?\n" in capsys.readouterr().out
+
+
+def test_bad_input_is_exit_2_with_a_clean_message_never_a_traceback():
+    unknown_tree = cli("show", "fold_hoodei")
+    assert unknown_tree.returncode == 2
+    assert "fold_hoodie" in unknown_tree.stderr  # did you mean
+    assert "Traceback" not in unknown_tree.stderr
+    unknown_backend = cli("run", SCRIPTED, "--backend", "mujocoo")
+    assert unknown_backend.returncode == 2
+    assert "unknown backend 'mujocoo'; did you mean 'mujoco'?" in unknown_backend.stderr
+    assert "Traceback" not in unknown_backend.stderr
+    missing_journal = cli("replay", "/nonexistent/run")
+    assert missing_journal.returncode == 2 and "no journal" in missing_journal.stderr
+    bad_option = cli("run", SCRIPTED, "--rate", "0", "--backend", "fake")
+    assert bad_option.returncode == 2 and "rate_hz must be > 0" in bad_option.stderr
+    bad_flag = cli("run", SCRIPTED, "--sed", "3")
+    assert bad_flag.returncode == 2 and "unrecognized arguments" in bad_flag.stderr
+
+
+def test_run_exit_codes_success_and_failure(tmp_path, capsys):
+    args = ["run", SCRIPTED, "--backend", "fake", "--vlm", "scripted", "--quiet"]
+    assert (
+        main([*args, "--run-dir", str(tmp_path / "ok"), "--set", "vlm_answers.category=towel"]) == 0
+    )
+    assert "scripted_task: SUCCESS" in capsys.readouterr().out
+    # a tissue is routed to "pull out", which never moves the arm: the measure fails -> 1
+    code = main([*args, "--run-dir", str(tmp_path / "no"), "--set", "vlm_answers.category=tissue"])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert "measure moved = 0 (threshold 0.5): FAIL" in out
+
+
+def test_skills_lists_parameters(capsys):
+    assert main(["skills", "fake_move"]) == 0
+    out = capsys.readouterr().out
+    assert "fake_move  (tracer_bt.testing.MoveJoints)" in out
+    assert "arm: Literal['left', 'right'] (default 'left')" in out
+    assert main(["skills", "fake_mov"]) == 2
+
+
+def _wait_for(path: Path, text: str, timeout: float = 20.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and text in path.read_text():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"{text!r} never appeared in {path}")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_halts_the_tree_and_brakes_the_robot(tmp_path, sig):
+    run_dir = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tracer_bt", "run", SLOW, "--backend", "fake", "--vlm", "scripted",
+         "--realtime", "--run-dir", str(run_dir)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    journal = run_dir / "journal.jsonl"
+    try:
+        _wait_for(journal, '"new":"RUNNING"')  # the 3 s motion has started
+        time.sleep(0.2)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "INTERRUPTED" in out and "Traceback" not in err
+    records = [json.loads(line) for line in journal.read_text().splitlines()]
+    kinds = [r.get("event") or r["type"] for r in records]
+    assert kinds.index("motion_cancelled") < kinds.index("halt") < kinds.index("robot_stopped")
+    halt = next(r for r in records if r["type"] == "halt")
+    assert "long move" in halt["running"]
+    assert ("SIGINT" if sig == signal.SIGINT else "SIGTERM") in halt["reason"]
+    cancelled = next(r for r in records if r.get("event") == "motion_cancelled")
+    assert 0.0 < cancelled["progress"] < 1.0
+    assert records[-1]["type"] == "summary" and records[-1]["exit_code"] == 130
