@@ -9,13 +9,12 @@ from robots.world.grasp import GraspOptions
 from robots.world.measures import MEASURES
 from robots.world.objects import OBJECTS
 from robots.world.regions import AFFORDANCES
-from robots.world.render import FrameRenderer
+from robots.world.render import render_frame
 from robots.world.textures import TEXTURES
 from robots.world.world import World, WorldOptions, make_world
 
 __all__ = [
     "AFFORDANCES",
-    "FrameRenderer",
     "GraspOptions",
     "MEASURES",
     "OBJECTS",
@@ -24,4 +23,5 @@ __all__ = [
     "WorldOptions",
     "fixture_spec",
     "make_world",
+    "render_frame",
 ]

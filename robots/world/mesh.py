@@ -27,7 +27,12 @@ class Mesh2D:
     def area(self) -> float:
         """Total area [m^2]."""
         a, b, c = (self.points[self.triangles[:, i]] for i in range(3))
-        return float(0.5 * np.abs(np.cross(b - a, c - a)).sum())
+        return float(0.5 * np.abs(_cross2(b - a, c - a)).sum())
+
+
+def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Z of the cross product of 2D vectors (..., 2)."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def polygon_area(polygon: np.ndarray) -> float:
@@ -120,10 +125,10 @@ def triangulate(rings: list[np.ndarray], spacing: float) -> Mesh2D:
     centroids = points[triangles].mean(axis=1)
     triangles = triangles[points_in_polygon(centroids, rings)]
     a, b, c = (points[triangles[:, i]] for i in range(3))
-    cross = np.cross(b - a, c - a)
+    cross = _cross2(b - a, c - a)
     triangles = triangles[np.abs(cross) > 1e-3 * spacing**2]
     flip = (
-        np.cross(
+        _cross2(
             points[triangles[:, 1]] - points[triangles[:, 0]],
             points[triangles[:, 2]] - points[triangles[:, 0]],
         )

@@ -194,6 +194,10 @@ class World:
             raise ValueError(f"unknown arm {arm!r}; arms: {', '.join(ARMS)}")
         return self.grasper.close(arm) if closed else self.grasper.open(arm)
 
+    def holding(self, arm: str) -> bool:
+        """Whether the arm holds cloth now (MujocoRobot reports it in ``ArmState.holding``)."""
+        return self.grasper is not None and bool(self.grasper.holding(arm))
+
     def after_step(self) -> None:
         """Slip checks after each ``mj_step``."""
         if self.grasper is not None:
