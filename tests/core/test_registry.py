@@ -1,0 +1,151 @@
+"""The skill registry: decorators, entry points naming modules or classes, broken plug-ins."""
+
+import sys
+import textwrap
+from dataclasses import dataclass
+
+import pytest
+
+import tracer_bt.registry as registry
+import tracer_bt.skill as skill_module
+from tracer_bt.errors import SkillError
+from tracer_bt.registry import PluginError, available_skills, get_skill, load_plugins, skill_info
+from tracer_bt.skill import Skill, register_skill
+
+
+@pytest.fixture
+def clean_registry(monkeypatch):
+    """Restore the process-wide registries after the test."""
+    monkeypatch.setattr(skill_module, "_REGISTRY", dict(skill_module._REGISTRY))
+    monkeypatch.setattr(registry, "_LOADED", dict(registry._LOADED))
+    monkeypatch.setattr(registry, "_SOURCES", dict(registry._SOURCES))
+    before = set(sys.modules)
+    yield
+    for name in set(sys.modules) - before:
+        if name.startswith("plug_"):
+            del sys.modules[name]
+
+
+def make_distribution(site, name, entry_points, modules):
+    """A real installed distribution (dist-info with entry_points.txt) in a sys.path folder."""
+    info = site / f"{name}-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
+    lines = "\n".join(f"{k} = {v}" for k, v in entry_points.items())
+    (info / "entry_points.txt").write_text(f"[tracer_bt.skills]\n{lines}\n")
+    for module, source in modules.items():
+        (site / f"{module}.py").write_text(textwrap.dedent(source))
+
+
+MODULE_PLUGIN = """
+    from dataclasses import dataclass
+    from tracer_bt.skill import Skill, register_skill
+
+    @register_skill("plug_wave")
+    class Wave(Skill):
+        '''Wave an arm a few times.
+
+        Longer text that skill_info leaves out.
+        '''
+
+        @dataclass
+        class Params:
+            times: int = 2
+            arm: str = "left"
+"""
+
+CLASS_PLUGIN = """
+    from tracer_bt.skill import Skill
+
+    class Nod(Skill):
+        '''Nod once.'''
+"""
+
+
+def test_decorated_skills_are_available(clean_registry):
+    @register_skill("t_reg_local")
+    class Local(Skill):
+        """A local skill."""
+
+    assert available_skills()["t_reg_local"] is Local
+    assert get_skill("t_reg_local") is Local
+
+
+def test_entry_points_naming_a_module_or_a_class_register_their_skills(
+    clean_registry, tmp_path, monkeypatch
+):
+    make_distribution(
+        tmp_path,
+        "plugdist",
+        {"waves": "plug_waves", "nod": "plug_nod:Nod"},
+        {"plug_waves": MODULE_PLUGIN, "plug_nod": CLASS_PLUGIN},
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    loaded = load_plugins()
+    assert loaded["waves"] == ("plug_wave",)
+    assert loaded["nod"] == ("nod",)  # an undecorated class takes the entry point's name
+    skills = available_skills()
+    assert skills["plug_wave"].__module__ == "plug_waves"
+    assert skills["nod"].skill_name == "nod"
+    info = skill_info(skills["plug_wave"])
+    assert info.doc == "Wave an arm a few times."
+    assert [(p.name, p.type, p.default, p.required) for p in info.params] == [
+        ("times", "int", 2, False),
+        ("arm", "str", "left", False),
+    ]
+    assert "entry point 'waves'" in info.source and "plugdist" in info.source
+    assert load_plugins() == loaded  # imported once
+
+
+def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypatch):
+    make_distribution(
+        tmp_path,
+        "brokendist",
+        {"broken": "plug_broken"},
+        {"plug_broken": "import not_a_real_module\n"},
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(PluginError) as info:
+        available_skills()
+    message = str(info.value)
+    assert "'broken'" in message and "brokendist" in message
+    assert "not_a_real_module" in message
+
+
+def test_an_entry_point_naming_a_non_skill_is_refused(clean_registry, tmp_path, monkeypatch):
+    make_distribution(tmp_path, "oddist", {"odd": "plug_odd:VALUE"}, {"plug_odd": "VALUE = 3\n"})
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(PluginError, match="expected a module or class"):
+        load_plugins()
+
+
+def test_unknown_skill_suggests_the_close_name(clean_registry):
+    @register_skill("t_reg_pick_place")
+    class PickPlace(Skill):
+        """Pick and place."""
+
+    with pytest.raises(SkillError, match="did you mean 't_reg_pick_place'"):
+        get_skill("t_reg_pick_plac")
+
+
+def test_required_params_are_marked(clean_registry):
+    @register_skill("t_reg_required")
+    class Needs(Skill):
+        """Needs an affordance."""
+
+        @dataclass
+        class Params:
+            affordance: str
+            speed: float = 0.5
+
+    info = skill_info(Needs)
+    assert info.params[0].required and info.params[0].default is None
+    assert not info.params[1].required and info.params[1].default == 0.5
+
+
+def test_overriding_stop_is_refused_with_a_pointer_to_halt():
+    with pytest.raises(SkillError, match="override halt"):
+
+        class Wrong(Skill):
+            def stop(self):
+                pass
