@@ -22,9 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from robots.camera import HAND_EYE_YAML, load_hand_eye
-from robots.cartesian import plan_linear
-from robots.kinematics import IKError, arm_kinematics
-from robots.limits import JointLimits, arm_limits, cell_limits
+from robots.handles import Handle, failed
+from robots.kinematics import arm_kinematics
 from robots.models import (
     ARMS,
     GRIPPER_MAX_OPENING,
@@ -34,9 +33,8 @@ from robots.models import (
     gripper_actuator,
     tcp_site,
 )
+from robots.motion import MotionStreamer
 from robots.mujoco.camera import MujocoCamera, camera_in_world
-from robots.mujoco.handles import Handle, failed
-from robots.trajectory import Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
@@ -45,15 +43,6 @@ __all__ = ["MujocoRobot"]
 
 _GRIPPER_TIMEOUT_S = 1.0  # a gripper that has not settled by then is blocked by something
 _GRIPPER_SETTLE_SPEED = 2e-3  # [m/s] finger opening speed under which it counts as stopped
-
-
-@dataclass
-class _Motion:
-    arms: tuple[str, ...]
-    segment: Segment
-    start: float  # simulated time [s]
-    handle: Handle
-    brake: bool = False
 
 
 @dataclass
@@ -115,15 +104,13 @@ class MujocoRobot:
         }
         self._act = {a: model.actuator(gripper_actuator(a)).id for a in ARMS}
         self._site = {a: model.site(tcp_site(a)).id for a in ARMS}
-        self._limits = {a: arm_limits(a) for a in ARMS}
-        self._hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
-        self._motions: list[_Motion] = []
+        hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
+        self.motion = MotionStreamer(hold, self.dt, clock=lambda: float(self.data.time))
         self._grippers: dict[str, _GripperCommand] = {}
         self._closed = {
             a: bool(self.data.ctrl[self._act[a]] < GRIPPER_MAX_OPENING / 2) for a in ARMS
         }
         self._faults: list[str] = []
-        self._stop_waits: list[tuple[Handle, list[_Motion]]] = []
         self._hooks = list(hooks)
         self._camera_size = camera_size
         self._camera: MujocoCamera | None = None
@@ -145,7 +132,7 @@ class MujocoRobot:
         # still hold the pre-step kinematics.
         arms = {}
         for a in ARMS:
-            q, dq, _ = self._arm_state(a)
+            q, dq, _ = self.motion.sample(a)
             tcp = arm_kinematics(a).fk(q)
             arms[a] = ArmState(q, dq, tcp, self.gripper_opening(a), self._holding(a))
         return RobotState(self.time, arms, tuple(self._faults))
@@ -164,54 +151,16 @@ class MujocoRobot:
                 return bool(fn(arm))
         return self._closed[arm] and self.gripper_opening(arm) > 0.002
 
-    def _arm_state(self, arm: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Commanded (q, dq, ddq) of an arm now: from its motion if one runs, else the hold."""
-        for m in self._motions:
-            if arm in m.arms:
-                q, dq, ddq = m.segment.at(self.time - m.start)
-                i = m.arms.index(arm) * 6
-                return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
-        return self._hold[arm].copy(), np.zeros(6), np.zeros(6)
-
     # ------------------------------------------------------------------ commands
     def move_joints(self, targets: Mapping[str, Sequence[float]]) -> Handle:
         """Time-synchronised Ruckig motion of the named arms to joint targets [rad]."""
-        try:
-            arms = self._check_targets(targets)
-            start = [self._arm_state(a) for a in arms]
-            seg = plan_joint_motion(
-                np.concatenate([s[0] for s in start]),
-                np.concatenate([np.asarray(targets[a], dtype=float) for a in arms]),
-                self._stack_limits(arms),
-                start_dq=np.concatenate([s[1] for s in start]),
-                start_ddq=np.concatenate([s[2] for s in start]),
-            )
-        except RobotError as e:
-            return failed("move_joints", str(e))
-        return self._start(arms, seg, "move_joints")
+        return self.motion.move_joints(targets)
 
     def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
         """Move the named arms' TCPs to world poses: IK seeded from the current joints, then
         a joint-space Ruckig motion, or a straight TCP line when ``linear`` (arms at rest).
         """
-        try:
-            arms = self._check_targets(targets)
-            if linear:
-                moving = [a for a in arms if np.abs(self._arm_state(a)[1]).max() > 1e-6]
-                if moving:
-                    raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
-                start = {a: self._arm_state(a)[0] for a in arms}
-                seg = plan_linear(start, {a: targets[a] for a in arms}, self.dt)
-                return self._start(arms, seg, "move_poses(linear)")
-            goals = {}
-            for a in arms:
-                seed = self._arm_state(a)[0]
-                goals[a] = arm_kinematics(a).solve(targets[a], seed).q
-        except IKError as e:
-            return failed("move_poses", f"{e} [{e.reason}]")
-        except RobotError as e:
-            return failed("move_poses", str(e))
-        return self.move_joints(goals)
+        return self.motion.move_poses(targets, linear=linear)
 
     def set_gripper(self, arm: str, close: bool) -> Handle:
         """Close (opening 0) or open (0.08 m) a gripper; done once the fingers stop."""
@@ -233,70 +182,7 @@ class MujocoRobot:
 
     def stop(self) -> Handle:
         """Brake every moving arm to rest (jerk-limited); done when all stand still."""
-        for m in [m for m in self._motions if not m.brake]:
-            m.handle.cancel()
-        braking = list(self._motions)
-        left = max((m.segment.duration - (self.time - m.start) for m in braking), default=0.0)
-        handle = Handle("stop", left)
-        if braking:
-            self._stop_waits.append((handle, braking))
-        else:
-            handle.finish()
-        return handle
-
-    def _check_targets(self, targets: Mapping[str, object]) -> tuple[str, ...]:
-        if not targets:
-            raise RobotError(f"no targets given; name one or more of {list(ARMS)}")
-        for a in targets:
-            check_arm(a)
-        if self._faults:
-            raise RobotError(f"robot is in fault: {self._faults[-1]}")
-        return tuple(a for a in ARMS if a in targets)
-
-    def _stack_limits(self, arms: tuple[str, ...]) -> JointLimits:
-        return cell_limits(arms) if len(arms) > 1 else self._limits[arms[0]]
-
-    def _start(self, arms: tuple[str, ...], seg: Segment, what: str) -> Handle:
-        # Older motions on these arms are superseded; their other arms brake to rest.
-        for m in [m for m in self._motions if set(m.arms) & set(arms)]:
-            rest = tuple(a for a in m.arms if a not in arms)
-            state = self._sample(m)
-            self._motions.remove(m)
-            if not m.brake:
-                m.handle.finish("superseded by a new motion command")
-            if rest:
-                self._begin_brake(rest, state, Handle("brake", 0.0))
-        motion = _Motion(arms, seg, self.time, Handle(what, seg.duration))
-        motion.handle._on_cancel = lambda _h, m=motion: self._cancel(m)
-        self._motions.append(motion)
-        return motion.handle
-
-    def _sample(self, m: _Motion) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """{arm: (q, dq, ddq)} of a motion at the current time."""
-        q, dq, ddq = m.segment.at(self.time - m.start)
-        return {
-            a: (q[6 * k : 6 * k + 6], dq[6 * k : 6 * k + 6], ddq[6 * k : 6 * k + 6])
-            for k, a in enumerate(m.arms)
-        }
-
-    def _cancel(self, m: _Motion) -> None:
-        if m in self._motions:
-            state = self._sample(m)
-            self._motions.remove(m)
-            self._begin_brake(m.arms, state, m.handle)
-        else:
-            m.handle.finish()
-
-    def _begin_brake(self, arms: tuple[str, ...], state: Mapping, handle: Handle) -> None:
-        """Replace the arms' motion by a Ruckig brake from ``state`` to rest, ending ``handle``."""
-        seg = plan_brake(
-            np.concatenate([state[a][0] for a in arms]),
-            np.concatenate([state[a][1] for a in arms]),
-            np.concatenate([state[a][2] for a in arms]),
-            self._stack_limits(arms),
-        )
-        handle.duration = handle.elapsed + seg.duration
-        self._motions.append(_Motion(arms, seg, self.time, handle, brake=True))
+        return self.motion.stop()
 
     # ------------------------------------------------------------------ time
     def spin(self, dt: float) -> None:
@@ -315,34 +201,18 @@ class MujocoRobot:
     def step(self) -> None:
         """One physics step: write the arms' samples, ``mj_step``, advance commands, hooks."""
         mj, d = self._mj, self.data
-        t = self.time
         for a in ARMS:
-            q, dq, _ = self._arm_state(a)
+            q, dq, _ = self.motion.sample(a)
             d.qpos[self._qadr[a]] = q
             d.qvel[self._dadr[a]] = dq
         mj.mj_step(self.model, d)
-        self._advance_motions(t + self.dt)
+        self.motion.advance(self.dt)
         self._advance_grippers()
         self._check_physics()
         for h in self._hooks:
             h.after_step()
         for r in self._recorders:
             r.after_step(self)
-
-    def _advance_motions(self, now: float) -> None:
-        for m in list(self._motions):
-            m.handle.elapsed += self.dt
-            if now - m.start >= m.segment.duration - 1e-9:
-                q, _, _ = m.segment.at(m.segment.duration)
-                for k, a in enumerate(m.arms):
-                    self._hold[a] = q[6 * k : 6 * k + 6].copy()
-                self._motions.remove(m)
-                m.handle.finish()
-        for handle, braking in list(self._stop_waits):
-            handle.elapsed += self.dt
-            if all(b not in self._motions for b in braking):
-                handle.finish()
-                self._stop_waits.remove((handle, braking))
 
     def _advance_grippers(self) -> None:
         for arm, cmd in list(self._grippers.items()):
@@ -366,10 +236,10 @@ class MujocoRobot:
 
     def _check_physics(self) -> None:
         if not np.all(np.isfinite(self.data.qpos)):
-            self._faults.append(f"physics diverged at t={self.time:.3f} s (non-finite qpos)")
-            for m in list(self._motions):
-                self._motions.remove(m)
-                m.handle.finish("physics diverged")
+            fault = f"physics diverged at t={self.time:.3f} s (non-finite qpos)"
+            self._faults.append(fault)
+            self.motion.refusal = fault
+            self.motion.abort(fault)
 
     # ------------------------------------------------------------------ camera
     def camera(self) -> CameraFrame:

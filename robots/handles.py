@@ -1,7 +1,7 @@
-"""Motion handles of the MuJoCo backend: polled, never blocking (tracer_bt.protocols.MotionHandle).
+"""Motion handles: polled, never blocking (tracer_bt.protocols.MotionHandle).
 
-A handle only holds the status of one command; the robot advances it as simulated time passes
-(inside ``spin``), so ``done`` and ``progress`` are in simulated time and a run is deterministic.
+A handle only holds the status of one command; its backend advances it as the backend's time
+passes (MuJoCo: simulated time inside ``spin``, so a run is deterministic; ABB: the EGM cycle).
 """
 
 from __future__ import annotations

@@ -1,0 +1,231 @@
+"""Arm motions in flight, shared by every backend: plan, supersede, brake, sample, finish.
+
+A backend owns the clock and asks ``MotionStreamer.sample(arm, t)`` for each arm's setpoint
+(q, dq, ddq) at its cycle. Commands become segments (robots.trajectory, robots.cartesian) that
+start at the arms' current setpoint state, so a new command while moving blends from the
+current velocity and acceleration. Rules: a command for arms that are already moving supersedes
+their motion (its handle ends with an error; arms of that motion not in the new command brake);
+``cancel`` and ``stop`` brake with Ruckig to rest; a handle ends when its arms stand still.
+MujocoRobot drives it with simulated time, AbbRobot with the EGM cycle on the wall clock.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.cartesian import plan_linear
+from robots.handles import Handle, failed
+from robots.kinematics import IKError, arm_kinematics
+from robots.limits import JointLimits, arm_limits, cell_limits
+from robots.models import ARMS, check_arm
+from robots.trajectory import Segment, plan_brake, plan_joint_motion
+from tracer_bt.errors import RobotError
+from tracer_bt.geometry import Pose
+
+__all__ = ["MotionStreamer"]
+
+State = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+@dataclass
+class _Motion:
+    arms: tuple[str, ...]
+    segment: Segment
+    start: float  # backend time [s]
+    handle: Handle
+    brake: bool = False
+
+
+class MotionStreamer:
+    """Setpoints of both arms over time; backends call ``sample`` and ``advance``.
+
+    Thread-safe: the ABB backend samples on its EGM thread while commands come from the tick.
+
+    Args:
+        hold: joints (6,) [rad] each arm stands at initially.
+        cycle_s: the backend's cycle [s] (linear moves are sampled at it).
+        clock: the backend's time [s] (simulated or monotonic wall time).
+    """
+
+    def __init__(self, hold: Mapping[str, np.ndarray], cycle_s: float, clock: Callable[[], float]):
+        self.cycle_s = float(cycle_s)
+        self.clock = clock
+        self.lock = threading.RLock()
+        self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
+        self._limits = {a: arm_limits(a) for a in ARMS}
+        self._motions: list[_Motion] = []
+        self._stop_waits: list[tuple[Handle, list[_Motion]]] = []
+        self.refusal: str | None = None  # when set, every new command fails with it (a fault)
+
+    # ------------------------------------------------------------------ queries
+    def sample(self, arm: str, now: float | None = None) -> State:
+        """Setpoint (q, dq, ddq), each (6,), of ``arm`` at time ``now`` [s] (default: the clock)."""
+        with self.lock:
+            now = self.clock() if now is None else now
+            for m in self._motions:
+                if arm in m.arms:
+                    q, dq, ddq = m.segment.at(now - m.start)
+                    i = m.arms.index(arm) * 6
+                    return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
+            return self._hold[arm].copy(), np.zeros(6), np.zeros(6)
+
+    def moving(self, arm: str) -> bool:
+        """Whether a motion (or brake) of ``arm`` is in flight."""
+        return any(arm in m.arms for m in self._motions)
+
+    # ------------------------------------------------------------------ commands
+    def move_joints(self, targets: Mapping[str, Sequence[float]]) -> Handle:
+        """Time-synchronised Ruckig motion of the named arms to joint targets [rad]."""
+        with self.lock:
+            return self._move_joints(targets, self.clock())
+
+    def _move_joints(self, targets: Mapping[str, Sequence[float]], now: float) -> Handle:
+        try:
+            arms = self._check(targets)
+            start = [self.sample(a, now) for a in arms]
+            seg = plan_joint_motion(
+                np.concatenate([s[0] for s in start]),
+                np.concatenate([np.asarray(targets[a], dtype=float) for a in arms]),
+                self.limits(arms),
+                start_dq=np.concatenate([s[1] for s in start]),
+                start_ddq=np.concatenate([s[2] for s in start]),
+            )
+        except RobotError as e:
+            return failed("move_joints", str(e))
+        return self._start(arms, seg, "move_joints", now)
+
+    def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
+        """TCP targets in world: IK seeded from the current setpoint, then a joint motion; or a
+        straight TCP line sampled at the cycle when ``linear`` (the arms must be at rest).
+        """
+        with self.lock:
+            return self._move_poses(targets, self.clock(), linear)
+
+    def _move_poses(self, targets: Mapping[str, Pose], now: float, linear: bool) -> Handle:
+        try:
+            arms = self._check(targets)
+            if linear:
+                moving = [a for a in arms if np.abs(self.sample(a, now)[1]).max() > 1e-6]
+                if moving:
+                    raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
+                start = {a: self.sample(a, now)[0] for a in arms}
+                seg = plan_linear(start, {a: targets[a] for a in arms}, self.cycle_s)
+                return self._start(arms, seg, "move_poses(linear)", now)
+            goals = {a: arm_kinematics(a).solve(targets[a], self.sample(a, now)[0]).q for a in arms}
+        except IKError as e:
+            return failed("move_poses", f"{e} [{e.reason}]")
+        except RobotError as e:
+            return failed("move_poses", str(e))
+        return self._move_joints(goals, now)
+
+    def stop(self) -> Handle:
+        """Brake every moving arm to rest; the handle ends when all stand still."""
+        with self.lock:
+            return self._stop(self.clock())
+
+    def _stop(self, now: float) -> Handle:
+        for m in [m for m in self._motions if not m.brake]:
+            m.handle.cancel()  # -> _cancel: brake from the current setpoint
+        braking = list(self._motions)
+        left = max((m.segment.duration - (now - m.start) for m in braking), default=0.0)
+        handle = Handle("stop", left)
+        if braking:
+            self._stop_waits.append((handle, braking))
+        else:
+            handle.finish()
+        return handle
+
+    def abort(self, reason: str) -> None:
+        """End every motion with ``reason``, holding each arm where its setpoint is now."""
+        with self.lock:
+            self._abort(reason, self.clock())
+
+    def _abort(self, reason: str, now: float) -> None:
+        for m in list(self._motions):
+            for a in m.arms:
+                self._hold[a] = self.sample(a, now)[0]
+            self._motions.remove(m)
+            m.handle.finish(reason)
+        for handle, _ in self._stop_waits:
+            handle.finish(reason)
+        self._stop_waits.clear()
+
+    def limits(self, arms: tuple[str, ...]) -> JointLimits:
+        """Planning limits of the named arms stacked (6 or 12 joints)."""
+        return cell_limits(arms) if len(arms) > 1 else self._limits[arms[0]]
+
+    # ------------------------------------------------------------------ time
+    def advance(self, dt: float) -> None:
+        """Account ``dt`` [s] of elapsed time up to the clock's now: progress, ended motions."""
+        with self.lock:
+            self._advance(self.clock(), dt)
+
+    def _advance(self, now: float, dt: float) -> None:
+        for m in list(self._motions):
+            m.handle.elapsed += dt
+            if now - m.start >= m.segment.duration - 1e-9:
+                q, _, _ = m.segment.at(m.segment.duration)
+                for k, a in enumerate(m.arms):
+                    self._hold[a] = q[6 * k : 6 * k + 6].copy()
+                self._motions.remove(m)
+                m.handle.finish()
+        for handle, braking in list(self._stop_waits):
+            handle.elapsed += dt
+            if all(b not in self._motions for b in braking):
+                handle.finish()
+                self._stop_waits.remove((handle, braking))
+
+    # ------------------------------------------------------------------ internals
+    def _check(self, targets: Mapping[str, object]) -> tuple[str, ...]:
+        if not targets:
+            raise RobotError(f"no targets given; name one or more of {list(ARMS)}")
+        for a in targets:
+            check_arm(a)
+        if self.refusal:
+            raise RobotError(f"robot is in fault: {self.refusal}")
+        return tuple(a for a in ARMS if a in targets)
+
+    def _start(self, arms: tuple[str, ...], seg: Segment, what: str, now: float) -> Handle:
+        for m in [m for m in self._motions if set(m.arms) & set(arms)]:
+            rest = tuple(a for a in m.arms if a not in arms)
+            state = self._states(m, now)
+            self._motions.remove(m)
+            if not m.brake:
+                m.handle.finish("superseded by a new motion command")
+            if rest:
+                self._begin_brake(rest, state, Handle("brake", 0.0), now)
+        motion = _Motion(arms, seg, now, Handle(what, seg.duration))
+        motion.handle._on_cancel = lambda _h, m=motion: self._cancel(m)
+        self._motions.append(motion)
+        return motion.handle
+
+    def _states(self, m: _Motion, now: float) -> dict[str, State]:
+        q, dq, ddq = m.segment.at(now - m.start)
+        return {
+            a: (q[6 * k : 6 * k + 6], dq[6 * k : 6 * k + 6], ddq[6 * k : 6 * k + 6])
+            for k, a in enumerate(m.arms)
+        }
+
+    def _cancel(self, m: _Motion) -> None:
+        with self.lock:
+            if m not in self._motions:
+                m.handle.finish()
+                return
+            now = self.clock()
+            state = self._states(m, now)
+            self._motions.remove(m)
+            self._begin_brake(m.arms, state, m.handle, now)
+
+    def _begin_brake(self, arms, state: Mapping[str, State], handle: Handle, now: float) -> None:
+        seg = plan_brake(
+            np.concatenate([state[a][0] for a in arms]),
+            np.concatenate([state[a][1] for a in arms]),
+            np.concatenate([state[a][2] for a in arms]),
+            self.limits(arms),
+        )
+        handle.duration = handle.elapsed + seg.duration
+        self._motions.append(_Motion(arms, seg, now, handle, brake=True))
