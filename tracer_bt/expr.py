@@ -264,6 +264,21 @@ def _compare(op: str, left: Getter, right: Getter, null_literal: bool) -> Getter
     return ordered
 
 
+def _compare_to_literal(op: str, left: Getter, value: Any) -> Getter | None:
+    """The common ``key OP literal`` with the literal folded in (one call less per tick)."""
+    if value is None:
+        return None  # explicit null tests: the general path
+    if op == "==":
+        return lambda: (a := left()) is not None and a == value
+    if op == "!=":
+        return lambda: (a := left()) is not None and a != value
+    if op in ("in", "not in") and isinstance(value, tuple):
+        if op == "in":
+            return lambda: (a := left()) is not None and a in value
+        return lambda: (a := left()) is not None and a not in value
+    return None
+
+
 @dataclass(frozen=True)
 class Expression:
     """A parsed expression: its source, the names it reads (with offsets) and its AST."""
@@ -299,6 +314,10 @@ class Expression:
                 return lambda: bool(a()) and bool(b())
             return lambda: bool(a()) or bool(b())
         _, op, left, right = node
+        if right[0] == "lit" and left[0] != "lit":
+            fast = _compare_to_literal(op, self._compile(left, lookup), right[1])
+            if fast is not None:
+                return fast
         null_literal = ("lit", None) in (left, right)
         return _compare(op, self._compile(left, lookup), self._compile(right, lookup), null_literal)
 
