@@ -54,7 +54,8 @@ def tree_yaml(nodes: int = 1000) -> str:
         for i in range(GROUP_LEAVES):
             if i % 2:
                 lines.append(
-                    f"                  - skill: {{name: s{i}, skill: bench_succeed, params: {{label: l{i}}}}}"
+                    "                  - skill: "
+                    f"{{name: s{i}, skill: bench_succeed, params: {{label: l{i}}}}}"
                 )
             else:
                 expr = "x == 1" if i % 4 == 0 else 'mode in ["a", "b"]'

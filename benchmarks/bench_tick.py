@@ -77,11 +77,13 @@ def main() -> int:
     print(f"\n{'variant':<18}{'nodes':>7}{'tick ms':>10}{'us/node':>9}")
     for name in variants:
         print(
-            f"{name:<18}{sizes[name]:>7}{median[name] * 1e3:>10.3f}{result['us_per_node'][name]:>9.3f}"
+            f"{name:<18}{sizes[name]:>7}{median[name] * 1e3:>10.3f}"
+            f"{result['us_per_node'][name]:>9.3f}"
         )
     verdict = "PASS" if result["passed"] else "FAIL"
     print(
-        f"yaml/py_trees {ratio:.3f}, yaml/closure-checks {ratio_closure:.3f} (target <= {TARGET}): {verdict}"
+        f"yaml/py_trees {ratio:.3f}, yaml/closure-checks {ratio_closure:.3f} "
+        f"(target <= {TARGET}): {verdict}"
     )
     return 0 if result["passed"] else 1
 
