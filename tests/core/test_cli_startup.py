@@ -1,0 +1,45 @@
+"""``validate`` and ``show`` stay light: no torch, mujoco, pinocchio, ruckig or cv2 at import.
+
+Timing is measured by benchmarks/bench_startup.py; this checks the cause of slowness instead.
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+DATA = Path(__file__).parent / "data"
+HEAVY = ("torch", "mujoco", "pinocchio", "ruckig", "cv2")
+
+PROBE = """
+import json, sys, io, contextlib
+import tracer_bt.testing
+from tracer_bt.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    codes = [main(["validate", sys.argv[1]]), main(["show", sys.argv[1], "--format", "xml"])]
+heavy = [m for m in {heavy!r} if m in sys.modules]
+print(json.dumps({{"codes": codes, "heavy": heavy}}))
+"""
+
+
+def test_validate_and_show_import_no_heavy_library():
+    probe = PROBE.format(heavy=HEAVY)
+    out = subprocess.run(
+        [sys.executable, "-c", probe, str(DATA / "scripted_task.yaml")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    )
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    assert result["codes"] == [0, 0]
+    assert result["heavy"] == [], f"imported at validate/show time: {result['heavy']}"
+
+
+def test_importing_the_runtime_modules_is_light():
+    modules = (
+        "tracer_bt.cli, tracer_bt.runner, tracer_bt.journal, tracer_bt.replay, tracer_bt.render"
+    )
+    code = f"import sys, {modules}; print([m for m in {HEAVY!r} if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,42 @@
+"""Every name a package face exports in ``__all__`` exists (no stale exports).
+
+Walks tracer_bt (every module) and the package faces of skills, robots and perception that
+exist in this checkout.
+"""
+
+import importlib
+import pkgutil
+
+import pytest
+
+ROOTS = ("tracer_bt", "skills", "robots", "perception")
+
+
+def _faces():
+    found = []
+    for root in ROOTS:
+        try:
+            package = importlib.import_module(root)
+        except ImportError:
+            continue
+        found.append(root)
+        for info in pkgutil.walk_packages(package.__path__, prefix=f"{root}."):
+            if info.ispkg or root == "tracer_bt":
+                if info.name == "tracer_bt.__main__":
+                    continue  # running it is the CLI
+                found.append(info.name)
+    return found
+
+
+@pytest.mark.parametrize("name", _faces())
+def test_every_exported_name_exists(name):
+    module = importlib.import_module(name)
+    exported = getattr(module, "__all__", None)
+    if exported is None:
+        is_package = importlib.util.find_spec(name).submodule_search_locations is not None
+        if name.startswith("tracer_bt") and is_package:
+            pytest.fail(f"package {name} has no __all__")
+        pytest.skip(f"{name} declares no __all__ (nothing exported to check)")
+    assert len(set(exported)) == len(exported), f"{name}.__all__ lists a name twice"
+    missing = [n for n in exported if not hasattr(module, n)]
+    assert not missing, f"{name}.__all__ names missing attributes: {missing}"
