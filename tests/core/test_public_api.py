@@ -5,6 +5,7 @@ exist in this checkout.
 """
 
 import importlib
+import importlib.util
 import pkgutil
 
 import pytest
