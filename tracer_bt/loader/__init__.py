@@ -6,9 +6,10 @@ docs/trees.md, type-checks skill params and expressions, inlines subtrees and re
 holding all of them (file:line:column, key path, expected, hint).
 """
 
-from tracer_bt.loader.load import LoadedTree, TaskInfo, default_skills, load_tree, validate_files
+from tracer_bt.loader.load import LoadedTree, TaskInfo, load_tree, validate_files
 from tracer_bt.loader.resolve import find_tree, list_trees
 from tracer_bt.loader.schema import NODE_KINDS
+from tracer_bt.loader.skills import default_skills
 from tracer_bt.loader.tree_file import OBJECTS
 
 __all__ = [

@@ -15,16 +15,16 @@ import py_trees
 
 from tracer_bt.blackboard import TypedBlackboard
 from tracer_bt.errors import did_you_mean
-from tracer_bt.expr import CONSTANTS, ExprError, parse
 from tracer_bt.loader.diagnostics import Collector
+from tracer_bt.loader.expressions import compile_check
 from tracer_bt.loader.fields import MISSING, describe, read_fields
-from tracer_bt.loader.params import build_params
 from tracer_bt.loader.resolve import resolve_subtree
 from tracer_bt.loader.schema import NODE_KINDS
 from tracer_bt.loader.scope import Scope
+from tracer_bt.loader.skills import build_skill
 from tracer_bt.loader.yamlpos import Mark, YMap
 from tracer_bt.skill import Skill
-from tracer_bt.tacot import Ask, Check, Feedback, Gate, make_layer
+from tracer_bt.tacot import Ask, Feedback, Gate, make_layer
 
 __all__ = ["NodeBuilder"]
 
@@ -149,7 +149,9 @@ class NodeBuilder:
         if value is MISSING:
             return None
         if isinstance(value, str):
-            return self._check_of(value, body.marks[field], f"{path}.{field}", scope, None)
+            return compile_check(
+                value, body.marks[field], f"{path}.{field}", scope, self.board, self.out
+            )
         if isinstance(value, YMap):
             return self.node(value, body.marks[field], f"{path}.{field}", scope)
         self.out.error(
@@ -159,65 +161,18 @@ class NodeBuilder:
         )
         return None
 
-    def _check_of(
-        self, source: str, mark: Mark, path: str, scope: Scope, name: str | None
-    ) -> Check | None:
-        try:
-            expression = parse(source)
-        except ExprError as exc:
-            self.out.error(
-                self._at(mark, exc.offset),
-                path,
-                f"bad expression {source!r}: {exc.message}",
-                exc.hint,
-            )
-            return None
-        getters = {}
-        for ident, offset in expression.names.items():
-            if ident in scope.keys:
-                getters[ident] = self.board.getter(ident)
-            elif ident in scope.params:
-                getters[ident] = (lambda v: lambda: v)(scope.params[ident])
-            elif ident in CONSTANTS:
-                getters[ident] = (lambda v: lambda: v)(CONSTANTS[ident])
-            else:
-                known = [*scope.keys, *scope.params, *CONSTANTS]
-                hint = (
-                    did_you_mean(ident, known)
-                    or f"declare it under 'blackboard:'; known names: {', '.join(known)}"
-                )
-                self.out.error(
-                    self._at(mark, offset),
-                    path,
-                    f"unknown name {ident!r} in expression {source!r}",
-                    hint,
-                )
-        if len(getters) != len(expression.names):
-            return None
-        return Check(name or source, source, expression.compile(getters.__getitem__))
-
-    @staticmethod
-    def _at(mark: Mark, offset: int) -> Mark:
-        """The mark of character ``offset`` inside a one-line scalar."""
-        quote = 1 if mark.style in ("'", '"') else 0
-        return Mark(mark.line, mark.column + quote + offset, mark.style, mark.raw)
-
     # ------------------------------------------------------------------ composites
     def _sequence(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
-        children = self._children(f, body, path, scope)
-        if children is None or f["memory"] is MISSING:
-            return None
-        return py_trees.composites.Sequence(
-            f["name"] or "sequence", memory=f["memory"], children=children
-        )
+        return self._memory_composite(py_trees.composites.Sequence, f, body, path, scope)
 
     def _selector(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+        return self._memory_composite(py_trees.composites.Selector, f, body, path, scope)
+
+    def _memory_composite(self, cls: type, f: dict, body: YMap, path: str, scope: Scope):
         children = self._children(f, body, path, scope)
         if children is None or f["memory"] is MISSING:
             return None
-        return py_trees.composites.Selector(
-            f["name"] or "selector", memory=f["memory"], children=children
-        )
+        return cls(f["name"] or cls.__name__.lower(), memory=f["memory"], children=children)
 
     def _parallel(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         children = self._children(f, body, path, scope)
@@ -302,38 +257,15 @@ class NodeBuilder:
     def _check(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         if f["expr"] is MISSING:
             return None
-        return self._check_of(f["expr"], body.marks["expr"], f"{path}.expr", scope, f["name"])
+        return compile_check(
+            f["expr"], body.marks["expr"], f"{path}.expr", scope, self.board, self.out, f["name"]
+        )
 
     # ------------------------------------------------------------------ leaves and includes
     def _skill(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
-        skill_name = f["skill"]
-        if skill_name is MISSING:
+        if MISSING in (f["skill"], f["params"]):
             return None
-        cls = self.skills.get(skill_name)
-        if cls is None:
-            hint = (
-                did_you_mean(skill_name, self.skills)
-                or f"registered skills: {', '.join(sorted(self.skills)) or 'none'}"
-            )
-            self.out.error(
-                body.marks["skill"], f"{path}.skill", f"unknown skill {skill_name!r}", hint
-            )
-            return None
-        if f["params"] is MISSING:
-            return None
-        params = build_params(skill_name, cls.Params, f["params"], f"{path}.params", self.out)
-        if params is None:
-            return None
-        name = f["name"] or skill_name
-        try:
-            return cls(name, params)
-        except Exception as exc:  # noqa: BLE001 - the skill's constructor, named to the user
-            self.out.error(
-                body.mark,
-                path,
-                f"skill {skill_name!r} could not be created: {type(exc).__name__}: {exc}",
-            )
-            return None
+        return build_skill(f["skill"], f["name"], f["params"], body, path, self.skills, self.out)
 
     def _subtree(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         reference, params = f["tree"], f["params"]

@@ -6,7 +6,6 @@ file and of the files it includes; :func:`validate_files` returns them instead.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import pathlib
 from collections.abc import Mapping, Sequence
@@ -22,10 +21,11 @@ from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import MISSING
 from tracer_bt.loader.resolve import find_tree
 from tracer_bt.loader.scope import Scope
+from tracer_bt.loader.skills import default_skills
 from tracer_bt.loader.substitute import substitute
 from tracer_bt.loader.tree_file import TreeFile, read_tree_file
 from tracer_bt.loader.yamlpos import Mark, compose
-from tracer_bt.skill import Skill, registered_skills
+from tracer_bt.skill import Skill
 
 __all__ = ["LoadedTree", "TaskInfo", "default_skills", "load_tree", "validate_files"]
 
@@ -62,15 +62,6 @@ class LoadedTree:
     description: str
     store: TypedBlackboard | None = None
     params: dict[str, Any] = field(default_factory=dict)
-
-
-def default_skills() -> dict[str, type[Skill]]:
-    """The runtime registry's skills (entry points included) when it exists, else decorated ones."""
-    if importlib.util.find_spec("tracer_bt.registry") is not None:
-        from tracer_bt import registry  # noqa: PLC0415 - lazily: entry points load packages
-
-        return dict(registry.available_skills())
-    return registered_skills()
 
 
 def _placeholder(spec: KeySpec) -> Any:
