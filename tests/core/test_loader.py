@@ -358,3 +358,26 @@ def test_ask_inside_a_gate_condition_runs_off_the_tick(tmp_path):
     release.set()
     statuses, _ = run(tree.root, RunContext(vlm=SlowVLM()))
     assert statuses[-1] == S and tree.root.decision == "accept"
+
+
+def test_loader_imports_no_heavy_library_even_when_validating():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import tracer_bt.loader, tracer_bt.tacot, tracer_bt.expr, tracer_bt.blackboard\n"
+        "from tracer_bt.loader import list_trees, validate_files\n"
+        "validate_files([str(p) for p in list_trees().values()])\n"
+        "heavy = ('torch', 'mujoco', 'pinocchio', 'ruckig', 'cv2')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
+def test_installed_trees_validate_with_the_registered_skills():
+    trees = list_trees()
+    problems = validate_files([str(p) for p in trees.values()])
+    assert problems == [], "\n".join(map(str, problems))
