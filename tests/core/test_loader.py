@@ -381,3 +381,42 @@ def test_installed_trees_validate_with_the_registered_skills():
     trees = list_trees()
     problems = validate_files([str(p) for p in trees.values()])
     assert problems == [], "\n".join(map(str, problems))
+
+
+def test_behaviour_tree_setup_reaches_every_node_and_tracker_sees_ticks(tmp_path):
+    path = write(
+        tmp_path,
+        "t.yaml",
+        """
+        tree: t
+        blackboard:
+          hood: {type: str, default: null, enum: ["yes", "no"]}
+        root:
+          layer:
+            kind: structure
+            children:
+              - ask: {question: Is there a hood?, answers: ["yes", "no"], key: hood}
+              - layer:
+                  kind: attribute
+                  composite: selector
+                  children:
+                    - gate: {condition: hood == "yes", branch: {skill: {skill: t_wave}}}
+                    - gate: {condition: hood == "no", branch: {skill: {skill: t_wave}}}
+        """,
+    )
+    tree = load_tree(str(path), skills=SKILLS)
+    behaviour_tree = py_trees.trees.BehaviourTree(tree.root)
+    tracker = TickTracker()
+    behaviour_tree.visitors.append(tracker)
+    behaviour_tree.setup(context=RunContext(vlm=AnswerVLM("no")))
+    for _ in range(500):
+        behaviour_tree.tick()
+        if tree.root.status != R:
+            break
+        time.sleep(0.001)
+    assert tree.root.status == S
+    hood_yes, hood_no = tree.root.children[1].children
+    labels = annotate(tree.root, tracker.ticked)
+    assert (labels[hood_yes.id], labels[hood_yes.branch.id]) == ("reject", "dormant")
+    assert (labels[hood_no.id], labels[hood_no.branch.id]) == ("accept", "")
+    assert labels[tree.root.id] == "structure"
