@@ -10,10 +10,17 @@ Time: after each tick the robot advances exactly ``1 / rate_hz`` seconds (``robo
 simulation in fast mode does not sleep (a run goes as fast as the physics computes); in
 realtime mode, or with a session that sets ``realtime = True`` (a real robot), the loop sleeps
 to hold the rate.
+
+Background work in fast mode: a leaf that computes off the tick (a VLM query on a worker
+thread) may expose ``background() -> concurrent.futures.Future | None``. In fast mode the loop
+waits for those futures before advancing the simulation, so such work takes exactly one tick of
+simulated time whatever the thread scheduling: a seeded simulated run is reproducible. In
+realtime mode nothing waits (the tick must keep its rate).
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import signal
 import threading
 import time
@@ -41,6 +48,8 @@ EXIT_INTERRUPTED = 130
 
 #: Longest a brake may take before the runner gives up waiting [s of robot time].
 BRAKE_LIMIT_S = 5.0
+#: Longest fast mode waits for a leaf's background work in one tick [s of wall time].
+BACKGROUND_WAIT_S = 120.0
 
 
 @dataclass(frozen=True)
@@ -205,6 +214,8 @@ class Runner:
                 if self.display is not None:
                     self.display(watch, changes, ticks, ticks * self.dt)
                 ticks += 1
+                if not self.realtime:
+                    _wait_for_background(watch.last_ticked)
                 if robot is not None:
                     robot.spin(self.dt)
                 if status in (Status.SUCCESS, Status.FAILURE):
@@ -247,6 +258,19 @@ class Runner:
             actions=watch.actions,
             ticks=ticks,
         )
+
+
+def _wait_for_background(ticked: list[py_trees.behaviour.Behaviour]) -> None:
+    """Fast mode: let the running leaves' off-tick work finish before time advances."""
+    futures = []
+    for node in ticked:
+        background = getattr(node, "background", None)
+        if node.status == Status.RUNNING and callable(background):
+            future = background()
+            if future is not None:
+                futures.append(future)
+    if futures:
+        concurrent.futures.wait(futures, timeout=BACKGROUND_WAIT_S)
 
 
 def _failure_reason(watch: TreeWatch) -> str:

@@ -74,6 +74,8 @@ class TreeWatch:
         self._by_id = {node.id: node for node in root.iterate()}
         self.ticked: set[Any] = set()
         self._last_ticked: list[py_trees.behaviour.Behaviour] = []
+        #: the nodes ticked by the last :meth:`tick`, in tick order
+        self.last_ticked: list[py_trees.behaviour.Behaviour] = []
         self._status = {p: "INVALID" for p in self.paths.values()}
         self._labels: dict[str, str] = {}
         self._messages: dict[str, str] = {}
@@ -87,6 +89,7 @@ class TreeWatch:
             ticked.append(node)
             self.ticked.add(node.id)
         self._last_ticked = ticked
+        self.last_ticked = list(ticked)
         return self.root.status
 
     def diff(self) -> TickChanges:

@@ -150,3 +150,34 @@ def test_a_leaf_that_raises_halts_and_reports_error():
     assert result.outcome == "error" and result.exit_code == EXIT_FAILURE
     assert "sensor unplugged" in result.reason
     assert ("stop", None) in robot.calls
+
+
+class SlowThought(py_trees.behaviour.Behaviour):
+    """Computes on a worker thread for 50 ms; exposes the future as ``background()``."""
+
+    pool = __import__("concurrent.futures").futures.ThreadPoolExecutor(1)
+
+    def initialise(self):
+        self.future = self.pool.submit(time.sleep, 0.05)
+
+    def background(self):
+        return self.future
+
+    def update(self):
+        return Status.SUCCESS if self.future.done() else Status.RUNNING
+
+
+def test_fast_mode_waits_for_background_work_so_it_takes_one_tick():
+    for _ in range(3):  # the same tick count every time, whatever the thread timing
+        robot = FakeRobot()
+        root = seq("root", SlowThought("think"), SlowThought("think again"))
+        result = Runner(root, RunContext(robot=robot), RunOptions()).run()
+        assert result.outcome == "success"
+        assert result.ticks == 3  # think: ticks 0-1; think again starts on 1, done on 2
+        assert robot.time == pytest.approx(3 * 0.02)
+
+
+def test_realtime_mode_does_not_wait_for_background_work():
+    root = SlowThought("think")
+    result = Runner(root, RunContext(), RunOptions(rate_hz=1000, realtime=True)).run()
+    assert result.ticks > 10  # 50 ms of thinking at 1 kHz: the loop kept ticking
