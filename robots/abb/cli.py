@@ -1,0 +1,83 @@
+"""``tracer-bt abb-stub``: run the two simulated GoFa controllers (EGM over UDP on 127.0.0.1).
+
+Start it, then ``tracer-bt run TREE --backend abb`` in another terminal (the same ports).
+Ctrl-C ends it and prints what was exchanged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+__all__ = ["add_arguments", "main"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of the ``abb-stub`` verb."""
+    parser.add_argument("--left-port", type=int, default=6510, help="left arm sensor port (6510)")
+    parser.add_argument("--right-port", type=int, default=6511, help="right arm sensor port (6511)")
+    parser.add_argument("--cycle-ms", type=float, default=4.0, help="EGM cycle [ms] (4 = 250 Hz)")
+    parser.add_argument(
+        "--lag-ms", type=float, default=12.0, help="joint response time constant [ms]"
+    )
+    parser.add_argument("--loss", type=float, default=0.0, help="packet loss probability, 0..1")
+    parser.add_argument("--latency-ms", type=float, default=0.0, help="extra feedback latency [ms]")
+    parser.add_argument("--die-after", type=float, default=None, metavar="S",
+                        help="go silent after S seconds (a lost connection)")  # fmt: skip
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="exit after S seconds (default: until Ctrl-C)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, help="seed of packet loss")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run the stub until Ctrl-C (or ``--duration``); returns an exit code."""
+    from robots.abb.stub import EgmControllerStub, StubConfig
+    from robots.models import CELL_XML
+
+    if not 0.0 <= args.loss < 1.0:
+        sys.stderr.write(f"--loss must be in [0, 1), got {args.loss}\n")
+        return 2
+    config = StubConfig(
+        ports={"left": args.left_port, "right": args.right_port},
+        cycle_s=args.cycle_ms / 1000.0,
+        lag_s=args.lag_ms / 1000.0,
+        loss=args.loss,
+        latency_s=args.latency_ms / 1000.0,
+        seed=args.seed,
+        start_q=_home(str(CELL_XML)),
+    )
+    stub = EgmControllerStub(config).start()
+    sys.stdout.write(
+        f"abb-stub: two EGM controllers on 127.0.0.1 -> sensor ports left {args.left_port}, "
+        f"right {args.right_port}, {1 / config.cycle_s:.0f} Hz, loss {args.loss:.0%}, "
+        f"latency {args.latency_ms:g} ms (Ctrl-C to stop)\n"
+    )
+    start = time.monotonic()
+    try:
+        while args.duration is None or time.monotonic() - start < args.duration:
+            if args.die_after is not None and time.monotonic() - start >= args.die_after:
+                if stub.alive:
+                    stub.kill()
+                    sys.stdout.write("abb-stub: connection dropped (--die-after)\n")
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        stub.close()
+    sys.stdout.write(
+        f"abb-stub: sent {stub.sent}, received {stub.received}, dropped {stub.dropped}, "
+        f"limit events { {a: s.limit_events for a, s in stub.arms.items()} }\n"
+    )
+    return 0
+
+
+def _home(path: str) -> dict[str, np.ndarray]:
+    """The model's ``home`` keyframe joints per arm (the stub's arms start there)."""
+    import xml.etree.ElementTree as ET
+
+    key = next(k for k in ET.parse(path).getroot().iter("key") if k.get("name") == "home")
+    q = np.array([float(x) for x in key.get("qpos", "").split()])
+    return {"left": q[0:6], "right": q[8:14]}

@@ -1,0 +1,226 @@
+"""EGM driver: stream joint setpoints to two ABB controllers and watch their feedback.
+
+One UDP channel per arm (abb_robot_client.egm.EGM, one port each). The controllers initiate:
+each sends an ``EgmRobot`` every cycle (4 ms), and the driver answers each with the arm's
+setpoint for that instant (``setpoint(arm, t)``), so the controller's clock paces the loop.
+Safety lives here, below every planner: a setpoint outside the joint limits, or a step larger
+than the datasheet speed allows since the previous one, is never sent; the driver faults
+instead. Feedback missing for ``missing_cycles`` cycles on either arm is a fault too. On a fault
+the driver calls ``on_fault(reason)`` once (the robot then brakes the arms that still listen).
+"""
+
+from __future__ import annotations
+
+import select
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.limits import JointLimits, arm_limits
+from robots.models import ARMS
+from tracer_bt.errors import RobotError
+
+__all__ = ["ArmFeedback", "EgmDriver"]
+
+
+@dataclass
+class ArmFeedback:
+    """Latest feedback of one arm: joints [rad], gripper opening [m], arrival (perf_counter)."""
+
+    q: np.ndarray
+    planned: np.ndarray
+    opening: float
+    received_at: float
+    count: int = 0
+
+
+class EgmDriver:
+    """The 250 Hz EGM loop on its own thread.
+
+    Args:
+        ports: sensor port per arm (the controllers send to these; 0 picks a free port).
+        setpoint: ``(arm, t) -> (q [rad] (6,), gripper_closed)`` for time ``t`` [s].
+        on_cycle: called with ``t`` after each pass of the loop (progress of handles).
+        on_fault: called once with the reason of the first fault.
+        missing_cycles: feedback gap, in cycles, that counts as a lost connection.
+        cycle_s: nominal EGM cycle [s].
+    """
+
+    def __init__(
+        self,
+        ports: Mapping[str, int],
+        setpoint: Callable[[str, float], tuple[np.ndarray, bool]],
+        *,
+        on_cycle: Callable[[float], None] = lambda t: None,
+        on_fault: Callable[[str], None] = lambda reason: None,
+        missing_cycles: int = 10,
+        cycle_s: float = 0.004,
+    ):
+        from abb_robot_client.egm import EGM
+
+        if missing_cycles < 1:
+            raise RobotError(f"missing_cycles must be >= 1, got {missing_cycles}")
+        self._egm = {a: EGM(port=int(ports[a])) for a in ARMS}
+        self.ports = {a: self._egm[a].socket.getsockname()[1] for a in ARMS}
+        self._setpoint, self._on_cycle, self._on_fault = setpoint, on_cycle, on_fault
+        self.missing_cycles = missing_cycles
+        self.cycle_s = cycle_s
+        self.limits: dict[str, JointLimits] = {a: arm_limits(a) for a in ARMS}
+        self.feedback: dict[str, ArmFeedback | None] = dict.fromkeys(ARMS)
+        self._last_sent: dict[str, tuple[float, np.ndarray] | None] = dict.fromkeys(ARMS)
+        self.fault: str | None = None
+        self.fault_at: float | None = None
+        self.sent = dict.fromkeys(ARMS, 0)
+        self.refused = 0
+        self._rx_times: dict[str, list[float]] = {a: [] for a in ARMS}
+        self._t0 = time.perf_counter()
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._run, name="egm-driver", daemon=True)
+
+    # ------------------------------------------------------------------ life cycle
+    def now(self) -> float:
+        """Driver time [s] since construction (the time base of ``setpoint``)."""
+        return time.perf_counter() - self._t0
+
+    def start(self) -> EgmDriver:
+        self._thread.start()
+        return self
+
+    def wait_connected(self, timeout_s: float = 2.0) -> dict[str, ArmFeedback]:
+        """Block until both arms have sent feedback; raise RobotError naming the silent ports."""
+        end = time.perf_counter() + timeout_s
+        while time.perf_counter() < end:
+            if all(self.feedback[a] is not None for a in ARMS):
+                return {a: self.feedback[a] for a in ARMS}  # type: ignore[misc]
+            time.sleep(0.002)
+        silent = {a: self.ports[a] for a in ARMS if self.feedback[a] is None}
+        raise RobotError(
+            f"no EGM feedback within {timeout_s} s from {silent} (UDP ports); is the controller "
+            "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
+        )
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=1.0)
+        for e in self._egm.values():
+            e.socket.close()
+
+    # ------------------------------------------------------------------ loop
+    def _run(self) -> None:
+        socks = {self._egm[a].socket: a for a in ARMS}
+        while not self._stop.is_set():
+            try:
+                ready, _, _ = select.select(list(socks), [], [], self.cycle_s)
+            except (OSError, ValueError):
+                return
+            try:
+                for s in ready:
+                    self._serve(socks[s])
+                self._watchdog()
+                self._on_cycle(self.now())
+            except Exception as e:  # a bug must not kill the loop silently: fault, keep watching
+                self._raise_fault(f"EGM driver error: {type(e).__name__}: {e}")
+
+    def _serve(self, arm: str) -> None:
+        ok, state = self._egm[arm].receive_from_robot(0)
+        if not ok or state.joint_angles is None:
+            return
+        now = time.perf_counter()
+        self._rx_times[arm].append(now)
+        if len(self._rx_times[arm]) > 100_000:
+            del self._rx_times[arm][:50_000]
+        opening = 0.0
+        if state.rapid_from_robot is not None and len(state.rapid_from_robot):
+            opening = float(state.rapid_from_robot[0]) / 1000.0
+        prev = self.feedback[arm]
+        planned = (
+            state.joint_angles_planned
+            if state.joint_angles_planned is not None
+            else state.joint_angles
+        )
+        self.feedback[arm] = ArmFeedback(
+            np.radians(state.joint_angles),
+            np.radians(planned),
+            opening,
+            now,
+            (prev.count + 1) if prev else 1,
+        )
+        t = now - self._t0
+        q, closed = self._setpoint(arm, t)
+        problem = self._unsafe(arm, t, np.asarray(q, dtype=float))
+        if problem:
+            self.refused += 1
+            self._raise_fault(problem)
+            return
+        self._egm[arm].send_to_robot(
+            np.degrees(q), rapid_to_robot=np.array([1.0 if closed else 0.0])
+        )
+        self._last_sent[arm] = (t, np.asarray(q, dtype=float).copy())
+        self.sent[arm] += 1
+
+    def _unsafe(self, arm: str, t: float, q: np.ndarray) -> str:
+        lim = self.limits[arm]
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            return f"refused a malformed setpoint for {arm}: {q!r}"
+        out = (q < lim.lower - 1e-9) | (q > lim.upper + 1e-9)
+        if out.any():
+            j = int(np.argmax(out))
+            return (
+                f"refused a setpoint beyond the limits: {lim.names[j]} = "
+                f"{np.degrees(q[j]):.2f} deg (range {np.degrees(lim.lower[j]):.0f}.."
+                f"{np.degrees(lim.upper[j]):.0f})"
+            )
+        last = self._last_sent[arm]
+        if last is not None:
+            dt = max(t - last[0], 1e-6)
+            speed = np.abs(q - last[1]) / dt
+            fast = speed > lim.hard_velocity * 1.05 + 1e-3 / dt
+            if fast.any():
+                j = int(np.argmax(speed / lim.hard_velocity))
+                return (
+                    f"refused a setpoint beyond the speed limit: {lim.names[j]} would move at "
+                    f"{np.degrees(speed[j]):.1f} deg/s (max {np.degrees(lim.hard_velocity[j]):.0f})"
+                )
+        return ""
+
+    def _watchdog(self) -> None:
+        if self.fault is not None:
+            return
+        limit = self.missing_cycles * self.cycle_s
+        now = time.perf_counter()
+        for a in ARMS:
+            fb = self.feedback[a]
+            if fb is not None and now - fb.received_at > limit:
+                self._raise_fault(
+                    f"EGM feedback from {a} (port {self.ports[a]}) missing for "
+                    f"{(now - fb.received_at) * 1000:.0f} ms (> {self.missing_cycles} cycles)"
+                )
+                return
+
+    def _raise_fault(self, reason: str) -> None:
+        with self._lock:
+            if self.fault is not None:
+                return
+            self.fault, self.fault_at = reason, time.perf_counter()
+        self._on_fault(reason)
+
+    # ------------------------------------------------------------------ stats
+    def cycle_stats(self, arm: str = "left", skip: int = 10) -> dict[str, float]:
+        """Feedback intervals of ``arm``: rate [Hz], mean, p50/p99 |interval - cycle| [ms]."""
+        t = np.array(self._rx_times[arm][skip:])
+        if len(t) < 3:
+            return {"n": float(len(t))}
+        d = np.diff(t)
+        jitter = np.abs(d - self.cycle_s) * 1000
+        return {
+            "n": float(len(d)),
+            "rate_hz": float(1.0 / d.mean()),
+            "p50_jitter_ms": float(np.percentile(jitter, 50)),
+            "p99_jitter_ms": float(np.percentile(jitter, 99)),
+            "max_interval_ms": float(d.max() * 1000),
+        }

@@ -1,0 +1,171 @@
+"""ABB backend of ``tracer_bt.protocols.Robot``: the same motions as MuJoCo, streamed over EGM.
+
+Commands are planned by the shared ``MotionStreamer`` (Ruckig, IK, linear moves sampled at the
+4 ms EGM cycle) on the wall clock; the EGM driver thread samples each arm's setpoint whenever
+that arm's controller reports, and checks it against the limits before it leaves. A fault
+(missing feedback, a refused setpoint) brakes both arms and refuses new commands until
+``reset_faults()``. Grippers are driven through the EGM RAPID data (see robots.abb.stub).
+There is no camera on this backend yet: ``camera()`` raises RobotError.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from robots.abb.driver import EgmDriver
+from robots.abb.stub import DEFAULT_PORTS
+from robots.handles import Handle, failed
+from robots.kinematics import arm_kinematics
+from robots.models import ARMS, GRIPPER_MAX_OPENING, check_arm
+from robots.motion import MotionStreamer
+from tracer_bt.errors import RobotError
+from tracer_bt.geometry import Pose
+from tracer_bt.protocols import ArmState, CameraFrame, RobotState
+
+__all__ = ["AbbRobot"]
+
+_GRIPPER_TIMEOUT_S = 2.0
+
+
+class AbbRobot:
+    """Two GoFa controllers over EGM (or ``tracer-bt abb-stub``).
+
+    Args:
+        ports: sensor UDP port per arm (the controllers' EGM targets).
+        missing_cycles: feedback gap [cycles] that faults the robot.
+        connect_timeout_s: how long to wait for the first feedback of both arms.
+    """
+
+    arms: tuple[str, ...] = ARMS
+
+    def __init__(
+        self,
+        ports: Mapping[str, int] = DEFAULT_PORTS,
+        *,
+        missing_cycles: int = 10,
+        connect_timeout_s: float = 2.0,
+        cycle_s: float = 0.004,
+    ):
+        self._faults: list[str] = []
+        self._gripper_closed = dict.fromkeys(ARMS, False)
+        self._grippers: dict[str, tuple[Handle, float]] = {}
+        self._lock = threading.Lock()
+        self.motion: MotionStreamer | None = None
+        self._last_cycle: float | None = None
+        self.driver = EgmDriver(
+            ports,
+            self._setpoint,
+            on_cycle=self._cycle,
+            on_fault=self._fault,
+            missing_cycles=missing_cycles,
+            cycle_s=cycle_s,
+        )
+        self.driver.start()
+        try:
+            feedback = self.driver.wait_connected(connect_timeout_s)
+        except RobotError:
+            self.driver.close()
+            raise
+        hold = {a: feedback[a].q for a in ARMS}
+        self.motion = MotionStreamer(hold, cycle_s, clock=self.driver.now)
+
+    # -- driver callbacks (EGM thread) -------------------------------------------------
+    def _setpoint(self, arm: str, t: float) -> tuple[np.ndarray, bool]:
+        if self.motion is None:  # still connecting: hold where the arm is
+            fb = self.driver.feedback[arm]
+            return fb.q, self._gripper_closed[arm]
+        return self.motion.sample(arm, t)[0], self._gripper_closed[arm]
+
+    def _cycle(self, t: float) -> None:
+        if self.motion is None:
+            return
+        dt = 0.0 if self._last_cycle is None else t - self._last_cycle
+        self._last_cycle = t
+        self.motion.advance(dt)
+        with self._lock:
+            for arm, (handle, started) in list(self._grippers.items()):
+                fb = self.driver.feedback[arm]
+                target = 0.0 if self._gripper_closed[arm] else GRIPPER_MAX_OPENING
+                handle.elapsed = t - started
+                if fb is not None and abs(fb.opening - target) < 1e-3:
+                    handle.finish()
+                    del self._grippers[arm]
+                elif t - started > _GRIPPER_TIMEOUT_S:
+                    handle.finish(f"{arm} gripper did not reach {target * 1000:.0f} mm opening")
+                    del self._grippers[arm]
+
+    def _fault(self, reason: str) -> None:
+        self._faults.append(reason)
+        if self.motion is not None:
+            self.motion.stop()
+            self.motion.refusal = reason
+
+    # -- Robot protocol ------------------------------------------------------------------
+    def state(self) -> RobotState:
+        arms = {}
+        for a in ARMS:
+            fb = self.driver.feedback[a]
+            dq = self.motion.sample(a)[1]
+            q = fb.q.copy()
+            arms[a] = ArmState(
+                q,
+                dq,
+                arm_kinematics(a).fk(q),
+                fb.opening,
+                self._gripper_closed[a] and fb.opening > 0.002,
+            )
+        return RobotState(self.driver.now(), arms, tuple(self._faults))
+
+    def move_joints(self, targets: Mapping[str, Sequence[float]]) -> Handle:
+        return self.motion.move_joints(targets)
+
+    def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
+        return self.motion.move_poses(targets, linear=linear)
+
+    def set_gripper(self, arm: str, close: bool) -> Handle:
+        try:
+            check_arm(arm)
+        except RobotError as e:
+            return failed("set_gripper", str(e))
+        if self._faults:
+            return failed("set_gripper", f"robot is in fault: {self._faults[-1]}")
+        with self._lock:
+            old = self._grippers.pop(arm, None)
+            if old is not None:
+                old[0].finish("superseded by a new gripper command")
+            self._gripper_closed[arm] = bool(close)
+            handle = Handle(f"set_gripper({arm}, close={close})", 0.4)
+            self._grippers[arm] = (handle, self.driver.now())
+        return handle
+
+    def stop(self) -> Handle:
+        return self.motion.stop()
+
+    def camera(self) -> CameraFrame:
+        raise RobotError(
+            "the abb backend has no camera driver yet; use --backend mujoco for camera frames"
+        )
+
+    def faults(self) -> tuple[str, ...]:
+        return tuple(self._faults)
+
+    def reset_faults(self) -> None:
+        """Clear faults once feedback flows again (the arms hold where they are)."""
+        if any(
+            fb is None or time.perf_counter() - fb.received_at > 0.1
+            for fb in self.driver.feedback.values()
+        ):
+            raise RobotError("cannot reset faults: EGM feedback is still missing")
+        self._faults.clear()
+        self.driver.fault = None
+        self.motion.refusal = None
+
+    def spin(self, dt: float) -> None:
+        """Nothing to do: the EGM thread streams on the wall clock (the runner paces ticks)."""
+
+    def close(self) -> None:
+        self.driver.close()

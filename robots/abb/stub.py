@@ -1,0 +1,261 @@
+"""A stand-in for the two GoFa controllers: EGM over UDP on 127.0.0.1, one channel per arm.
+
+Like a real controller running ``EGMRunJoint``, the stub *initiates* the exchange: every cycle
+(4 ms) it sends an ``EgmRobot`` message (feedback joints, planned joints, TCP pose, motor and
+RAPID state; mm and degrees, quaternion wxyz) to the sensor's port and applies the latest
+``EgmSensor`` reply it received. The simulated arm follows the commanded joints with a
+transport delay and a first-order lag, never faster than the datasheet speeds and never outside
+the joint limits (a command beyond them is clamped and counted in ``limit_events``). A gripper
+is simulated too: ``RAPIDtoRobot.dnum[0]`` = 1 closes, 0 opens; ``RAPIDfromRobot.dnum[0]`` reports
+the opening [mm], as a RAPID program wired to the gripper would.
+
+Faults to test the driver against: ``loss`` (probability of dropping each packet, both ways),
+``latency_s`` (extra delay of outgoing feedback), and ``kill()`` (the controller goes silent, as
+on a lost connection or an emergency stop).
+"""
+
+from __future__ import annotations
+
+import heapq
+import socket
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robots.kinematics import arm_kinematics
+from robots.limits import arm_limits
+from robots.models import ARMS, GRIPPER_MAX_OPENING
+
+__all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until"]
+
+DEFAULT_PORTS = {"left": 6510, "right": 6511}
+
+
+@dataclass
+class StubConfig:
+    """How the stub behaves. Times in seconds.
+
+    Attributes:
+        ports: sensor UDP port per arm (where feedback is sent, on 127.0.0.1).
+        cycle_s: EGM cycle (4 ms = 250 Hz).
+        lag_s: time constant of the first-order joint response.
+        delay_cycles: transport delay of commands, in cycles.
+        loss: probability of dropping each packet (each direction).
+        latency_s: extra delay added to every feedback packet.
+        gripper_speed: gripper opening speed [m/s].
+        seed: random seed of packet loss.
+    """
+
+    ports: dict[str, int] = field(default_factory=lambda: dict(DEFAULT_PORTS))
+    cycle_s: float = 0.004
+    lag_s: float = 0.012
+    delay_cycles: int = 1
+    loss: float = 0.0
+    latency_s: float = 0.0
+    gripper_speed: float = 0.2
+    seed: int = 0
+    start_q: dict[str, np.ndarray] | None = None
+
+
+class ArmSim:
+    """One arm's joint response: delay, first-order lag, speed and position limits [rad]."""
+
+    def __init__(self, arm: str, q0: np.ndarray, config: StubConfig):
+        self.arm = arm
+        self.limits = arm_limits(arm)
+        self.q = np.asarray(q0, dtype=float).copy()
+        self.planned = self.q.copy()
+        self._pipeline = [self.q.copy()] * max(config.delay_cycles, 0)
+        self._alpha = 1.0 - np.exp(-config.cycle_s / config.lag_s) if config.lag_s > 0 else 1.0
+        self._cycle = config.cycle_s
+        self._grip_speed = config.gripper_speed
+        self.opening = GRIPPER_MAX_OPENING
+        self.close_gripper = False
+        self.limit_events = 0
+
+    def command(self, q_cmd: np.ndarray) -> None:
+        """Accept a commanded position; out-of-range values are clamped and counted."""
+        q_cmd = np.asarray(q_cmd, dtype=float)
+        clamped = np.clip(q_cmd, self.limits.lower, self.limits.upper)
+        if np.any(np.abs(clamped - q_cmd) > 1e-9):
+            self.limit_events += 1
+        self.planned = clamped
+
+    def step(self) -> None:
+        """Advance one cycle."""
+        self._pipeline.append(self.planned.copy())
+        target = self._pipeline.pop(0)
+        dq = self._alpha * (target - self.q)
+        vmax = self.limits.hard_velocity * self._cycle
+        if np.any(np.abs(dq) > vmax + 1e-12):
+            self.limit_events += 1
+        self.q = np.clip(self.q + np.clip(dq, -vmax, vmax), self.limits.lower, self.limits.upper)
+        goal = 0.0 if self.close_gripper else GRIPPER_MAX_OPENING
+        step = self._grip_speed * self._cycle
+        self.opening = float(np.clip(goal, self.opening - step, self.opening + step))
+
+
+def pace_until(deadline: float) -> None:
+    """Sleep until ``deadline`` (time.perf_counter) with sub-millisecond precision.
+
+    ``time.sleep`` overshoots by up to ~1 ms under load; sleeping to 0.3 ms before and then
+    yielding in a short loop keeps a 4 ms cycle's jitter well under 1 ms.
+    """
+    while True:
+        left = deadline - time.perf_counter()
+        if left <= 0:
+            return
+        time.sleep(left - 3e-4 if left > 6e-4 else 0)
+
+
+class EgmControllerStub:
+    """Both simulated controllers on one thread; ``start()``, ``kill()``, ``close()``."""
+
+    def __init__(self, config: StubConfig | None = None):
+        from abb_robot_client._egm_protobuf import egm_pb2
+
+        self._pb = egm_pb2
+        self.config = config or StubConfig()
+        q0 = self.config.start_q or {}
+        self.arms = {a: ArmSim(a, q0.get(a, np.zeros(6)), self.config) for a in ARMS}
+        self._socks = {}
+        for a in ARMS:
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.bind(("127.0.0.1", 0))  # loopback only; the sensor's port is where we send
+            s.setblocking(False)
+            self._socks[a] = s
+        self._rng = np.random.default_rng(self.config.seed)
+        self._outbox: list[tuple[float, int, str, bytes]] = []
+        self._seq = 0
+        self._alive = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.sent = dict.fromkeys(ARMS, 0)
+        self.received = dict.fromkeys(ARMS, 0)
+        self.dropped = 0
+        self.started_at = 0.0
+
+    # ------------------------------------------------------------------ control
+    def start(self) -> EgmControllerStub:
+        self._alive.set()
+        self._thread = threading.Thread(target=self._run, name="egm-stub", daemon=True)
+        self.started_at = time.perf_counter()
+        self._thread.start()
+        return self
+
+    def kill(self) -> None:
+        """Go silent at once (no feedback, commands ignored), like a lost connection."""
+        self._alive.clear()
+
+    def revive(self) -> None:
+        """Start talking again after ``kill()``."""
+        self._alive.set()
+
+    @property
+    def alive(self) -> bool:
+        """Whether the stub is sending feedback (False after ``kill()``)."""
+        return self._alive.is_set()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
+        for s in self._socks.values():
+            s.close()
+
+    def __enter__(self) -> EgmControllerStub:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ loop
+    def _run(self) -> None:
+        cycle = self.config.cycle_s
+        next_t = time.perf_counter()
+        while not self._stop.is_set():
+            if self._alive.is_set():
+                for a in ARMS:
+                    self._receive(a)
+                    self.arms[a].step()
+                    self._queue(a, self._message(a))
+            self._flush()
+            next_t += cycle
+            if next_t < time.perf_counter() - cycle:  # fell far behind: don't burst
+                next_t = time.perf_counter()
+            pace_until(next_t)
+
+    def _receive(self, arm: str) -> None:
+        sock = self._socks[arm]
+        while True:
+            try:
+                buf = sock.recv(65536)
+            except (BlockingIOError, OSError):
+                return
+            if self.config.loss and self._rng.random() < self.config.loss:
+                self.dropped += 1
+                continue
+            msg = self._pb.EgmSensor()
+            msg.ParseFromString(buf)
+            self.received[arm] += 1
+            sim = self.arms[arm]
+            if len(msg.planned.joints.joints) == 6:
+                sim.command(np.radians(np.array(msg.planned.joints.joints)))
+            if len(msg.RAPIDtoRobot.dnum) >= 1:
+                sim.close_gripper = msg.RAPIDtoRobot.dnum[0] > 0.5
+
+    def _queue(self, arm: str, payload: bytes) -> None:
+        if self.config.loss and self._rng.random() < self.config.loss:
+            self.dropped += 1
+            return
+        due = time.perf_counter() + self.config.latency_s
+        heapq.heappush(self._outbox, (due, self._seq, arm, payload))
+        self._seq += 1
+
+    def _flush(self) -> None:
+        now = time.perf_counter()
+        while self._outbox and self._outbox[0][0] <= now:
+            _, _, arm, payload = heapq.heappop(self._outbox)
+            try:
+                self._socks[arm].sendto(payload, ("127.0.0.1", self.config.ports[arm]))
+                self.sent[arm] += 1
+            except OSError:
+                pass
+
+    def _message(self, arm: str) -> bytes:
+        pb, sim = self._pb, self.arms[arm]
+        m = pb.EgmRobot()
+        m.header.seqno = self.sent[arm]
+        m.header.tm = int((time.perf_counter() - self.started_at) * 1000) & 0xFFFFFFFF
+        m.header.mtype = pb.EgmHeader.MessageType.Value("MSGTYPE_DATA")
+        m.feedBack.joints.joints.extend(np.degrees(sim.q).tolist())
+        _set_pose(m.feedBack.cartesian, arm, sim.q)
+        t = time.time()
+        m.feedBack.time.sec = int(t)
+        m.feedBack.time.usec = int((t % 1) * 1e6)
+        m.planned.joints.joints.extend(np.degrees(sim.planned).tolist())
+        _set_pose(m.planned.cartesian, arm, sim.planned)
+        m.motorState.state = pb.EgmMotorState.MotorStateType.Value("MOTORS_ON")
+        m.mciState.state = pb.EgmMCIState.MCIStateType.Value("MCI_RUNNING")
+        m.rapidExecState.state = pb.EgmRapidCtrlExecState.RapidCtrlExecStateType.Value(
+            "RAPID_RUNNING"
+        )
+        m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0])
+        return m.SerializeToString()
+
+
+def _set_pose(pose, arm: str, q: np.ndarray) -> None:
+    """TCP pose in the arm's base frame, mm and quaternion wxyz (every required field set)."""
+    tcp = arm_kinematics(arm).fk(q)
+    base = arm_kinematics(arm).base_in_world
+    x, y, z = (tcp.position - base) * 1000.0
+    pose.pos.x, pose.pos.y, pose.pos.z = float(x), float(y), float(z)
+    w, qx, qy, qz = tcp.quaternion
+    pose.orient.u0, pose.orient.u1, pose.orient.u2, pose.orient.u3 = (
+        float(w),
+        float(qx),
+        float(qy),
+        float(qz),
+    )

@@ -1,0 +1,173 @@
+"""EGM on loopback: the driver streams Ruckig setpoints to the stub and guards the link."""
+
+import socket
+import time
+
+import numpy as np
+import pytest
+
+from robots.abb.driver import EgmDriver
+from robots.abb.robot import AbbRobot
+from robots.abb.stub import EgmControllerStub, StubConfig
+from robots.kinematics import top_down_pose
+from tracer_bt.errors import RobotError
+from tracer_bt.protocols import Robot
+
+HOME = {
+    "left": np.array([0.5155, -0.4749, 0.9536, 0.0, 1.0921, 0.5155]),
+    "right": np.array([-0.5155, -0.4749, 0.9536, 0.0, 1.0921, -0.5155]),
+}
+
+
+def free_ports():
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = {"left": socks[0].getsockname()[1], "right": socks[1].getsockname()[1]}
+    for s in socks:
+        s.close()
+    return ports
+
+
+@pytest.fixture
+def cell(request):
+    kwargs = getattr(request, "param", {})
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **kwargs)).start()
+    robot = AbbRobot(ports, missing_cycles=10)
+    yield robot, stub
+    robot.close()
+    stub.close()
+
+
+def wait(handle, limit_s=8.0):
+    end = time.monotonic() + limit_s
+    while not handle.done:
+        assert time.monotonic() < end, f"{handle} did not finish"
+        time.sleep(0.005)
+    return handle
+
+
+def test_connects_and_reports_the_stub_state(cell):
+    robot, stub = cell
+    assert isinstance(robot, Robot)
+    s = robot.state()
+    np.testing.assert_allclose(s.arms["left"].q, HOME["left"], atol=1e-6)  # degrees on the wire
+    assert s.arms["left"].gripper_opening == pytest.approx(0.08)
+
+
+def test_tracks_a_dual_arm_trajectory(cell):
+    robot, stub = cell
+    targets = {
+        "left": top_down_pose([0.5, 0.2, 0.1], 0.3),
+        "right": top_down_pose([0.55, -0.25, 0.05], -0.4),
+    }
+    h = robot.move_poses(targets)
+    worst = 0.0
+    while not h.done:
+        time.sleep(0.01)
+        for a in ("left", "right"):
+            worst = max(
+                worst, float(np.abs(robot.state().arms[a].q - robot.motion.sample(a)[0]).max())
+            )
+    assert h.error is None
+    time.sleep(0.15)  # the stub's lag settles
+    for a, target in targets.items():
+        tcp = robot.state().arms[a].tcp.position
+        assert np.linalg.norm(tcp - target.position) < 1e-3
+    # following error while moving: the stub's 12 ms lag + one cycle delay at < 1.1 rad/s
+    assert np.degrees(worst) < 4.0
+    assert stub.received["left"] > 100 and stub.arms["left"].limit_events == 0
+
+
+@pytest.mark.parametrize("cell", [{"loss": 0.1, "seed": 3}], indirect=True)
+def test_tolerates_packet_loss(cell):
+    robot, stub = cell
+    goal = HOME["left"] + np.array([0.4, 0.1, -0.2, 0.3, 0.2, -0.4])
+    h = wait(robot.move_joints({"left": goal}))
+    time.sleep(0.15)
+    assert h.error is None and not robot.faults()
+    assert stub.dropped > 20
+    np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
+
+
+def test_dead_stub_faults_and_stops_within_100ms(cell):
+    robot, stub = cell
+    step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
+    h = robot.move_joints({"left": HOME["left"] + step, "right": HOME["right"] - step})
+    assert h.error is None
+    time.sleep(0.3)
+    stub.kill()
+    killed = time.perf_counter()
+    while not robot.faults():
+        assert time.perf_counter() - killed < 0.1, "no fault within 100 ms"
+        time.sleep(0.001)
+    fault_ms = (robot.driver.fault_at - killed) * 1000
+    assert fault_ms < 100
+    assert "missing" in robot.faults()[0]
+    wait(h, 2.0)
+    assert h.error == "cancelled"  # braked, not carried on
+    assert robot.move_joints({"left": HOME["left"]}).error.startswith("robot is in fault")
+
+
+def test_gripper_over_rapid_data(cell):
+    robot, stub = cell
+    wait(robot.set_gripper("right", True))
+    assert robot.state().arms["right"].gripper_opening < 1e-3
+    assert stub.arms["right"].close_gripper
+    wait(robot.set_gripper("right", False))
+    assert robot.state().arms["right"].gripper_opening == pytest.approx(0.08, abs=1e-3)
+
+
+def test_driver_refuses_setpoints_beyond_limits():
+    ports = free_ports()
+    bad = {"value": HOME["left"].copy()}
+    faults = []
+
+    def setpoint(arm, t):
+        return (bad["value"] if arm == "left" else HOME["right"]), False
+
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    driver = EgmDriver(ports, setpoint, on_fault=faults.append).start()
+    try:
+        driver.wait_connected()
+        time.sleep(0.05)
+        sent = driver.sent["left"]
+        bad["value"] = HOME["left"] + np.array([0, 0, 1.0, 0, 0, 0])  # J3 past +85 deg
+        time.sleep(0.05)
+        assert faults and "beyond the limits" in faults[0] and "left_joint_3" in faults[0]
+        assert driver.refused >= 1
+        # nothing beyond the limits reached the controller
+        assert stub.arms["left"].planned[2] <= np.radians(85) + 1e-9
+        assert stub.arms["left"].limit_events == 0
+        assert driver.sent["left"] >= sent
+    finally:
+        driver.close()
+        stub.close()
+
+
+def test_driver_refuses_a_jump_faster_than_the_datasheet():
+    ports = free_ports()
+    target = {"value": HOME["left"].copy()}
+    faults = []
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    driver = EgmDriver(
+        ports,
+        lambda a, t: (target["value"] if a == "left" else HOME["right"], False),
+        on_fault=faults.append,
+    ).start()
+    try:
+        driver.wait_connected()
+        time.sleep(0.03)
+        target["value"] = HOME["left"] + np.array([0.3, 0, 0, 0, 0, 0])  # 0.3 rad in one cycle
+        time.sleep(0.05)
+        assert faults and "speed limit" in faults[0]
+        assert abs(stub.arms["left"].planned[0] - HOME["left"][0]) < 1e-6
+    finally:
+        driver.close()
+        stub.close()
+
+
+def test_no_controller_is_a_clear_error():
+    with pytest.raises(RobotError, match="no EGM feedback"):
+        AbbRobot(free_ports(), connect_timeout_s=0.1)
