@@ -77,6 +77,7 @@ class LiveDisplay:
             self.stream.flush()
 
     def final(self, view: TreeView) -> None:
-        """Draw the final tree once (both modes), so a log ends with the whole picture."""
-        self.stream.write(render_text(view, style=self.style) + "\n")
+        """Draw the final tree: redrawn in place on a TTY, appended to a log otherwise."""
+        prefix = _HOME_CLEAR if self.tty else ""
+        self.stream.write(prefix + render_text(view, style=self.style) + "\n")
         self.stream.flush()
