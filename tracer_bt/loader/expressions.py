@@ -28,6 +28,53 @@ def _constant(value: object):
     return lambda: value
 
 
+def _comparisons(node: tuple):
+    """The comparison nodes of an AST, in source order."""
+    if node[0] in ("and", "or", "not"):
+        for child in node[1:]:
+            yield from _comparisons(child)
+    elif node[0] == "cmp":
+        yield node
+
+
+def _literal_problems(ast: tuple, keys: dict) -> list[tuple[str, str, str]]:
+    """``(key, message, hint)`` for comparisons of a declared key with a literal it can never equal.
+
+    ``sleeve == "lnog"`` against ``enum: [long, short]`` is silently false on every tick; it is
+    caught here instead. Only ``==``, ``!=``, ``in`` and ``not in`` against literals are checked.
+    """
+    found: list[tuple[str, str, str]] = []
+    for node in _comparisons(ast):
+        _, op, left, right = node
+        if left[0] == "lit" and right[0] == "name" and op in ("==", "!="):
+            left, right = right, left
+        if left[0] != "name" or right[0] != "lit" or left[1] not in keys:
+            continue
+        spec, value = keys[left[1]], right[1]
+        if op in ("in", "not in"):
+            options = value if isinstance(value, tuple) else ()
+        elif op in ("==", "!="):
+            options = (value,)
+        else:
+            continue
+        for option in options:
+            problem = spec.problem(option)
+            if problem:
+                hint = (
+                    did_you_mean(option, map(str, spec.enum or ()))
+                    if isinstance(option, str)
+                    else ""
+                )
+                found.append(
+                    (
+                        left[1],
+                        f"key {left[1]!r} can never equal {option!r}: {problem.split(' (')[0]}",
+                        hint,
+                    )
+                )
+    return found
+
+
 def compile_check(
     source: str,
     mark: Mark,
@@ -60,5 +107,10 @@ def compile_check(
             message = f"unknown name {ident!r} in expression {source!r}"
             out.error(mark_at(mark, offset), path, message, hint)
     if len(getters) != len(expression.names):
+        return None
+    problems = _literal_problems(expression.ast, dict(scope.keys))
+    for key, message, hint in problems:
+        out.error(mark_at(mark, expression.names[key]), path, f"in {source!r}: {message}", hint)
+    if problems:
         return None
     return Check(name or source, source, expression.compile(getters.__getitem__))
