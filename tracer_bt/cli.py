@@ -78,14 +78,30 @@ def _nest(pairs: Sequence[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _add_run(sub: Any) -> None:
-    p = sub.add_parser(
-        "run",
-        help="run a tree (simulated by default) with a live status view",
-        description="Run a tree to its end: tick it at --rate, show its status live, and "
-        "write a run folder (journal.jsonl, before/after images).",
-        epilog=_RUN_EPILOG,
+def _verb(sub: Any, name: str, help: str, description: str, epilog: str = "") -> Any:
+    """One sub-command; epilogs keep their line breaks (they hold examples)."""
+    return sub.add_parser(
+        name,
+        help=help,
+        description=description,
+        epilog=epilog or None,
         formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+
+
+def _add_param(p: Any) -> None:
+    p.add_argument("--param", action="append", type=_key_value, default=[], metavar="K=V",
+                   help="tree parameter (repeatable)")  # fmt: skip
+
+
+def _add_run(sub: Any) -> None:
+    p = _verb(
+        sub,
+        "run",
+        "run a tree (simulated by default) with a live status view",
+        "Run a tree to its end: tick it at --rate, show its status live, and "
+        "write a run folder (journal.jsonl, before/after images).",
+        _RUN_EPILOG,
     )
     p.add_argument("tree", help="installed tree name (see `tracer-bt trees`) or YAML path")
     p.add_argument("--backend", default="mujoco", help="robot backend (default: mujoco; abb, fake)")
@@ -98,8 +114,7 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--run-dir", help="run folder (default: runs/<tree>-<timestamp>)")
     p.add_argument("--rate", type=float, default=50.0, help="tick rate [Hz] (default 50)")
     p.add_argument("--timeout", type=float, help="halt after this much tree time [s]")
-    p.add_argument("--param", action="append", type=_key_value, default=[], metavar="K=V",
-                   help="tree parameter (repeatable)")  # fmt: skip
+    _add_param(p)
     p.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
                    help="backend/provider setting, dotted keys nest (repeatable)")  # fmt: skip
     p.add_argument("--style", choices=("ascii", "unicode"), default="ascii", help="tree drawing")
@@ -107,53 +122,53 @@ def _add_run(sub: Any) -> None:
 
 
 def _add_show(sub: Any) -> None:
-    p = sub.add_parser(
+    p = _verb(
+        sub,
         "show",
-        help="draw a tree (ascii, unicode, dot, svg, BehaviorTree.CPP XML)",
-        description="Draw a tree without running it: TA-CoT layer kinds, gates, feedback "
+        "draw a tree (ascii, unicode, dot, svg, BehaviorTree.CPP XML)",
+        "Draw a tree without running it: TA-CoT layer kinds, gates, feedback "
         "bounds and skills. XML is BehaviorTree.CPP v4 (Groot2 opens it).",
-        epilog=_SHOW_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        _SHOW_EPILOG,
     )
     p.add_argument("tree", help="installed tree name or YAML path")
     p.add_argument("--format", default="ascii", choices=("ascii", "unicode", "dot", "svg", "xml"))
     p.add_argument("-o", "--output", help="write to this file instead of stdout")
-    p.add_argument("--param", action="append", type=_key_value, default=[], metavar="K=V",
-                   help="tree parameter (repeatable)")  # fmt: skip
+    _add_param(p)
 
 
 def _add_simple(sub: Any) -> None:
-    p = sub.add_parser(
+    p = _verb(
+        sub,
         "validate",
-        help="check tree files and print every error",
-        description="Load each file as the runner would (schema, skills and their parameter "
+        "check tree files and print every error",
+        "Load each file as the runner would (schema, skills and their parameter "
         "types, blackboard keys, expressions, subtrees) and print every problem found.",
-        epilog=_VALIDATE_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        _VALIDATE_EPILOG,
     )
     p.add_argument("files", nargs="+", help="YAML tree files (or installed tree names)")
-    sub.add_parser(
+    _verb(
+        sub,
         "trees",
-        help="list installed trees",
-        description="List the trees tracer-bt finds (installed package trees), with the "
+        "list installed trees",
+        "List the trees tracer-bt finds (installed package trees), with the "
         "task's object and description.",
     )
-    p = sub.add_parser(
+    p = _verb(
+        sub,
         "skills",
-        help="list skills and their parameters",
-        description="List every registered skill (built in, decorated, or from an installed "
-        "plug-in's `tracer_bt.skills` entry point) with its parameters and defaults.",
-        epilog="examples:\n  tracer-bt skills\n  tracer-bt skills pick_place",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        "list skills and their parameters",
+        "List every registered skill (built in, decorated, or from an installed plug-in's "
+        "`tracer_bt.skills` entry point) with its parameters and defaults.",
+        "examples:\n  tracer-bt skills\n  tracer-bt skills pick_place",
     )
     p.add_argument("name", nargs="?", help="show only this skill")
-    p = sub.add_parser(
+    p = _verb(
+        sub,
         "replay",
-        help="re-draw a run from its journal",
-        description="Re-draw the tree's status over time from a run's journal alone "
+        "re-draw a run from its journal",
+        "Re-draw the tree's status over time from a run's journal alone "
         "(the header stores the tree's structure).",
-        epilog=_REPLAY_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        _REPLAY_EPILOG,
     )
     p.add_argument("journal", help="journal.jsonl or the run folder")
     p.add_argument("--speed", type=float, default=1.0, help="playback speed (0: no waiting)")
