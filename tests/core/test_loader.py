@@ -44,7 +44,7 @@ root:
     name: main
     memory: true
     children:
-      - ask: {question: Which object?, answers: [towel, tissue], key: category}
+      - ask: {question: "Which object?", answers: [towel, tissue], key: category}
       - layer:
           kind: type
           composite: selector
@@ -339,7 +339,7 @@ def test_ask_inside_a_gate_condition_runs_off_the_tick(tmp_path):
           hood: {type: str, default: null, enum: ["yes", "no"]}
         root:
           gate:
-            condition: {ask: {question: Is there a hood?, answers: ["yes", "no"], key: hood}}
+            condition: {ask: {question: "Is there a hood?", answers: ["yes", "no"], key: hood}}
             branch: {check: {expr: hood == "yes"}}
         """,
     )
@@ -395,7 +395,7 @@ def test_behaviour_tree_setup_reaches_every_node_and_tracker_sees_ticks(tmp_path
           layer:
             kind: structure
             children:
-              - ask: {question: Is there a hood?, answers: ["yes", "no"], key: hood}
+              - ask: {question: "Is there a hood?", answers: ["yes", "no"], key: hood}
               - layer:
                   kind: attribute
                   composite: selector

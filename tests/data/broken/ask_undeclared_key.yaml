@@ -5,5 +5,5 @@ root:
   sequence:
     memory: true
     children:
-      - ask: {question: Which object?, answers: [towel, tissue], key: categroy}
-      - ask: {question: Which object?, answers: [towel, socks], key: category}
+      - ask: {question: "Which object?", answers: [towel, tissue], key: categroy}
+      - ask: {question: "Which object?", answers: [towel, socks], key: category}

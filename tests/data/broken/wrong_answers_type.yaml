@@ -6,5 +6,5 @@ root:
   sequence:
     memory: true
     children:
-      - ask: {question: Is there a hood?, answers: [yes, no], key: hood}
-      - ask: {question: How long are the sleeves?, answers: long, key: sleeve}
+      - ask: {question: "Is there a hood?", answers: [yes, no], key: hood}
+      - ask: {question: "How long are the sleeves?", answers: long, key: sleeve}
