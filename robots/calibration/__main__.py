@@ -1,0 +1,9 @@
+"""``python -m robots.calibration``: calibrate the camera in the simulator, write hand_eye.yaml."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from robots.calibration.calibrate import main  # noqa: E402
+
+raise SystemExit(main())
