@@ -420,3 +420,19 @@ def test_behaviour_tree_setup_reaches_every_node_and_tracker_sees_ticks(tmp_path
     assert (labels[hood_yes.id], labels[hood_yes.branch.id]) == ("reject", "dormant")
     assert (labels[hood_no.id], labels[hood_no.branch.id]) == ("accept", "")
     assert labels[tree.root.id] == "structure"
+
+
+def test_top_level_typos_and_tabs_in_block_text(tmp_path):
+    path = write(tmp_path, "t.yaml", "tree: t\ndescripton: x\nroot: {check: {expr: 'true'}}\n")
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(path), skills=SKILLS)
+    (diag,) = info.value.diagnostics
+    assert (diag.line, diag.column, diag.key_path) == (2, 1, "descripton")
+    assert diag.hint == "did you mean 'description'?"
+    # a tab inside a block scalar's text is valid YAML, not an indentation error
+    path = write(
+        tmp_path,
+        "u.yaml",
+        "tree: u\ndescription: |\n  first\n  \tindented\nroot: {check: {expr: 'true'}}\n",
+    )
+    assert load_tree(str(path), skills=SKILLS).description == "first\n\tindented\n"

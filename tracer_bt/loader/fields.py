@@ -20,6 +20,11 @@ MISSING: Any = object()  # a field that was absent or invalid (already reported)
 _YAML_BOOLS = {"yes", "no", "on", "off", "y", "n"}
 
 
+def join(path: str, key: object) -> str:
+    """``path.key``, or ``key`` at the top level."""
+    return f"{path}.{key}" if path else str(key)
+
+
 def describe(value: Any) -> str:
     """A short description of a YAML value for messages: ``str 'abc'``, ``mapping``, ..."""
     if isinstance(value, dict):
@@ -86,7 +91,7 @@ def read_fields(
         if key not in table:
             hint = did_you_mean(str(key), table) or f"valid fields: {', '.join(table)}"
             out.error(
-                value.key_marks[key], f"{path}.{key}", f"unknown field {key!r} of {what}", hint
+                value.key_marks[key], join(path, key), f"unknown field {key!r} of {what}", hint
             )
     for name, spec in table.items():
         if name not in value:
@@ -105,7 +110,7 @@ def read_fields(
                     hint = hint or yaml_bool_hint(entry, item.marks[i])
             if not hint and spec.type == "choice" and isinstance(item, str):
                 hint = did_you_mean(item, spec.choices)
-            out.error(mark, f"{path}.{name}", f"{problem}, got {describe(item)}", hint)
+            out.error(mark, join(path, name), f"{problem}, got {describe(item)}", hint)
             result[name] = MISSING
         else:
             result[name] = item

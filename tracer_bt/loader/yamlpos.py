@@ -118,6 +118,20 @@ def _syntax_diagnostic(file: str, exc: yaml.YAMLError) -> Diagnostic:
     return Diagnostic(file, line, column, "", message, hint)
 
 
+def _tab_diagnostic(text: str, file: str) -> Diagnostic | None:
+    """The first line indented with a tab (libyaml names the tab only sometimes), if any.
+
+    Only asked after a syntax error: a tab inside a block scalar's text is valid YAML.
+    """
+    for number, line in enumerate(text.splitlines(), start=1):
+        indent = len(line) - len(line.lstrip(" \t"))
+        if "\t" in line[:indent]:
+            column = line.index("\t") + 1
+            message = "a tab character in the indentation; YAML indents with spaces only"
+            return Diagnostic(file, number, column, "", message, "replace tabs by spaces")
+    return None
+
+
 def compose(text: str, file: str) -> tuple[Any, list[Diagnostic]]:
     """Parse one YAML document into :class:`YMap` / :class:`YList` / scalars.
 
@@ -128,19 +142,10 @@ def compose(text: str, file: str) -> tuple[Any, list[Diagnostic]]:
     Returns:
         ``(document, diagnostics)``; ``document`` is ``None`` when the YAML did not parse.
     """
-    if "\t" in text:  # libyaml names the tab only sometimes; find the first indenting one
-        for number, line in enumerate(text.splitlines(), start=1):
-            indent = len(line) - len(line.lstrip(" \t"))
-            if "\t" in line[:indent]:
-                column = line.index("\t") + 1
-                message = "a tab character in the indentation; YAML indents with spaces only"
-                return None, [
-                    Diagnostic(file, number, column, "", message, "replace tabs by spaces")
-                ]
     try:
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
-        return None, [_syntax_diagnostic(file, exc)]
+        return None, [_tab_diagnostic(text, file) or _syntax_diagnostic(file, exc)]
     if node is None:
         return None, [
             Diagnostic(file, 1, 1, "", "the file is empty", "a tree needs 'tree:' and 'root:'")
