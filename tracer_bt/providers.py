@@ -30,6 +30,7 @@ __all__ = [
     "ProviderError",
     "ProviderRegistry",
     "RunOptions",
+    "no_provider",
 ]
 
 
@@ -155,6 +156,11 @@ class ProviderRegistry:
         return obj
 
 
+def no_provider(session: Any) -> None:
+    """The ``none`` perception / VLM: for trees that need none (leaves that ask for one fail)."""
+    return None
+
+
 _SIM_HINT = "install the simulation extras: pip install 'tracer-bt[sim]'"
 
 BACKENDS = ProviderRegistry(
@@ -173,12 +179,17 @@ PERCEPTION = ProviderRegistry(
     {
         "oracle": "perception.oracle:OracleAffordance",
         "learned": "perception.model:LearnedAffordance",
+        "none": "tracer_bt.providers:no_provider",
     },
     _SIM_HINT,
 )
 VLMS = ProviderRegistry(
     "VLM",
     "tracer_bt.vlms",
-    {"oracle": "perception.vlm.oracle:OracleVLM", "scripted": "tracer_bt.testing:ScriptedVLM"},
+    {
+        "oracle": "perception.vlm.oracle:OracleVLM",
+        "scripted": "tracer_bt.testing:ScriptedVLM",
+        "none": "tracer_bt.providers:no_provider",
+    },
     _SIM_HINT,
 )

@@ -65,3 +65,10 @@ def test_scripted_vlm_consumes_lists_and_rejects_answers_outside_the_query():
     with pytest.raises(Exception, match="not one of"):
         vlm.ask(VLMQuery("?", ("bag", "hat"), "category"))
     assert len(vlm.queries) == 6
+
+
+def test_none_providers_give_no_model():
+    from tracer_bt.providers import PERCEPTION
+
+    assert PERCEPTION.resolve("none")(object()) is None
+    assert VLMS.resolve("none")(object()) is None
