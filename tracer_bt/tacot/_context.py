@@ -6,6 +6,8 @@ from typing import Any
 
 from tracer_bt.context import RunContext
 
+__all__ = ["ContextMixin"]
+
 
 class ContextMixin:
     """Gives a behaviour ``self.context`` (an empty :class:`RunContext` until setup)."""
