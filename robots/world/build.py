@@ -32,6 +32,11 @@ FLEX_NAME = "cloth"
 GRASP_SLOTS = 3
 ARMS = ("left", "right")
 RADIUS = 0.003  # [m] flex vertex radius: the cloth's half thickness for contacts
+# Collision bit of the cloth and of what it touches (its floor plane, box, rod). The cell's own
+# geoms use bit 1, so the cloth does not collide with the table box (a plane at z = 0 stands in
+# for it: a flex on a plane makes one contact per vertex, on a box about three per triangle,
+# which made grasped cloth 1.6x slower) nor with the fingers (grasps are equalities).
+CLOTH_BIT = 2
 
 
 @dataclass
@@ -78,53 +83,39 @@ def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, m
       element="{fmt(str(i) for i in triangles.ravel())}"
       texcoord="{fmt(f"{t:.4f}" for t in texcoord.ravel())}" rgba="1 1 1 1">
     <edge equality="true" damping="0.002"/>
-    <contact selfcollide="auto" condim="3" friction="0.9 0.005 0.0001" solref="0.005 1"
+    <contact selfcollide="auto" contype="{CLOTH_BIT}" conaffinity="{CLOTH_BIT}" condim="3" friction="0.9 0.005 0.0001" solref="0.005 1"
         solimp="0.95 0.99 0.0001"/>
   </flexcomp>
 </worldbody></mujoco>"""
 
 
 def _add_tissue_box(spec: mujoco.MjSpec, centre: tuple[float, float]) -> None:
+    """A fixed box, open slot on top (along y), walls that the tissue collides with."""
     import mujoco
 
     b = TISSUE_BOX
     body = spec.worldbody.add_body(name=PREFIX + "tissue_box", pos=[centre[0], centre[1], 0.0])
-    box, wall, h = mujoco.mjtGeom.mjGEOM_BOX, b["wall"], b["height"]
-    rgba = [0.85, 0.85, 0.9, 1.0]
+    wall, h = b["wall"], b["height"]
     half_gap = b["slot"] / 2 + wall
-    body.add_geom(
-        name=PREFIX + "box_floor",
-        type=box,
-        size=[b["half_x"], b["half_y"], 0.003],
-        pos=[0, 0, 0.003],
-        rgba=rgba,
-    )
-    for side in (-1, 1):  # long walls either side of the slot, and the top plates
+
+    def add(size: list, pos: list, **kw) -> None:
         body.add_geom(
-            type=box,
-            size=[wall / 2, b["half_y"], h / 2],
-            pos=[side * (half_gap - wall / 2), 0, h / 2],
-            rgba=rgba,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=size,
+            pos=pos,
+            rgba=[0.85, 0.85, 0.9, 1.0],
+            contype=CLOTH_BIT | 1,
+            conaffinity=CLOTH_BIT | 1,
+            **kw,
         )
-        body.add_geom(
-            type=box,
-            size=[wall / 2, b["half_y"], h / 2],
-            pos=[side * (b["half_x"] - wall / 2), 0, h / 2],
-            rgba=rgba,
-        )
-        body.add_geom(
-            type=box,
-            size=[b["half_x"], wall / 2, h / 2],
-            pos=[0, side * (b["half_y"] - wall / 2), h / 2],
-            rgba=rgba,
-        )
-        span = (b["half_x"] - half_gap) / 2
-        body.add_geom(
-            type=box,
-            size=[span, b["half_y"], wall / 2],
-            pos=[side * (half_gap + span), 0, h - wall / 2],
-            rgba=rgba,
-        )
+
+    add([b["half_x"], b["half_y"], 0.003], [0, 0, 0.003], name=PREFIX + "box_floor")
+    span = (b["half_x"] - half_gap) / 2
+    for side in (-1, 1):  # slot walls, outer walls, end walls, and the top plates
+        add([wall / 2, b["half_y"], h / 2], [side * (half_gap - wall / 2), 0, h / 2])
+        add([wall / 2, b["half_y"], h / 2], [side * (b["half_x"] - wall / 2), 0, h / 2])
+        add([b["half_x"], wall / 2, h / 2], [0, side * (b["half_y"] - wall / 2), h / 2])
+        add([span, b["half_y"], wall / 2], [side * (half_gap + span), 0, h - wall / 2])
 
 
 def _add_rod(
@@ -198,6 +189,17 @@ def add_object(
     texcoord = (uv - lo) / span.max()
     child = mujoco.MjSpec.from_string(_flex_xml(rest, mesh.triangles, texcoord, odef.mass))
     spec.attach(child, frame=spec.worldbody.add_frame(), prefix=PREFIX)
+    spec.worldbody.add_geom(
+        name=PREFIX + "floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.45, 0.6, 0.01],
+        pos=[0.55, 0.0, 0.0],
+        group=4,
+        rgba=[0, 0, 0, 0],
+        contype=CLOTH_BIT,
+        conaffinity=CLOTH_BIT,
+        friction=[0.8, 0.005, 0.0001],
+    )
 
     tex_name, mat_name = PREFIX + "cloth_tex", PREFIX + "cloth_mat"
     tex = spec.add_texture(

@@ -92,12 +92,12 @@ def sample_deformation(
     ring = odef.rings[0]
     lo, hi = ring.min(axis=0), ring.max(axis=0)
     fold = wrinkle = None
-    if rng.random() < fold_probability:  # fold a corner over: cut 12-20 % of the diagonal
+    if rng.random() < fold_probability:  # fold a corner over: 25-40 % of the way to the centre
         corner = np.array([rng.choice([lo[0], hi[0]]), rng.choice([lo[1], hi[1]])])
         inward = (lo + hi) / 2 - corner
         diag = np.linalg.norm(inward)
         normal = -inward / diag
-        point = corner - normal * diag * float(rng.uniform(0.12, 0.2))
+        point = corner - normal * diag * float(rng.uniform(0.25, 0.4))
         fold = (tuple(map(float, point)), tuple(map(float, normal)))
     if rng.random() < wrinkle_probability:
         wrinkle = (

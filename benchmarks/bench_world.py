@@ -1,0 +1,151 @@
+"""Benchmarks of the deformable world (robots/world): render, physics while grasped, build.
+
+Targets (issue 4): 224x224 RGB-D + segmentation under 10 ms; a hoodie at least 0.5x real time
+on 2 cores while grasped; scene build + settle under 3 s. Baselines measured in the same run:
+the empty cell (render, physics without cloth) so the ratios show what the cloth costs.
+
+    python benchmarks/bench_world.py [--object cloth_hat] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from robots.models import cell_spec  # noqa: E402
+from robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
+from robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
+
+
+def _median_ms(fn, n: int) -> float:
+    fn()
+    times = []
+    for _ in range(n):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return 1e3 * statistics.median(times)
+
+
+def bench_render(name: str, n: int) -> dict:
+    out = {}
+    for label, with_cloth in (("render_224_empty_ms", False), ("render_224_ms", True)):
+        spec = fixture_spec()
+        world = make_world(spec, name, seed=0) if with_cloth else None
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        if world:
+            world.bind(model, data)
+        cam = MujocoCamera(model, width=224, height=224)
+        mujoco.mj_forward(model, data)
+        out[label] = _median_ms(lambda cam=cam, data=data: cam.render(data), n)
+        if world:
+            frame = render_frame(cam, data)
+            out["gt_heatmap_224_ms"] = _median_ms(
+                lambda: (
+                    world._frame_cache.__class__,
+                    world.__setattr__("_frame_cache", None),
+                    world.affordance_map(frame, "grasp_sleeve"),
+                ),
+                n,
+            )
+        cam.close()
+    return out
+
+
+def _real_time(step, dt: float, seconds: float) -> float:
+    n = int(seconds / dt)
+    t = time.perf_counter()
+    for _ in range(n):
+        step()
+    return n * dt / (time.perf_counter() - t)
+
+
+def bench_physics(name: str, seconds: float) -> dict:
+    out = {}
+    spec = fixture_spec()
+    world = make_world(spec, name, seed=0, options=WorldOptions(fold_probability=0))
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    world.bind(model, data)
+    world.settle(None, 0.3)
+
+    def step():
+        mujoco.mj_step(model, data)
+        world.after_step()
+
+    out["fixture_resting_rtf"] = _real_time(step, model.opt.timestep, seconds)
+    mocap = model.body_mocapid[model.body("left_gripper").id]
+    grip = world.region_points(
+        "left_shoulder" if "left_shoulder" in world.regions() else world.regions()[0]
+    ).mean(axis=0)
+    data.mocap_pos[mocap] = grip
+    mujoco.mj_forward(model, data)
+    world.on_gripper("left", True)
+    for k in range(250):  # lift 10 cm, then hold it there while timing
+        data.mocap_pos[mocap] = grip + [0, 0, 0.1 * k / 250]
+        step()
+    out["fixture_grasped_rtf"] = _real_time(step, model.opt.timestep, seconds)
+    out["vertices"] = len(world.positions())
+    out["grasp_held"] = bool(world.holding("left"))
+
+    empty = MujocoRobot(cell_spec().compile())
+    out["cell_empty_rtf"] = _real_time(lambda: empty.spin(empty.dt), empty.dt, seconds)
+    spec = cell_spec()
+    world = make_world(spec, name, seed=0, options=WorldOptions(fold_probability=0))
+    robot = MujocoRobot(spec.compile(), hooks=[world])
+    world.settle(robot, 0.3)
+    out["cell_resting_rtf"] = _real_time(lambda: robot.spin(robot.dt), robot.dt, seconds)
+    return out
+
+
+def bench_build(name: str, repeats: int) -> dict:
+    times = []
+    for seed in range(repeats):
+        t = time.perf_counter()
+        spec = cell_spec()
+        world = make_world(spec, name, seed=seed)
+        robot = MujocoRobot(spec.compile(), hooks=[world])
+        world.settle(robot, 0.5)
+        times.append(time.perf_counter() - t)
+        robot.close()
+    return {"build_settle_0.5s_s": statistics.median(times)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--object", default="cloth_hat")
+    parser.add_argument("--seconds", type=float, default=1.0, help="simulated time per rate")
+    parser.add_argument("--json", help="also write the results here")
+    args = parser.parse_args()
+    res = {"object": args.object}
+    res.update(bench_render(args.object, 30))
+    res.update(bench_physics(args.object, args.seconds))
+    res.update(bench_build(args.object, 3))
+    res["render_ratio_vs_empty"] = res["render_224_ms"] / res["render_224_empty_ms"]
+    res["cell_ratio_vs_empty"] = res["cell_resting_rtf"] / res["cell_empty_rtf"]
+    res["targets"] = {
+        "render_224_ms < 10": res["render_224_ms"] < 10,
+        "fixture_grasped_rtf >= 0.5": res["fixture_grasped_rtf"] >= 0.5,
+        "build_settle_0.5s_s < 3": res["build_settle_0.5s_s"] < 3,
+    }
+    print(json.dumps(res, indent=1, default=float))
+    for key, value in res.items():
+        if isinstance(value, float):
+            print(f"{key:28s} {value:10.3f}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(res, f, indent=1, default=float)
+
+
+if __name__ == "__main__":
+    np.set_printoptions(precision=3)
+    main()
