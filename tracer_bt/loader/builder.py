@@ -193,27 +193,14 @@ class NodeBuilder:
     # ------------------------------------------------------------------ TA-CoT
     def _gate(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         condition = self._condition(f["condition"], body, "condition", path, scope)
-        branch = (
-            None
-            if f["branch"] is MISSING
-            else self.node(f["branch"], body.marks["branch"], f"{path}.branch", scope)
-        )
+        branch = self._node_field(f, body, "branch", path, scope)
         if condition is None or branch is None:
             return None
-        default = (
-            f"gate: {f['condition']}"
-            if isinstance(f["condition"], str)
-            else f"gate: {condition.name}"
-        )
-        return Gate(f["name"] or default, condition, branch)
+        return Gate(f["name"] or f"gate: {condition.name}", condition, branch)
 
     def _feedback(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         verify = self._condition(f["verify"], body, "verify", path, scope)
-        act = (
-            None
-            if f["act"] is MISSING
-            else self.node(f["act"], body.marks["act"], f"{path}.act", scope)
-        )
+        act = self._node_field(f, body, "act", path, scope)
         if verify is None or act is None or f["max_attempts"] is MISSING:
             return None
         default = f"feedback: {verify.name}"
@@ -322,6 +309,12 @@ class NodeBuilder:
         )
 
     def _child(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
-        if f["child"] is MISSING:
+        return self._node_field(f, body, "child", path, scope)
+
+    def _node_field(
+        self, f: dict, body: YMap, field: str, path: str, scope: Scope
+    ) -> Behaviour | None:
+        """The node under ``field`` (``branch``, ``act``, ``child``); ``None`` if missing or bad."""
+        if f[field] is MISSING:
             return None
-        return self.node(f["child"], body.marks["child"], f"{path}.child", scope)
+        return self.node(f[field], body.marks[field], f"{path}.{field}", scope)
