@@ -14,6 +14,7 @@ import json
 import os
 import statistics
 import time
+from functools import partial
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -35,6 +36,11 @@ def _median_ms(fn, n: int) -> float:
     return 1e3 * statistics.median(times)
 
 
+def _fresh_heatmap(world, frame) -> None:
+    world._frame_cache = None  # time the projection and rasterisation, not the cache
+    world.affordance_map(frame, "grasp_sleeve")
+
+
 def bench_render(name: str, n: int) -> dict:
     out = {}
     for label, with_cloth in (("render_224_empty_ms", False), ("render_224_ms", True)):
@@ -49,14 +55,7 @@ def bench_render(name: str, n: int) -> dict:
         out[label] = _median_ms(lambda cam=cam, data=data: cam.render(data), n)
         if world:
             frame = render_frame(cam, data)
-            out["gt_heatmap_224_ms"] = _median_ms(
-                lambda: (
-                    world._frame_cache.__class__,
-                    world.__setattr__("_frame_cache", None),
-                    world.affordance_map(frame, "grasp_sleeve"),
-                ),
-                n,
-            )
+            out["gt_heatmap_224_ms"] = _median_ms(partial(_fresh_heatmap, world, frame), n)
         cam.close()
     return out
 

@@ -83,8 +83,8 @@ def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, m
       element="{fmt(str(i) for i in triangles.ravel())}"
       texcoord="{fmt(f"{t:.4f}" for t in texcoord.ravel())}" rgba="1 1 1 1">
     <edge equality="true" damping="0.002"/>
-    <contact selfcollide="auto" contype="{CLOTH_BIT}" conaffinity="{CLOTH_BIT}" condim="3" friction="0.9 0.005 0.0001" solref="0.005 1"
-        solimp="0.95 0.99 0.0001"/>
+    <contact selfcollide="auto" contype="{CLOTH_BIT}" conaffinity="{CLOTH_BIT}" condim="3"
+        friction="0.9 0.005 0.0001" solref="0.005 1" solimp="0.95 0.99 0.0001"/>
   </flexcomp>
 </worldbody></mujoco>"""
 
