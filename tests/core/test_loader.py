@@ -436,3 +436,11 @@ def test_top_level_typos_and_tabs_in_block_text(tmp_path):
         "tree: u\ndescription: |\n  first\n  \tindented\nroot: {check: {expr: 'true'}}\n",
     )
     assert load_tree(str(path), skills=SKILLS).description == "first\n\tindented\n"
+
+
+def test_validate_files_expands_folders(tmp_path):
+    write(tmp_path, "good.yaml", "tree: good\nroot: {check: {expr: 'true'}}\n")
+    (tmp_path / "sub").mkdir()
+    write(tmp_path / "sub", "bad.yml", "tree: bad\nroot: {check: {expr: 'nope'}}\n")
+    (diag,) = validate_files([str(tmp_path)], skills=SKILLS)
+    assert diag.file.endswith("bad.yml") and "unknown name 'nope'" in diag.message

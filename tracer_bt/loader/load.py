@@ -233,9 +233,22 @@ def load_tree(
 def validate_files(
     paths: Sequence[str], *, skills: Mapping[str, type[Skill]] | None = None
 ) -> list[Diagnostic]:
-    """Every diagnostic of every file (an empty list: all of them load)."""
+    """Every diagnostic of every file (an empty list: all of them load).
+
+    Args:
+        paths: files, installed tree names, or folders (every ``*.yaml`` / ``*.yml`` below them).
+        skills: skill classes by name (default: the registered ones).
+    """
     found: list[Diagnostic] = []
+    expanded: list[str] = []
     for name in paths:
+        folder = pathlib.Path(name)
+        if folder.is_dir():
+            files = sorted(p for p in folder.rglob("*") if p.suffix in (".yaml", ".yml"))
+            expanded.extend(str(p) for p in files)
+        else:
+            expanded.append(name)
+    for name in expanded:
         try:
             path = find_tree(name)
         except TreeLoadError as exc:
