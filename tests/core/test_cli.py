@@ -82,7 +82,7 @@ def test_show_writes_formats_to_files(tmp_path, capsys):
         '<?xml version="1.0" encoding="UTF-8"?>\n<root BTCPP_format="4"'
     )
     assert main(["show", SCRIPTED]) == 0
-    assert " |   `- [ ] towel?\n" in capsys.readouterr().out
+    assert " |   `- [ ] towel? (gate)\n" in capsys.readouterr().out
 
 
 def test_bad_input_is_exit_2_with_a_clean_message_never_a_traceback():

@@ -51,6 +51,8 @@ def _describe(node: NodeInfo) -> str:
     if node.kind in ("sequence", "selector"):
         memory = detail.get("memory")
         return f" ({node.kind}{'' if memory in (None, True) else ', reactive'})"
+    if node.kind == "gate":  # a gate that has decided says so in its label instead
+        return " (gate)"
     if node.kind in ("parallel", "decorator"):
         return f" ({node.cls.lower()})"
     if node.kind == "leaf" and detail.get("source") not in (None, node.name):
@@ -91,7 +93,8 @@ def render_text(view: TreeView, *, style: str = "ascii", messages: bool = True) 
     def walk(node: NodeInfo, prefix: str, connector: str) -> None:
         status = view.status.get(node.path, "INVALID")
         line = f"{prefix}{connector}{glyphs.get(status, '[?]')} {node.name}"
-        line += _describe(node) + _label(node, view)
+        label = _label(node, view)
+        line += ("" if node.kind == "gate" and label else _describe(node)) + label
         message = view.messages.get(node.path, "") if messages else ""
         if node.path in running:
             line += f"  {glyphs['running']}" + (f": {message}" if message else "")
