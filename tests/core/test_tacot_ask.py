@@ -176,3 +176,25 @@ def test_typed_blackboard_refuses_bad_writes():
         board.set("cats", "towel")
     board.set("n", 3)
     assert py_trees.blackboard.Blackboard.storage["/n"] == 3
+
+
+def test_a_hanging_vlm_does_not_keep_the_process_alive():
+    import subprocess
+    import sys
+
+    code = (
+        "import threading, time\n"
+        "from tracer_bt.blackboard import KeySpec, TypedBlackboard\n"
+        "from tracer_bt.context import RunContext\n"
+        "from tracer_bt.tacot import Ask, TickTracker\n"
+        "class Hang:\n"
+        "    def ask(self, query):\n"
+        "        threading.Event().wait()\n"
+        "board = TypedBlackboard({'k': KeySpec('k', 'str')})\n"
+        "ask = Ask('a', 'q?', ['x'], 'k', board)\n"
+        "ask.setup(context=RunContext(vlm=Hang()))\n"
+        "print(TickTracker().tick(ask).value)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "RUNNING"

@@ -2,7 +2,7 @@
 
 A VLM answer takes hundreds of milliseconds to seconds; the tick loop must keep its rate so that
 a halt stops the robot within one tick. ``initialise`` grabs the camera image (on the tick
-thread, where the backend is safe to touch) and submits ``vlm.ask`` to a small thread pool;
+thread, where the backend is safe to touch) and starts ``vlm.ask`` on a daemon thread;
 ``update`` returns RUNNING until the future is done, then checks the answer against the allowed
 answers and the key's declaration and writes it to the blackboard.
 """
@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import concurrent.futures
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import py_trees
 
@@ -24,16 +25,25 @@ __all__ = ["Ask"]
 
 Status = py_trees.common.Status
 
-_POOL: concurrent.futures.ThreadPoolExecutor | None = None
-_POOL_LOCK = threading.Lock()
 
+def _submit(ask: Callable[[VLMQuery], Any], query: VLMQuery) -> concurrent.futures.Future:
+    """Run ``ask(query)`` on a daemon thread; the future holds its answer or exception.
 
-def _pool() -> concurrent.futures.ThreadPoolExecutor:
-    global _POOL
-    with _POOL_LOCK:
-        if _POOL is None:
-            _POOL = concurrent.futures.ThreadPoolExecutor(4, thread_name_prefix="tracer-ask")
-        return _POOL
+    A daemon thread per query (not a pool): a VLM call that hangs must never keep the process
+    alive after a halt or Ctrl-C, and a thread costs microseconds against a VLM's latency.
+    """
+    future: concurrent.futures.Future = concurrent.futures.Future()
+
+    def work() -> None:
+        if not future.set_running_or_notify_cancel():
+            return  # cancelled before it started
+        try:
+            future.set_result(ask(query))
+        except BaseException as exc:  # noqa: BLE001 - handed to the tick thread, never lost
+            future.set_exception(exc)
+
+    threading.Thread(target=work, name=f"tracer-ask-{query.topic}", daemon=True).start()
+    return future
 
 
 class Ask(ContextMixin, py_trees.behaviour.Behaviour):
@@ -72,7 +82,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         if self.context.robot is not None:
             image = self.context.robot.camera().rgb
         query = VLMQuery(self.question, self.answers, topic=self.key, image=image)
-        self._future = _pool().submit(vlm.ask, query)
+        self._future = _submit(vlm.ask, query)
 
     def update(self) -> Status:
         future = self._future
