@@ -161,3 +161,27 @@ def test_signal_halts_the_tree_and_brakes_the_robot(tmp_path, sig):
     cancelled = next(r for r in records if r.get("event") == "motion_cancelled")
     assert 0.0 < cancelled["progress"] < 1.0
     assert records[-1]["type"] == "summary" and records[-1]["exit_code"] == 130
+
+
+def test_trees_lists_installed_trees_with_their_object(capsys):
+    from tracer_bt.loader import list_trees
+
+    assert main(["trees"]) == 0
+    out = capsys.readouterr().out
+    for name in list_trees():
+        assert name in out
+    if "fold_towel" in list_trees():
+        assert "[towel]" in out
+
+
+def test_replay_verb_draws_a_recorded_run(tmp_path, capsys):
+    run_dir = tmp_path / "run"
+    args = ["run", SLOW, "--backend", "fake", "--vlm", "none", "--perception", "none"]
+    assert main([*args, "--quiet", "--run-dir", str(run_dir)]) == 0
+    capsys.readouterr()
+    assert main(["replay", str(run_dir), "--at", "10"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("slow_task at tick 10\n")
+    assert " |- [*] long move (skill fake_move)  <<< running\n" in out
+    assert main(["replay", str(run_dir / "journal.jsonl"), "--speed", "0"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("result: success (ok), 152 ticks")
