@@ -184,4 +184,5 @@ def test_replay_verb_draws_a_recorded_run(tmp_path, capsys):
     assert out.startswith("slow_task at tick 10\n")
     assert " |- [*] long move (skill fake_move)  <<< running\n" in out
     assert main(["replay", str(run_dir / "journal.jsonl"), "--speed", "0"]) == 0
-    assert capsys.readouterr().out.rstrip().endswith("result: success (ok), 152 ticks")
+    # 3 rad at 1 rad/s: 150 spins of 20 ms, the move succeeds on tick 150 and "after" with it
+    assert capsys.readouterr().out.rstrip().endswith("result: success (ok), 151 ticks")
