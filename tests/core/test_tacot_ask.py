@@ -198,3 +198,17 @@ def test_a_hanging_vlm_does_not_keep_the_process_alive():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "RUNNING"
+
+
+def test_the_asking_tick_returns_running_even_for_an_instant_answer():
+    vlm = GatedVLM()
+    vlm.release.set()  # answers at once
+    ask, board, _ = make(vlm)
+    statuses = []
+    for _ in range(200):
+        statuses.append(TickTracker().tick(ask))
+        if statuses[-1] != R:
+            break
+        time.sleep(0.002)
+    assert statuses[0] == R and statuses[-1] == S
+    assert board.get("sleeve") == "long"

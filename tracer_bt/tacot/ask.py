@@ -71,6 +71,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         self.reason = ""
         self.context = RunContext()
         self._future: concurrent.futures.Future | None = None
+        self._fresh = False  # the query was started in this tick
 
     def initialise(self) -> None:
         self.reason, self.answer = "", None
@@ -83,12 +84,16 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
             image = self.context.robot.camera().rgb
         query = VLMQuery(self.question, self.answers, topic=self.key, image=image)
         self._future = _submit(vlm.ask, query)
+        self._fresh = True
 
     def update(self) -> Status:
         future = self._future
         if future is None:
             return self._fail(self.reason or "no query in flight")
-        if not future.done():
+        if self._fresh or not future.done():
+            # the tick that asked always returns RUNNING, however fast the answer: the tick
+            # count of a run then does not depend on thread scheduling (replays stay identical)
+            self._fresh = False
             return Status.RUNNING
         self._future = None
         try:
