@@ -25,11 +25,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--loss", type=float, default=0.0, help="packet loss probability, 0..1")
     parser.add_argument("--latency-ms", type=float, default=0.0, help="extra feedback latency [ms]")
-    parser.add_argument("--die-after", type=float, default=None, metavar="S",
-                        help="go silent after S seconds (a lost connection)")  # fmt: skip
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="exit after S seconds (default: until Ctrl-C)")  # fmt: skip
-    parser.add_argument("--seed", type=int, default=0, help="seed of packet loss")
+    add = parser.add_argument
+    add("--die-after", type=float, default=None, metavar="S", help="go silent after S seconds")
+    add("--duration", type=float, default=None, metavar="S", help="exit after S seconds")
+    add("--seed", type=int, default=0, help="seed of packet loss")
+    add("--rt-priority", type=int, default=None, metavar="N", help="SCHED_FIFO priority (Linux)")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -48,6 +48,7 @@ def main(args: argparse.Namespace) -> int:
         latency_s=args.latency_ms / 1000.0,
         seed=args.seed,
         start_q=_home(str(CELL_XML)),
+        rt_priority=args.rt_priority,
     )
     stub = EgmControllerStub(config).start()
     sys.stdout.write(
@@ -55,6 +56,9 @@ def main(args: argparse.Namespace) -> int:
         f"right {args.right_port}, {1 / config.cycle_s:.0f} Hz, loss {args.loss:.0%}, "
         f"latency {args.latency_ms:g} ms (Ctrl-C to stop)\n"
     )
+    time.sleep(0.05)
+    sys.stdout.write(f"abb-stub: scheduling: {stub.scheduling}\n")
+    sys.stdout.flush()
     start = time.monotonic()
     try:
         while args.duration is None or time.monotonic() - start < args.duration:

@@ -47,6 +47,8 @@ class EgmDriver:
         on_fault: called once with the reason of the first fault.
         missing_cycles: feedback gap, in cycles, that counts as a lost connection.
         cycle_s: nominal EGM cycle [s].
+        rt_priority: SCHED_FIFO priority of the loop thread (None: normal scheduling; on a
+            loaded machine only real-time scheduling keeps the cycle jitter under 1 ms).
     """
 
     def __init__(
@@ -58,6 +60,7 @@ class EgmDriver:
         on_fault: Callable[[str], None] = lambda reason: None,
         missing_cycles: int = 10,
         cycle_s: float = 0.004,
+        rt_priority: int | None = None,
     ):
         from abb_robot_client.egm import EGM
 
@@ -77,6 +80,8 @@ class EgmDriver:
         self.refused = 0
         self._rx_times: dict[str, list[float]] = {a: [] for a in ARMS}
         self._t0 = time.perf_counter()
+        self.rt_priority = rt_priority
+        self.scheduling = "not started"
         self._stop = threading.Event()
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, name="egm-driver", daemon=True)
@@ -112,6 +117,9 @@ class EgmDriver:
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
+        from robots.abb.stub import try_realtime
+
+        self.scheduling = try_realtime(self.rt_priority)
         socks = {self._egm[a].socket: a for a in ARMS}
         while not self._stop.is_set():
             try:

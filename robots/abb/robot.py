@@ -38,6 +38,8 @@ class AbbRobot:
         ports: sensor UDP port per arm (the controllers' EGM targets).
         missing_cycles: feedback gap [cycles] that faults the robot.
         connect_timeout_s: how long to wait for the first feedback of both arms.
+        cycle_s: EGM cycle [s].
+        rt_priority: SCHED_FIFO priority for the EGM thread (None: normal scheduling).
     """
 
     arms: tuple[str, ...] = ARMS
@@ -49,6 +51,7 @@ class AbbRobot:
         missing_cycles: int = 10,
         connect_timeout_s: float = 2.0,
         cycle_s: float = 0.004,
+        rt_priority: int | None = None,
     ):
         self._faults: list[str] = []
         self._gripper_closed = dict.fromkeys(ARMS, False)
@@ -63,6 +66,7 @@ class AbbRobot:
             on_fault=self._fault,
             missing_cycles=missing_cycles,
             cycle_s=cycle_s,
+            rt_priority=rt_priority,
         )
         self.driver.start()
         try:

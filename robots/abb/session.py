@@ -2,7 +2,8 @@
 
 ``open_abb(task, options)`` connects to the controllers (or ``tracer-bt abb-stub``) on the
 ports in ``options.extra`` (``--set left_port=6510 --set right_port=6511``, and
-``missing_cycles``). There is no simulated world: measures and oracle providers are unavailable.
+``missing_cycles``, ``connect_timeout_s``, ``rt_priority`` for SCHED_FIFO on the EGM thread).
+There is no simulated world: measures and oracle providers are unavailable.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ class AbbSession:
             "ports": dict(self.robot.driver.ports),
             "missing_cycles": self.robot.driver.missing_cycles,
             "cycle_s": self.robot.driver.cycle_s,
+            "scheduling": self.robot.driver.scheduling,
         }
 
     def snapshot(self, path: str | Path) -> Path:
@@ -49,5 +51,6 @@ def open_abb(task: Any, options: Any) -> AbbSession:
         ports,
         missing_cycles=int(extra.get("missing_cycles", 10)),
         connect_timeout_s=float(extra.get("connect_timeout_s", 3.0)),
+        rt_priority=int(extra["rt_priority"]) if "rt_priority" in extra else None,
     )
     return AbbSession(robot)

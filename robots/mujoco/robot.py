@@ -116,7 +116,7 @@ class MujocoRobot:
         self._camera: MujocoCamera | None = None
         self._hand_eye = hand_eye
         self._camera_pose: Pose | None = None
-        self._recorders: list = []
+        self._observers: list = []
         self._wall_anchor: tuple[float, float] | None = None
         for h in self._hooks:
             h.bind(model, self.data)
@@ -211,7 +211,7 @@ class MujocoRobot:
         self._check_physics()
         for h in self._hooks:
             h.after_step()
-        for r in self._recorders:
+        for r in self._observers:
             r.after_step(self)
 
     def _advance_grippers(self) -> None:
@@ -261,13 +261,21 @@ class MujocoRobot:
         from robots.mujoco.recorder import Recorder
 
         rec = Recorder(self.model, path, fps=fps, size=size)
-        self._recorders.append(rec)
+        self._observers.append(rec)
         return rec
 
+    def show(self, fps: float = 30.0):
+        """Open MuJoCo's viewer on this robot (needs a display; RobotError otherwise)."""
+        from robots.mujoco.viewer import Viewer
+
+        viewer = Viewer(self.model, self.data, fps=fps)
+        self._observers.append(viewer)
+        return viewer
+
     def close(self) -> None:
-        for r in self._recorders:
+        for r in self._observers:
             r.close()
-        self._recorders.clear()
+        self._observers.clear()
         if self._camera is not None:
             self._camera.close()
             self._camera = None

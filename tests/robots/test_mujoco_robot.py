@@ -206,3 +206,23 @@ def test_records_gif_and_mp4(model, tmp_path):
         n += 1
     assert n == 5
     assert (tmp_path / "a.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_realtime_paces_to_the_wall_clock(model):
+    import time
+
+    robot = MujocoRobot(model, realtime=True)
+    t = time.perf_counter()
+    for _ in range(10):
+        robot.spin(0.02)
+    assert time.perf_counter() - t >= 0.19
+    assert robot.time == pytest.approx(0.2, abs=1e-9)
+
+
+def test_viewer_without_display_says_so(model, monkeypatch):
+    from tracer_bt.errors import RobotError
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RobotError, match="no display"):
+        MujocoRobot(model).show()

@@ -1,0 +1,196 @@
+# ruff: noqa: E501  (result rows are kept one per line)
+"""Robot stack speed: IK, Ruckig offline and online, the EGM loop, the MuJoCo arm scene.
+
+Run: python benchmarks/bench_robots.py [--quick]. Prints a table and one JSON line. Targets (issue
+3): IK median < 1 ms; 12-DoF trajectory < 50 us median; online cycle < 20 us; EGM 250 Hz with
+p99 jitter < 1 ms; arm-only MuJoCo scene >= 5x real time. Each row also gives a baseline measured
+in the same run (FK, raw Ruckig, a bare mj_step loop) so that ratios survive slower machines.
+"""
+
+import argparse
+import json
+import os
+import socket
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+
+
+def _median_us(fn, n):
+    ts = []
+    for _ in range(n):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts) * 1e6), float(np.percentile(ts, 99) * 1e6)
+
+
+def bench_ik(n):
+    from robots.kinematics import arm_kinematics, top_down_pose
+
+    k = arm_kinematics("left")
+    rng = np.random.default_rng(0)
+    seed = k.solve(top_down_pose([0.5, 0.1, 0.15], 0.0)).q
+    targets = [
+        top_down_pose([rng.uniform(0.22, 0.78), rng.uniform(-0.15, 0.5), rng.uniform(0, 0.35)],
+                      rng.uniform(-1.5, 1.5))
+        for _ in range(n)
+    ]  # fmt: skip
+    it = iter(targets)
+    ik = _median_us(lambda: k.solve(next(it), seed), n)
+    fk = _median_us(lambda: k.fk(seed), n)
+    return {"ik_median_us": ik[0], "ik_p99_us": ik[1], "fk_median_us": fk[0]}
+
+
+def bench_ruckig(n):
+    import ruckig
+
+    from robots.limits import cell_limits
+    from robots.trajectory import plan_joint_motion
+
+    lim = cell_limits()
+    rng = np.random.default_rng(1)
+    pairs = [(rng.uniform(-1, 1, 12), rng.uniform(-1, 1, 12)) for _ in range(n)]
+    it = iter(pairs)
+    ours = _median_us(lambda: plan_joint_motion(*next(it), lim), n)
+    otg, inp, traj = ruckig.Ruckig(12), ruckig.InputParameter(12), ruckig.Trajectory(12)
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = (
+        lim.velocity.tolist(),
+        lim.acceleration.tolist(),
+        lim.jerk.tolist(),
+    )
+    it = iter(pairs)
+
+    def raw():
+        a, b = next(it)
+        inp.current_position, inp.target_position = a.tolist(), b.tolist()
+        otg.calculate(inp, traj)
+
+    raw_t = _median_us(raw, n)
+    # online: a 4 ms control loop following a target
+    on, oin, out = ruckig.Ruckig(12, 0.004), ruckig.InputParameter(12), ruckig.OutputParameter(12)
+    oin.max_velocity, oin.max_acceleration, oin.max_jerk = (
+        inp.max_velocity,
+        inp.max_acceleration,
+        inp.max_jerk,
+    )
+    oin.current_position, oin.target_position = [0.0] * 12, rng.uniform(-1, 1, 12).tolist()
+
+    def cycle():
+        on.update(oin, out)
+        out.pass_to_input(oin)
+
+    online = _median_us(cycle, n)
+    return {"traj12_median_us": ours[0], "traj12_p99_us": ours[1], "ruckig_raw_median_us": raw_t[0],
+            "online_cycle_median_us": online[0], "online_cycle_p99_us": online[1]}  # fmt: skip
+
+
+def bench_egm(seconds, rt_priority=None):
+    """The driver in this process, the stub in its own (as two controllers would be)."""
+    import subprocess
+    import sys
+
+    from robots.abb.robot import AbbRobot
+
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    stub = subprocess.Popen(
+        [sys.executable, "-m", "tracer_bt", "abb-stub", "--left-port", str(ports[0]),
+         "--right-port", str(ports[1]), "--duration", str(seconds + 5)]
+        + (["--rt-priority", str(rt_priority)] if rt_priority else []),
+        stdout=subprocess.DEVNULL,
+    )  # fmt: skip
+    robot = AbbRobot(
+        {"left": ports[0], "right": ports[1]}, connect_timeout_s=10.0, rt_priority=rt_priority
+    )
+    try:
+        home = {a: s.q for a, s in robot.state().arms.items()}
+        step = np.array([0.4, 0.2, -0.3, 0.4, -0.3, 0.5])
+        t_end = time.monotonic() + seconds
+        sign = 1.0
+        while time.monotonic() < t_end:
+            h = robot.move_joints(
+                {"left": home["left"] + sign * step, "right": home["right"] - sign * step}
+            )
+            while not h.done and time.monotonic() < t_end:
+                time.sleep(0.01)
+            sign = -sign
+        tag = "egm_rt" if rt_priority else "egm"
+        stats = {
+            f"{tag}_{a}_{k}": v
+            for a in ("left", "right")
+            for k, v in robot.driver.cycle_stats(a).items()
+        }
+        stats[f"{tag}_faults"] = len(robot.faults())
+        stats[f"{tag}_driver_scheduling"] = robot.driver.scheduling
+        return stats
+    finally:
+        robot.close()
+        stub.terminate()
+        stub.wait(5)
+
+
+def bench_mujoco(sim_seconds):
+    import mujoco
+
+    from robots.models import cell_spec
+    from robots.mujoco import MujocoRobot
+
+    model = cell_spec().compile()
+    data = mujoco.MjData(model)
+    steps = int(sim_seconds / model.opt.timestep)
+    t = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    bare = sim_seconds / (time.perf_counter() - t)
+    robot = MujocoRobot(model)
+    step = np.array([0.8, 0.3, -0.4, 0.6, -0.4, 0.8])
+    q0 = {a: s.q for a, s in robot.state().arms.items()}
+    t = time.perf_counter()
+    sign = 1.0
+    while robot.time < sim_seconds:
+        h = robot.move_joints(
+            {"left": q0["left"] + sign * step, "right": q0["right"] - sign * step}
+        )
+        robot.set_gripper("left", sign > 0)
+        while not h.done and robot.time < sim_seconds:
+            robot.spin(0.02)
+        sign = -sign
+    ours = robot.time / (time.perf_counter() - t)
+    return {"mujoco_realtime_factor": ours, "mujoco_bare_step_realtime_factor": bare}
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--quick", action="store_true", help="fewer samples (CI smoke)")
+    a = p.parse_args()
+    n = 200 if a.quick else 1000
+    r = {}
+    r.update(bench_ik(n))
+    r.update(bench_ruckig(n))
+    r.update(bench_egm(1.5 if a.quick else 4.0))
+    r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
+    r.update(bench_mujoco(2.0 if a.quick else 5.0))
+    rows = [
+        ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
+        ("12-DoF trajectory (plan_joint_motion)", f"{r['traj12_median_us']:.1f} us", "< 50 us", f"{r['traj12_median_us'] / r['ruckig_raw_median_us']:.2f}x raw Ruckig"),
+        ("online cycle Ruckig(12, 4 ms)", f"{r['online_cycle_median_us']:.1f} us", "< 20 us", ""),
+        ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
+        ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
+        ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
+        ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
+    ]  # fmt: skip
+    w = max(len(x[0]) for x in rows)
+    for name, value, target, ratio in rows:
+        print(f"{name:<{w}}  {value:>18}  {target:>10}  {ratio}")
+    print(json.dumps({k: round(v, 4) if isinstance(v, float) else v for k, v in r.items()}))
+
+
+if __name__ == "__main__":
+    main()
