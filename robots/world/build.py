@@ -143,8 +143,8 @@ def _add_rod(
             name=f"{PREFIX}ring_{k}",
             type=mujoco.mjtJoint.mjJNT_SLIDE,
             axis=[0, 1, 0],
-            damping=0.5,
-            frictionloss=0.02,
+            damping=0.05,
+            frictionloss=0.002,
             range=[-0.3, 0.3],
         )
         ring.add_geom(

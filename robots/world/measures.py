@@ -16,7 +16,8 @@ sizes. Thresholds (stated once, here):
   (UniGarmentManip: final over initial coverage 0.25 .. 0.5-0.7) AND mean distance of the fold's
   keypoint pairs (e.g. shoulder to hem corner) / flat length < 0.3. Value = coverage.
 - ``tissue_pulled``: fraction of tissue vertices out of the box volume >= 0.95.
-- ``curtains_pulled``: ring travel (mean shift or bunching of the rings) / curtain width >= 0.35.
+- ``curtains_pulled``: fraction of the window (the hung curtain's y span) no longer covered
+  >= 0.35.
 - ``lifted``: fraction of vertices higher than 2 cm above the table >= 0.9 (picked or hung).
 - ``rolled``: extent of the tie along its flat axis / flat length < 0.6.
 """
@@ -174,17 +175,17 @@ def tissue_pulled(m: MeasureInput) -> Measure:
 
 
 def curtains_pulled(m: MeasureInput) -> Measure:
-    rings = m.built.ring_vertices
-    shift = np.zeros(len(rings)) if m.ring_shift is None else np.asarray(m.ring_shift)
-    width = float(np.ptp(m.built.flat_uv[:, 0]))
-    span_now = float(np.ptp(m.built.flat_uv[rings, 0] + shift))
-    value = float(max(abs(float(shift.mean())), width - span_now) / width)
+    rest_y, now_y = m.built.rest[:, 1], m.positions[:, 1]
+    width = float(np.ptp(rest_y))
+    overlap = max(0.0, min(now_y.max(), rest_y.max()) - max(now_y.min(), rest_y.min()))
+    value = float(1.0 - overlap / width)  # fraction of the window the curtain no longer spans
+    shift = np.zeros(1) if m.ring_shift is None else np.asarray(m.ring_shift)
     return Measure(
         "curtains_pulled",
         value,
         0.35,
         value >= 0.35,
-        {"mean_shift": float(shift.mean()), "span": span_now},
+        {"ring_mean_shift": float(shift.mean()), "span": float(np.ptp(now_y))},
     )
 
 

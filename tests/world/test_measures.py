@@ -90,3 +90,70 @@ def test_hoodie_hood_then_cuffs_then_final_fold():
     )
     final = world.measure("final_fold")
     assert final.passed, final
+
+
+def test_pulling_the_tissue_tip_pulls_it_out():
+    world, _, _ = build("tissue")
+    world.settle(None, 0.3)
+    before = world.measure("tissue_pulled")
+    assert 0.2 < before.value < 0.8 and not before.passed  # tip out, the rest in the box
+    tip = world.region_points("tip").mean(axis=0)
+    carry(world, {"left": (tip, tip + [0, 0.2, 0])}, height=0.3, speed=0.3, settle=0.5)
+    after = world.measure("tissue_pulled")
+    assert after.passed, after
+
+
+def test_pulling_the_curtain_edge_along_the_rod_opens_it():
+    world, _, _ = build("curtains")
+    world.settle(None, 0.3)
+    assert world.measure("curtains_pulled").value < 0.05
+    edge = world.region_points("leading_edge").mean(axis=0)
+    carry(world, {"right": (edge, edge + [0, 0.2, 0])}, height=edge[2], speed=0.3)
+    after = world.measure("curtains_pulled")
+    assert after.passed and after.detail["ring_mean_shift"] > 0.1, after
+
+
+def test_lifting_the_mask_by_a_strap_counts_as_lifted():
+    import mujoco
+
+    world, model, data = build("mask")
+    world.settle(None, 0.2)
+    strap = world.region_points("left_strap").mean(axis=0)
+    mocap = model.body_mocapid[model.body("left_gripper").id]
+    data.mocap_pos[mocap] = strap
+    mujoco.mj_forward(model, data)
+    assert world.on_gripper("left", True).kind == "grasped"
+    assert not world.measure("lifted").passed
+    for k in range(1, 501):
+        data.mocap_pos[mocap] = strap + [0, 0, 0.3 * min(1.0, k / 300)]
+        mujoco.mj_step(model, data)
+        world.after_step()
+    assert world.measure("lifted").passed
+
+
+def test_rolled_tie_against_hand_values():
+    from robots.world.measures import MeasureInput, rolled
+
+    world, _, _ = build("tie")
+    rest = world.built.rest
+    axis_centre = rest.mean(axis=0)
+    flat = MeasureInput(rest, world.built, world.placement.scale)
+    assert rolled(flat).value == pytest.approx(1.0)
+    half = MeasureInput(axis_centre + 0.5 * (rest - axis_centre), world.built, 1.0)
+    assert rolled(half).value == pytest.approx(0.5) and rolled(half).passed
+
+
+def test_pants_leg_ends_to_the_waist_passes_legs_folded():
+    world, _, _ = build("pants")
+    world.settle(None, 0.2)
+    before = world.measure("legs_folded")
+    assert not before.passed
+    waist = world.region_points("waist_band")
+    moves = {}
+    for arm in ("left", "right"):
+        end = world.region_points(f"{arm}_leg_end").mean(axis=0)
+        goal = waist[np.argmin(np.abs(waist[:, 1] - end[1]))] - [0.03, 0, 0]
+        moves[arm] = (end, goal)
+    carry(world, moves, speed=0.3)
+    after = world.measure("legs_folded")
+    assert after.value < 0.5 * before.value and after.passed, after

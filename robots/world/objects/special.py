@@ -17,7 +17,7 @@ _NONE = {"hood": "no", "sleeve": "none", "leg": "none"}
 # Tissue box: outer half sizes (x, y) and height [m]; the slot is the inner gap along x.
 TISSUE_BOX = {"half_x": 0.05, "half_y": 0.11, "height": 0.08, "wall": 0.005, "slot": 0.012}
 # Curtain rod: height of the rod above the table [m] and distance along x of the rod.
-CURTAIN_ROD = {"height": 0.42, "x": 0.66}
+CURTAIN_ROD = {"height": 0.36, "x": 0.58}
 
 
 def tissue() -> ObjectDef:
@@ -40,11 +40,11 @@ def tissue() -> ObjectDef:
 
 
 def curtains() -> ObjectDef:
-    """``curtains``: a 0.32 m wide, 0.30 m drop curtain; ``pull`` = its free (right) edge."""
-    w2, h = 0.16, 0.30
+    """``curtains``: a 0.32 m wide, 0.26 m drop curtain; ``pull`` = its free (right) edge."""
+    w2, h = 0.16, 0.26
     outline = np.array([(-w2, 0.0), (w2, 0.0), (w2, h), (-w2, h)])
     regions = {
-        "leading_edge": box(-w2 - 0.01, -w2 + 0.035, 0.08, 0.24),
+        "leading_edge": box(-w2 - 0.01, -w2 + 0.035, h - 0.09, h - 0.02),
         "top": box(-w2, w2, h - 0.005, h + 0.01),
     }
     return ObjectDef(
