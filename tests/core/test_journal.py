@@ -150,7 +150,9 @@ def test_a_run_journals_statuses_gates_outcomes_blackboard_and_events(scripted_r
     assert of("label", node="TA-CoT/structure layer/tissue?/pull out", new="dormant")
     # feedback: verify failed once ("no"), one act, verify passed ("yes")
     labels = [r["new"] for r in of("label", node="TA-CoT/attribute layer/fold")]
-    assert labels[-2:] == ["feedback 0/3", "feedback 1/3"]
+    # ("feedback 0/3" shows only when the first answer takes a tick; the VLM runs on a thread)
+    assert labels[-1] == "feedback 1/3"
+    assert set(labels) <= {"dormant", "feedback 0/3", "feedback 1/3"}
     verify_failed = of(
         "outcome", node="TA-CoT/attribute layer/fold/verify folded/folded?", status="FAILURE"
     )
