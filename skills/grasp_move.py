@@ -20,7 +20,7 @@ from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from skills.pick_place import AFFORDANCES, home_joints, missing_context, perceive
 from skills.planning import choose_arm
 from skills.run_files import plan_image_path
-from skills.targets import pixel_to_world, tcp_pose_above
+from skills.targets import highest_point, pixel_to_world, tcp_pose_above
 from tracer_bt.errors import PerceptionError, SkillError, did_you_mean
 from tracer_bt.skill import Skill, register_skill
 
@@ -39,6 +39,10 @@ class GraspMove(Skill):
         Attributes:
             affordance: the grasp region's affordance.
             arm: ``left``, ``right`` or ``auto`` (the arm on the region's side).
+            grasp_at: ``centre`` (the region's execution pixel) or ``top`` (its highest
+                point: the top edge of a standing sheet).
+            yaw_deg: gripper yaw about world z [deg]; the fingers close along world y at 0 and
+                along world x at 90 (across a sheet standing in the y-z plane).
             dx / dy / dz: TCP displacement while holding [m, world frame].
             release: open the gripper at the end (``False``: keep holding).
             threshold: heat threshold of a candidate region.
@@ -49,6 +53,8 @@ class GraspMove(Skill):
 
         affordance: str = "pick"
         arm: Literal["left", "right", "auto"] = "auto"
+        grasp_at: Literal["centre", "top"] = "centre"
+        yaw_deg: float = 0.0
         dx: float = 0.0
         dy: float = 0.0
         dz: float = 0.15
@@ -96,16 +102,20 @@ class GraspMove(Skill):
             self.fail(probe.reason)
             return
         try:
-            point = pixel_to_world(frame, probe.pixels["left"])
+            if p.grasp_at == "top":
+                point = highest_point(frame, probe.regions[0].pixels)
+            else:
+                point = pixel_to_world(frame, probe.pixels["left"])
         except PerceptionError as exc:
             self.fail(str(exc))
             return
         arm = choose_arm(point) if p.arm == "auto" else p.arm
         move = np.array([p.dx, p.dy, p.dz])
+        yaw = float(np.radians(p.yaw_deg))
         poses = {
-            "approach": tcp_pose_above(point, p.approach_height, min_z_m=0.004),
-            "grasp": tcp_pose_above(point, p.grasp_height, min_z_m=0.004),
-            "moved": tcp_pose_above(point + move, p.grasp_height, min_z_m=0.004),
+            "approach": tcp_pose_above(point, p.approach_height, 0.004, yaw),
+            "grasp": tcp_pose_above(point, p.grasp_height, 0.004, yaw),
+            "moved": tcp_pose_above(point + move, p.grasp_height, 0.004, yaw),
         }
         record.update(
             arm=arm,
@@ -126,7 +136,7 @@ class GraspMove(Skill):
             Step("move", lambda: robot.move_poses({arm: poses["moved"]}, linear=True), held),
         ]
         if p.release:
-            rise = tcp_pose_above(point + move, p.approach_height, min_z_m=0.004)
+            rise = tcp_pose_above(point + move, p.approach_height, 0.004, yaw)
             steps += [
                 Step("open", lambda: AllHandles([robot.set_gripper(arm, False)])),
                 Step("retreat", lambda: robot.move_poses({arm: rise}, linear=True)),
@@ -164,6 +174,9 @@ class PullOut(GraspMove):
         """``GraspMove.Params`` with the tissue's defaults."""
 
         affordance: str = "pull_out"
+        grasp_at: Literal["centre", "top"] = "top"
+        yaw_deg: float = 90.0
+        grasp_height: float = -0.012
         dz: float = 0.15
 
 

@@ -16,7 +16,7 @@ from tracer_bt.errors import PerceptionError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import CameraFrame
 
-__all__ = ["depth_at", "pixel_to_world", "tcp_pose_above"]
+__all__ = ["depth_at", "highest_point", "pixel_to_world", "tcp_pose_above"]
 
 
 def depth_at(depth: np.ndarray, pixel: tuple[int, int], window_px: int = 2) -> float:
@@ -47,6 +47,26 @@ def pixel_to_world(frame: CameraFrame, pixel: tuple[int, int], window_px: int = 
         deproject(float(pixel[0]), float(pixel[1]), z, frame.intrinsics, frame.camera_in_world),
         dtype=float,
     )
+
+
+def highest_point(frame: CameraFrame, pixels: np.ndarray) -> np.ndarray:
+    """The highest world point (3,) [m] seen at any of ``pixels`` (N, 2) ``(u, v)``.
+
+    A standing sheet (a tissue in its box) is grasped from above at its top edge, not at the
+    middle of its visible face.
+
+    Raises:
+        PerceptionError: none of the pixels has a valid depth.
+    """
+    from robots.camera import deproject_image
+
+    points = deproject_image(frame.depth, frame.intrinsics, frame.camera_in_world)
+    us, vs = np.asarray(pixels)[:, 0], np.asarray(pixels)[:, 1]
+    candidates = points[vs, us]
+    candidates = candidates[np.all(np.isfinite(candidates), axis=1)]
+    if len(candidates) == 0:
+        raise PerceptionError(f"no valid depth at any of {len(us)} region pixels")
+    return candidates[np.argmax(candidates[:, 2])]
 
 
 def tcp_pose_above(
