@@ -31,5 +31,15 @@ class Collector:
         self.diagnostics.extend(diagnostics)
 
     def unique(self) -> list[Diagnostic]:
-        """The diagnostics without repeats (a subtree included twice reports once), in order."""
-        return list(dict.fromkeys(self.diagnostics))
+        """The diagnostics without repeats, in order.
+
+        A subtree included twice reports a problem once, at its first include site.
+        """
+        seen: set[tuple] = set()
+        kept: list[Diagnostic] = []
+        for d in self.diagnostics:
+            key = (d.file, d.line, d.column, d.key_path, d.message)
+            if key not in seen:
+                seen.add(key)
+                kept.append(d)
+        return kept

@@ -6,6 +6,7 @@ file and of the files it includes; :func:`validate_files` returns them instead.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import pathlib
 from collections.abc import Mapping, Sequence
@@ -182,7 +183,16 @@ class _Load:
         return tree, root, values
 
     def include(self, target: pathlib.Path, params: Mapping, marks: Mapping, site, chain):
-        _, root, _ = self.build(target, _display(target), params, marks, site, chain)
+        """Build an included file; its problems say where it was included from."""
+        display, first = _display(target), len(self.out.diagnostics)
+        _, root, _ = self.build(target, display, params, marks, site, chain)
+        file, mark, _ = site
+        where = f"included from {file}:{mark.line if mark else 0}"
+        for i in range(first, len(self.out.diagnostics)):
+            d = self.out.diagnostics[i]
+            if d.file == display and "included from" not in d.hint:
+                hint = f"{d.hint}; {where}" if d.hint else where
+                self.out.diagnostics[i] = dataclasses.replace(d, hint=hint)
         return root
 
 
