@@ -118,7 +118,7 @@ def test_run_exit_codes_success_and_failure(tmp_path, capsys):
 def test_skills_lists_parameters(capsys):
     assert main(["skills", "fake_move"]) == 0
     out = capsys.readouterr().out
-    assert "fake_move  (tracer_bt.testing.MoveJoints)" in out
+    assert "fake_move  (tracer_bt.testing.skills.MoveJoints)" in out
     assert "arm: Literal['left', 'right'] (default 'left')" in out
     assert main(["skills", "fake_mov"]) == 2
 

@@ -1,10 +1,7 @@
-"""``tracer-bt``: run, show, validate, list and replay behaviour trees.
+"""The ``tracer-bt`` argument parser: verbs, their options, help texts with examples.
 
-Startup matters for ``validate`` and ``show`` (editors and CI call them often), so this module
-imports only argparse at import time; each verb imports what it needs when it runs, and
-plug-in verbs (``abb-stub``, ``scene``, ``bench``) are imported only when invoked. A user's
-mistake (a bad tree file, an unknown provider or skill, a missing journal) ends with exit code
-2 and a short message, never a traceback.
+Plug-in verbs come from :data:`PLUGIN_VERBS` and their modules are imported only when invoked
+(``--help`` shows them from the table when the module exists).
 """
 
 from __future__ import annotations
@@ -12,13 +9,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["PLUGIN_VERBS", "build_parser", "main"]
-
-EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+__all__ = ["PLUGIN_VERBS", "build_parser", "nest_settings"]
 
 #: Verbs that live in other packages: verb -> (module with add_arguments/main, one-line help).
 PLUGIN_VERBS: dict[str, tuple[str, str]] = {
@@ -66,7 +60,7 @@ def _key_value(text: str) -> tuple[str, Any]:
     return key.strip(), value
 
 
-def _nest(pairs: Sequence[tuple[str, Any]]) -> dict[str, Any]:
+def nest_settings(pairs: Sequence[tuple[str, Any]]) -> dict[str, Any]:
     """``[("a.b", 1)] -> {"a": {"b": 1}}`` (dotted keys make nested settings)."""
     out: dict[str, Any] = {}
     for key, value in pairs:
@@ -209,166 +203,3 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
         if verb == invoked:
             importlib.import_module(module).add_arguments(p)
     return parser
-
-
-# --------------------------------------------------------------------------- verbs
-
-
-def _cmd_run(args: argparse.Namespace) -> int:
-    from tracer_bt.launch import run_task
-    from tracer_bt.providers import RunOptions
-
-    options = RunOptions(
-        backend=args.backend,
-        perception=args.perception,
-        vlm=args.vlm,
-        seed=args.seed,
-        texture=args.texture,
-        realtime=args.realtime,
-        video=args.video,
-        run_dir=args.run_dir,
-        rate_hz=args.rate,
-        timeout_s=args.timeout,
-        extra=_nest(args.set),
-    )
-    result = run_task(
-        args.tree, options, params=dict(args.param), live=not args.quiet, style=args.style
-    )
-    print(result.summary())
-    return result.exit_code
-
-
-def _load(args: argparse.Namespace) -> Any:
-    from tracer_bt.loader import load_tree
-
-    return load_tree(args.tree, params=dict(args.param))
-
-
-def _cmd_show(args: argparse.Namespace) -> int:
-    from tracer_bt.render import render
-
-    loaded = _load(args)
-    text = render(loaded.root, args.format, name=loaded.name)
-    if args.output:
-        with open(args.output, "w", encoding="utf-8") as f:
-            f.write(text if text.endswith("\n") else text + "\n")
-        print(f"wrote {args.output}")
-    else:
-        print(text)
-    return EXIT_OK
-
-
-def _cmd_validate(args: argparse.Namespace) -> int:
-    from tracer_bt.loader import validate_files
-
-    diagnostics = validate_files(args.files)
-    for d in diagnostics:
-        print(d)
-    files = {d.file for d in diagnostics}
-    if diagnostics:
-        print(f"{len(diagnostics)} error(s) in {len(files)} of {len(args.files)} file(s)")
-        return EXIT_FAILURE
-    print(f"ok: {len(args.files)} file(s) valid")
-    return EXIT_OK
-
-
-def _cmd_trees(args: argparse.Namespace) -> int:
-    import yaml
-
-    from tracer_bt.loader import list_trees
-
-    trees = list_trees()
-    if not trees:
-        print("no trees installed")
-    for name, path in trees.items():
-        try:  # only the header fields: listing must not build (or import skills for) every tree
-            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-        except (OSError, yaml.YAMLError):
-            data = {}
-        data = data if isinstance(data, dict) else {}
-        task = data.get("task") if isinstance(data.get("task"), dict) else {}
-        obj = f"[{task['object']}]" if task.get("object") else ""
-        description = " ".join(str(data.get("description", "")).split())
-        print(f"{name:<20} {obj:<16} {description}".rstrip())
-    return EXIT_OK
-
-
-def _format_skill(info: Any) -> str:
-    lines = [
-        f"{info.name}  ({info.cls})" + (f"  [{info.source}]" if info.source != "decorator" else "")
-    ]
-    if info.doc:
-        lines.append(f"    {info.doc}")
-    for p in info.params:
-        default = "required" if p.required else f"default {p.default!r}"
-        lines.append(f"    {p.name}: {p.type} ({default})")
-    return "\n".join(lines)
-
-
-def _cmd_skills(args: argparse.Namespace) -> int:
-    from tracer_bt.registry import available_skills, get_skill, skill_info
-
-    classes = [get_skill(args.name)] if args.name else list(available_skills().values())
-    infos = sorted((skill_info(c) for c in classes), key=lambda i: i.name)
-    if not infos:
-        print("no skills registered")
-    print("\n".join(_format_skill(i) for i in infos))
-    return EXIT_OK
-
-
-def _cmd_replay(args: argparse.Namespace) -> int:
-    from tracer_bt.replay import Replay, play
-
-    play(Replay(args.journal), sys.stdout, speed=args.speed, at=args.at, style=args.style)
-    return EXIT_OK
-
-
-_COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
-    "run": _cmd_run,
-    "show": _cmd_show,
-    "validate": _cmd_validate,
-    "trees": _cmd_trees,
-    "skills": _cmd_skills,
-    "replay": _cmd_replay,
-}
-
-
-def _print_error(exc: BaseException) -> None:
-    from tracer_bt.errors import TreeLoadError
-
-    if isinstance(exc, TreeLoadError):
-        for d in exc.diagnostics:
-            print(d, file=sys.stderr)
-        print(
-            f"error: the tree failed to load ({len(exc.diagnostics)} problem(s))", file=sys.stderr
-        )
-    else:
-        print(f"error: {exc}", file=sys.stderr)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``tracer-bt``; returns the exit code (see ``tracer-bt run --help``)."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(argv)
-    args = parser.parse_args(argv)
-    if args.verb is None:
-        parser.print_help()
-        return EXIT_BAD_INPUT
-    from tracer_bt.errors import TracerError
-
-    try:
-        module = getattr(args, "_plugin", None)
-        if module is not None:
-            return int(importlib.import_module(module).main(args))
-        return _COMMANDS[args.verb](args)
-    except TracerError as exc:
-        _print_error(exc)
-        return EXIT_BAD_INPUT
-    except FileNotFoundError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except BrokenPipeError:  # `tracer-bt show ... | head`
-        return EXIT_OK

@@ -1,0 +1,60 @@
+"""``tracer-bt``: run, show, validate, list and replay behaviour trees.
+
+Startup matters for ``validate`` and ``show`` (editors and CI call them often), so this module
+imports only argparse at import time; each verb imports what it needs when it runs, and
+plug-in verbs (``abb-stub``, ``scene``, ``bench``) are imported only when invoked. A user's
+mistake (a bad tree file, an unknown provider or skill, a missing journal) ends with exit code
+2 and a short message, never a traceback.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Sequence
+
+from tracer_bt.cli.commands import COMMANDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
+from tracer_bt.cli.parser import PLUGIN_VERBS, build_parser
+
+__all__ = ["PLUGIN_VERBS", "build_parser", "main"]
+
+
+def _print_error(exc: BaseException) -> None:
+    from tracer_bt.errors import TreeLoadError
+
+    if isinstance(exc, TreeLoadError):
+        for d in exc.diagnostics:
+            print(d, file=sys.stderr)
+        print(
+            f"error: the tree failed to load ({len(exc.diagnostics)} problem(s))", file=sys.stderr
+        )
+    else:
+        print(f"error: {exc}", file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``tracer-bt``; returns the exit code (see ``tracer-bt run --help``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
+    if args.verb is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    from tracer_bt.errors import TracerError
+
+    try:
+        module = getattr(args, "_plugin", None)
+        if module is not None:
+            return int(importlib.import_module(module).main(args))
+        return COMMANDS[args.verb](args)
+    except TracerError as exc:
+        _print_error(exc)
+        return EXIT_BAD_INPUT
+    except FileNotFoundError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `tracer-bt show ... | head`
+        return EXIT_OK

@@ -1,0 +1,133 @@
+"""What each built-in verb does; every heavy import happens inside the verb that needs it."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from tracer_bt.cli.parser import nest_settings
+
+__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK"]
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from tracer_bt.launch import run_task
+    from tracer_bt.providers import RunOptions
+
+    options = RunOptions(
+        backend=args.backend,
+        perception=args.perception,
+        vlm=args.vlm,
+        seed=args.seed,
+        texture=args.texture,
+        realtime=args.realtime,
+        video=args.video,
+        run_dir=args.run_dir,
+        rate_hz=args.rate,
+        timeout_s=args.timeout,
+        extra=nest_settings(args.set),
+    )
+    result = run_task(
+        args.tree, options, params=dict(args.param), live=not args.quiet, style=args.style
+    )
+    print(result.summary())
+    return result.exit_code
+
+
+def _load(args: argparse.Namespace) -> Any:
+    from tracer_bt.loader import load_tree
+
+    return load_tree(args.tree, params=dict(args.param))
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from tracer_bt.render import render
+
+    loaded = _load(args)
+    text = render(loaded.root, args.format, name=loaded.name)
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as f:
+            f.write(text if text.endswith("\n") else text + "\n")
+        print(f"wrote {args.output}")
+    else:
+        print(text)
+    return EXIT_OK
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from tracer_bt.loader import validate_files
+
+    diagnostics = validate_files(args.files)
+    for d in diagnostics:
+        print(d)
+    files = {d.file for d in diagnostics}
+    if diagnostics:
+        print(f"{len(diagnostics)} error(s) in {len(files)} of {len(args.files)} file(s)")
+        return EXIT_FAILURE
+    print(f"ok: {len(args.files)} file(s) valid")
+    return EXIT_OK
+
+
+def _cmd_trees(args: argparse.Namespace) -> int:
+    import yaml
+
+    from tracer_bt.loader import list_trees
+
+    trees = list_trees()
+    if not trees:
+        print("no trees installed")
+    for name, path in trees.items():
+        try:  # only the header fields: listing must not build (or import skills for) every tree
+            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        except (OSError, yaml.YAMLError):
+            data = {}
+        data = data if isinstance(data, dict) else {}
+        task = data.get("task") if isinstance(data.get("task"), dict) else {}
+        obj = f"[{task['object']}]" if task.get("object") else ""
+        description = " ".join(str(data.get("description", "")).split())
+        print(f"{name:<20} {obj:<16} {description}".rstrip())
+    return EXIT_OK
+
+
+def _format_skill(info: Any) -> str:
+    lines = [
+        f"{info.name}  ({info.cls})" + (f"  [{info.source}]" if info.source != "decorator" else "")
+    ]
+    if info.doc:
+        lines.append(f"    {info.doc}")
+    for p in info.params:
+        default = "required" if p.required else f"default {p.default!r}"
+        lines.append(f"    {p.name}: {p.type} ({default})")
+    return "\n".join(lines)
+
+
+def _cmd_skills(args: argparse.Namespace) -> int:
+    from tracer_bt.registry import available_skills, get_skill, skill_info
+
+    classes = [get_skill(args.name)] if args.name else list(available_skills().values())
+    infos = sorted((skill_info(c) for c in classes), key=lambda i: i.name)
+    if not infos:
+        print("no skills registered")
+    print("\n".join(_format_skill(i) for i in infos))
+    return EXIT_OK
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from tracer_bt.replay import Replay, play
+
+    play(Replay(args.journal), sys.stdout, speed=args.speed, at=args.at, style=args.style)
+    return EXIT_OK
+
+
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "run": _cmd_run,
+    "show": _cmd_show,
+    "validate": _cmd_validate,
+    "trees": _cmd_trees,
+    "skills": _cmd_skills,
+    "replay": _cmd_replay,
+}

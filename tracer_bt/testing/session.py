@@ -1,0 +1,113 @@
+"""The ``fake`` backend: a FakeRobot, a world with one measure, snapshots as real PNG files."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tracer_bt.protocols import CameraFrame, Measure
+from tracer_bt.testing.robot import FakeRobot
+
+__all__ = ["FakeSession", "FakeWorld", "open_fake", "write_png"]
+
+
+class FakeWorld:
+    """A world whose measures are callables of the robot (or constants) given by the test."""
+
+    def __init__(
+        self,
+        object_name: str = "towel",
+        measures: Mapping[str, Callable[[], Measure]] | None = None,
+    ):
+        self.object_name = object_name
+        self._measures = dict(measures or {})
+
+    def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
+        h, w = frame.rgb.shape[:2]
+        yy, xx = np.mgrid[0:h, 0:w]
+        return np.exp(-((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / (2 * (w / 8) ** 2)).astype(
+            np.float32
+        )
+
+    def object_mask(self, frame: CameraFrame) -> np.ndarray:
+        return self.affordance_map(frame, "") > 0.1
+
+    def measure(self, name: str) -> Measure:
+        if name not in self._measures:
+            raise KeyError(f"unknown measure {name!r}; measures are {sorted(self._measures)}")
+        return self._measures[name]()
+
+    def measures(self) -> tuple[str, ...]:
+        return tuple(sorted(self._measures))
+
+
+def _joint_measure(robot: FakeRobot, threshold: float = 0.5) -> Callable[[], Measure]:
+    """``moved``: how far [rad] the left arm's first joint is from zero, passing at 0.5 rad."""
+
+    def measure() -> Measure:
+        value = float(abs(robot.q["left"][0]))
+        return Measure("moved", value, threshold, value >= threshold)
+
+    return measure
+
+
+@dataclass
+class FakeSession:
+    """A backend session of fakes (what ``open_fake`` returns)."""
+
+    robot: FakeRobot = field(default_factory=FakeRobot)
+    world: FakeWorld | None = None
+    seed: int | None = 0
+    snapshots: list[Path] = field(default_factory=list)
+    closed: bool = False
+    options: Any = None
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "backend": "fake",
+            "seed": self.seed,
+            "object": getattr(self.world, "object_name", None),
+        }
+
+    def snapshot(self, path: str | Path) -> Path:
+        path = Path(path)
+        write_png(path, self.robot.camera().rgb)
+        self.snapshots.append(path)
+        return path
+
+    def close(self) -> None:
+        self.robot.close()
+        self.closed = True
+
+
+def open_fake(task: Any, options: Any) -> FakeSession:
+    """Backend factory ``fake``: a :class:`FakeRobot` and a world with the measure ``moved``.
+
+    ``options.extra["fake_speed"]`` sets the joint speed [rad/s] (default 1.0).
+    """
+    extra = getattr(options, "extra", {}) or {}
+    robot = FakeRobot(max_speed=float(extra.get("fake_speed", 1.0)))
+    obj = getattr(task, "object", None) or "towel"
+    world = FakeWorld(obj, {"moved": _joint_measure(robot)})
+    return FakeSession(robot=robot, world=world, seed=getattr(options, "seed", 0), options=options)
+
+
+def write_png(path: str | Path, rgb: np.ndarray) -> None:
+    """Write an (H, W, 3) uint8 image as PNG with zlib only (no imaging library needed)."""
+    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+    h, w = rgb.shape[:2]
+    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw))
+    Path(path).write_bytes(png + chunk(b"IEND", b""))

@@ -1,0 +1,84 @@
+"""Test-double skills, registered on import: ``scripted`` (status script) and ``fake_move``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import py_trees
+
+from tracer_bt.skill import Skill, register_skill
+
+__all__ = ["MoveJoints", "ScriptedSkill"]
+
+Status = py_trees.common.Status
+
+
+@register_skill("scripted")
+class ScriptedSkill(Skill):
+    """Stay RUNNING for ``ticks`` ticks, then succeed or fail with ``reason``.
+
+    Counts its life cycle in ``starts``, ``polls`` and ``stops`` so tests can check that a halt
+    reached it.
+    """
+
+    @dataclass
+    class Params:
+        ticks: int = 1
+        outcome: Literal["success", "failure"] = "success"
+        reason: str = "scripted failure"
+
+    def __init__(self, name: str, params: Any = None):
+        super().__init__(name, params)
+        self.starts = self.polls = self.stops = 0
+        self._left = 0
+
+    def start(self) -> None:
+        self.starts += 1
+        self._left = self.params.ticks
+
+    def poll(self) -> Status:
+        self.polls += 1
+        self._left -= 1
+        if self._left > 0:
+            self.feedback_message = f"{self._left} tick(s) left"
+            return Status.RUNNING
+        if self.params.outcome == "failure":
+            return self.fail(self.params.reason)
+        self.context.record("scripted_done", node=self.name, ticks=self.params.ticks)
+        return Status.SUCCESS
+
+    def halt(self) -> None:
+        self.stops += 1
+        self.context.record("scripted_halted", node=self.name)
+
+
+@register_skill("fake_move")
+class MoveJoints(Skill):
+    """Move one arm's joints to ``q`` [rad] with the run's robot; cancel the motion on halt."""
+
+    @dataclass
+    class Params:
+        arm: Literal["left", "right"] = "left"
+        q: list[float] = field(default_factory=lambda: [0.6, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    handle: Any = None
+
+    def start(self) -> None:
+        if self.context.robot is None:
+            self.fail("no robot in this run (start it with a backend)")
+            return
+        self.handle = self.context.robot.move_joints({self.params.arm: self.params.q})
+
+    def poll(self) -> Status:
+        if self.handle.error:
+            return self.fail(self.handle.error)
+        if self.handle.done:
+            return Status.SUCCESS
+        self.feedback_message = f"{self.handle.progress:.0%}"
+        return Status.RUNNING
+
+    def halt(self) -> None:
+        if self.handle is not None:
+            self.handle.cancel()
+            self.context.record("motion_cancelled", node=self.name, progress=self.handle.progress)
