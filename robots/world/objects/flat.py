@@ -165,7 +165,7 @@ def bag() -> ObjectDef:
             "pick": ("handle",),
             "clip": ("opening",),
         },
-        spacing=0.018,
+        spacing=0.022,
         holes=(hole,),
         mass=0.1,
     )
