@@ -186,3 +186,15 @@ def test_replay_verb_draws_a_recorded_run(tmp_path, capsys):
     assert main(["replay", str(run_dir / "journal.jsonl"), "--speed", "0"]) == 0
     # 3 rad at 1 rad/s: 150 spins of 20 ms, the move succeeds on tick 150 and "after" with it
     assert capsys.readouterr().out.rstrip().endswith("result: success (ok), 151 ticks")
+
+
+def test_bad_input_fails_before_a_run_folder_or_backend_exists(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", SCRIPTED, "--backend", "fake", "--vlm", "scriptd"]) == 2
+    assert "unknown VLM 'scriptd'; did you mean 'scripted'?" in capsys.readouterr().err
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("tree: broken\nroot: {skill: {skill: nope}}\n")
+    assert main(["run", str(broken), "--backend", "fake", "--vlm", "none"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown skill 'nope'" in err and "error: the tree failed to load (1 problem(s))" in err
+    assert not (tmp_path / "runs").exists()
