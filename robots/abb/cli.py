@@ -10,8 +10,6 @@ import argparse
 import sys
 import time
 
-import numpy as np
-
 __all__ = ["add_arguments", "main"]
 
 
@@ -35,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     """Run the stub until Ctrl-C (or ``--duration``); returns an exit code."""
     from robots.abb.stub import EgmControllerStub, StubConfig
-    from robots.models import CELL_XML
+    from robots.models import home_joints
 
     if not 0.0 <= args.loss < 1.0:
         sys.stderr.write(f"--loss must be in [0, 1), got {args.loss}\n")
@@ -47,7 +45,7 @@ def main(args: argparse.Namespace) -> int:
         loss=args.loss,
         latency_s=args.latency_ms / 1000.0,
         seed=args.seed,
-        start_q=_home(str(CELL_XML)),
+        start_q=home_joints(),
         rt_priority=args.rt_priority,
     )
     stub = EgmControllerStub(config).start()
@@ -76,12 +74,3 @@ def main(args: argparse.Namespace) -> int:
         f"limit events { {a: s.limit_events for a, s in stub.arms.items()} }\n"
     )
     return 0
-
-
-def _home(path: str) -> dict[str, np.ndarray]:
-    """The model's ``home`` keyframe joints per arm (the stub's arms start there)."""
-    import xml.etree.ElementTree as ET
-
-    key = next(k for k in ET.parse(path).getroot().iter("key") if k.get("name") == "home")
-    q = np.array([float(x) for x in key.get("qpos", "").split()])
-    return {"left": q[0:6], "right": q[8:14]}

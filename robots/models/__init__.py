@@ -10,6 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from tracer_bt.errors import RobotError, did_you_mean
 
 if TYPE_CHECKING:  # mujoco is heavy: imported only when a spec is built
@@ -25,6 +27,7 @@ __all__ = [
     "finger_joint_names",
     "gripper_actuator",
     "gripper_body",
+    "home_joints",
     "tcp_site",
 ]
 
@@ -69,6 +72,22 @@ def gripper_body(arm: str) -> str:
 def gripper_actuator(arm: str) -> str:
     """Position actuator whose ctrl is the finger opening [m] in 0..0.08."""
     return f"{check_arm(arm)}_gripper"
+
+
+def home_joints(path: Path = CELL_XML) -> dict[str, np.ndarray]:
+    """Joints (6,) [rad] of each arm in the model's ``home`` keyframe (read without MuJoCo)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    key = next((k for k in root.iter("key") if k.get("name") == "home"), None)
+    if key is None:
+        raise RobotError(f"{path} has no keyframe named 'home'")
+    order = [j.get("name", "") for j in root.find("worldbody").iter("joint")]
+    qpos = [float(x) for x in key.get("qpos", "").split()]
+    if len(qpos) != len(order):
+        raise RobotError(f"{path}: home qpos has {len(qpos)} values for {len(order)} joints")
+    value = dict(zip(order, qpos))
+    return {a: np.array([value[j] for j in arm_joint_names(a)]) for a in ARMS}
 
 
 def cell_spec() -> mujoco.MjSpec:

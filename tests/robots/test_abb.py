@@ -10,13 +10,11 @@ from robots.abb.driver import EgmDriver
 from robots.abb.robot import AbbRobot
 from robots.abb.stub import EgmControllerStub, StubConfig
 from robots.kinematics import top_down_pose
+from robots.models import home_joints
 from tracer_bt.errors import RobotError
 from tracer_bt.protocols import Robot
 
-HOME = {
-    "left": np.array([0.5155, -0.4749, 0.9536, 0.0, 1.0921, 0.5155]),
-    "right": np.array([-0.5155, -0.4749, 0.9536, 0.0, 1.0921, -0.5155]),
-}
+HOME = home_joints()
 
 
 def free_ports():

@@ -114,3 +114,13 @@ def test_fk_mujoco_equals_pinocchio(model):
 def _box_corners(center, rot, half):
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     return center + (signs * half) @ rot.T
+
+
+def test_home_joints_match_the_keyframe(model):
+    from robots.models import home_joints
+
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    for arm, q in home_joints().items():
+        adr = [model.joint(j).qposadr[0] for j in arm_joint_names(arm)]
+        np.testing.assert_allclose(data.qpos[adr], q)
