@@ -12,8 +12,10 @@ question never accepts a gate; only an explicit ``x == null`` / ``x != null`` te
 
 from __future__ import annotations
 
+import functools
 import operator
 import re
+import types
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -326,9 +328,15 @@ def parse(source: str) -> Expression:
     """Parse ``source``; raise :class:`ExprError` (with the column) when it is not valid."""
     if not isinstance(source, str):
         raise ExprError(f"an expression must be a string, got {type(source).__name__}", 0)
+    return _parse(source)
+
+
+@functools.lru_cache(maxsize=4096)
+def _parse(source: str) -> Expression:
+    """Parsing memoised: trees repeat their conditions; an Expression is immutable."""
     parser = _Parser(source)
     ast = parser.parse()
-    return Expression(source, dict(parser.names), ast)
+    return Expression(source, types.MappingProxyType(dict(parser.names)), ast)
 
 
 def evaluate(source: str, values: Mapping[str, Any]) -> bool:

@@ -100,9 +100,10 @@ class _Load:
                 return None
             document, problems = compose(text, display)
             self.out.extend(problems)
-            self.parsed[key] = (
-                None if document is None else read_tree_file(document, display, self.out)
-            )
+            tree = None if document is None else read_tree_file(document, display, self.out)
+            if tree is not None:
+                tree.has_dollar = "$" in text
+            self.parsed[key] = tree
         return self.parsed[key]
 
     def bind(
@@ -177,7 +178,9 @@ class _Load:
         scope = Scope(path.resolve(), tree.keys, values, (*chain, path.resolve()))
         root = None
         if tree.root is not MISSING:
-            bound = substitute(tree.root, values, tree.root_mark or Mark(0, 0), "root", self.out)
+            bound = tree.root
+            if tree.has_dollar:
+                bound = substitute(bound, values, tree.root_mark or Mark(0, 0), "root", self.out)
             root = self.builder.node(bound, tree.root_mark, "root", scope)
         self.out.file = previous
         return tree, root, values

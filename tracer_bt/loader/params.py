@@ -11,6 +11,7 @@ from __future__ import annotations
 import collections.abc
 import dataclasses
 import enum
+import functools
 import types
 import typing
 from typing import Any
@@ -104,13 +105,19 @@ def convert(value: Any, annotation: Any) -> Any:
     return value  # an annotation this checker does not know: pass the value through
 
 
+@functools.lru_cache(maxsize=1024)
+def _hints(params_cls: type) -> dict[str, Any]:
+    """The resolved annotations of a Params class (evaluating them is the costly part)."""
+    return typing.get_type_hints(params_cls)
+
+
 def build_params(
     skill_name: str, params_cls: type, raw: YMap | dict, path: str, out: Collector
 ) -> Any | None:
     """``params_cls(**converted raw)``, or ``None`` after reporting every problem to ``out``."""
     fields = {f.name: f for f in dataclasses.fields(params_cls) if f.init}
     try:
-        hints = typing.get_type_hints(params_cls)
+        hints = _hints(params_cls)
     except Exception as exc:  # noqa: BLE001 - a broken annotation in the skill's code
         out.error(
             getattr(raw, "mark", None),

@@ -40,6 +40,7 @@ class TreeFile:
     root: Any = MISSING
     root_mark: Mark | None = None
     mark: Mark = Mark(1, 1)
+    has_dollar: bool = True  # the text holds a '$': root strings need param substitution
 
 
 def _declarations(

@@ -18,7 +18,7 @@ from tracer_bt.errors import Diagnostic
 
 __all__ = ["Mark", "YList", "YMap", "compose"]
 
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
 _STR = "tag:yaml.org,2002:str"
 
@@ -55,14 +55,24 @@ class YList(list):
         self.marks: list[Mark] = []
 
 
+def _path(parts: tuple) -> str:
+    """``root.sequence.children[2]`` from linked ``(parent, key)`` parts (built on errors only)."""
+    keys = []
+    while parts:
+        parts, key = parts
+        keys.append(f"[{key}]" if isinstance(key, int) and not isinstance(key, bool) else f".{key}")
+    return "".join(reversed(keys)).lstrip(".")
+
+
 @dataclass
 class _Converter:
     file: str
     diagnostics: list[Diagnostic]
 
-    def value(self, node: yaml.Node, path: str) -> tuple[Any, Mark]:
+    def value(self, node: yaml.Node, parts: tuple) -> tuple[Any, Mark]:
+        """``(value, mark)`` of a node; ``parts`` locates it for messages (see :func:`_path`)."""
         start = node.start_mark
-        if isinstance(node, yaml.ScalarNode):
+        if type(node) is yaml.ScalarNode:
             mark = Mark(start.line + 1, start.column + 1, node.style, node.value)
             if node.tag == _STR:
                 return node.value, mark
@@ -71,35 +81,58 @@ class _Converter:
             except (KeyError, ValueError, yaml.YAMLError):
                 return node.value, mark  # an unusual tag: keep the text
         mark = Mark(start.line + 1, start.column + 1)
-        if isinstance(node, yaml.SequenceNode):
+        if type(node) is yaml.SequenceNode:
             items = YList(mark)
+            marks = items.marks
             for i, child in enumerate(node.value):
-                item, item_mark = self.value(child, f"{path}[{i}]")
+                item, item_mark = self.value(child, (parts, i))
                 items.append(item)
-                items.marks.append(item_mark)
+                marks.append(item_mark)
             return items, mark
         mapping = YMap(mark)
+        key_marks, marks = mapping.key_marks, mapping.marks
         for key_node, value_node in node.value:
-            key, key_mark = self.value(key_node, path)
-            where = f"{path}.{key}" if path else str(key)
+            key, key_mark = self.value(key_node, parts)
             if not isinstance(key, (str, int, float, bool)) or key is None:
-                self.error(key_mark, where, "a mapping key must be a plain scalar")
+                self.error(key_mark, (parts, key), "a mapping key must be a plain scalar")
                 continue
             if key in mapping:
-                first = mapping.key_marks[key]
+                first = key_marks[key]
                 self.error(
                     key_mark,
-                    where,
+                    (parts, key),
                     f"duplicate key {key!r} (first written at line {first.line})",
                     "YAML keeps only one of them: merge or rename them",
                 )
                 continue
-            mapping[key], mapping.marks[key] = self.value(value_node, where)
-            mapping.key_marks[key] = key_mark
+            mapping[key], marks[key] = self.value(value_node, (parts, key))
+            key_marks[key] = key_mark
         return mapping, mark
 
-    def error(self, mark: Mark, path: str, message: str, hint: str = "") -> None:
-        self.diagnostics.append(Diagnostic(self.file, mark.line, mark.column, path, message, hint))
+    def error(self, mark: Mark, parts: tuple, message: str, hint: str = "") -> None:
+        where = _path(parts)
+        self.diagnostics.append(Diagnostic(self.file, mark.line, mark.column, where, message, hint))
+
+
+class _Loader(_BaseLoader):
+    """libyaml's composer with a memoised implicit-tag resolver.
+
+    PyYAML resolves every plain scalar's tag in Python, even under the C composer; tree files
+    repeat the same few scalars (``true``, ``memory``, ``children`` ...) thousands of times.
+    """
+
+    _tags: dict = {}
+
+    def resolve(self, kind, value, implicit):  # noqa: D102 - PyYAML's hook
+        if kind is not yaml.ScalarNode:
+            return super().resolve(kind, value, implicit)
+        key = (value, implicit)
+        tag = self._tags.get(key)
+        if tag is None:
+            tag = super().resolve(kind, value, implicit)
+            if len(self._tags) < 50_000:
+                self._tags[key] = tag
+        return tag
 
 
 def _syntax_diagnostic(file: str, exc: yaml.YAMLError) -> Diagnostic:
@@ -151,5 +184,5 @@ def compose(text: str, file: str) -> tuple[Any, list[Diagnostic]]:
             Diagnostic(file, 1, 1, "", "the file is empty", "a tree needs 'tree:' and 'root:'")
         ]
     diagnostics: list[Diagnostic] = []
-    document, _ = _Converter(file, diagnostics).value(node, "")
+    document, _ = _Converter(file, diagnostics).value(node, ())
     return document, diagnostics
