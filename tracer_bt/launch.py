@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import os
 import secrets
 import sys
 from collections.abc import Mapping
@@ -41,6 +42,16 @@ def default_run_dir(tree: str, base: Path | None = None) -> Path:
         n += 1
         candidate = folder.with_name(f"{folder.name}-{n}")
     return candidate
+
+
+def _headless_gl() -> None:
+    """Without a display MuJoCo's default GLFW aborts the process: choose EGL (facts.md).
+
+    It must happen before mujoco is first imported, i.e. before the backend is resolved; a
+    user's own ``MUJOCO_GL`` always wins.
+    """
+    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def _snapshot(session: Any, path: Path, journal: Journal) -> None:
@@ -81,6 +92,7 @@ def run_task(
 
     options = dataclasses.replace(options) if options is not None else RunOptions()
     stream = stream if stream is not None else sys.stdout
+    _headless_gl()
     open_backend = BACKENDS.resolve(options.backend)
     make_perception = PERCEPTION.resolve(options.perception)
     make_vlm = VLMS.resolve(options.vlm)
