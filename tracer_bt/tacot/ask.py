@@ -17,7 +17,6 @@ from typing import Any
 import py_trees
 
 from tracer_bt.blackboard import TypedBlackboard
-from tracer_bt.context import RunContext
 from tracer_bt.protocols import VLMQuery
 from tracer_bt.tacot._context import ContextMixin
 
@@ -69,7 +68,6 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         self.blackboard = blackboard
         self.answer: str | None = None
         self.reason = ""
-        self.context = RunContext()
         self._future: concurrent.futures.Future | None = None
         self._fresh = False  # the query was started in this tick
 

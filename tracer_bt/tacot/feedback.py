@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import py_trees
 
-from tracer_bt.context import RunContext
 from tracer_bt.tacot._context import ContextMixin
 from tracer_bt.tacot.states import EXHAUSTED, MET
 
@@ -45,7 +44,6 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
         self.attempts = 0
         self.outcome: str | None = None
         self._acting = False
-        self.context = RunContext()
 
     def tacot_state(self) -> str | None:
         if self.outcome in (MET, EXHAUSTED):

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import py_trees
 
-from tracer_bt.context import RunContext
 from tracer_bt.tacot._context import ContextMixin
 from tracer_bt.tacot.states import ACCEPT, REJECT
 
@@ -36,7 +35,6 @@ class Gate(ContextMixin, py_trees.composites.Composite):
         self.condition = condition
         self.branch = branch
         self.decision: str | None = None
-        self.context = RunContext()
 
     def tacot_state(self) -> str | None:
         return self.decision
