@@ -18,6 +18,7 @@ from tracer_bt.protocols import VLMAnswer
 from tracer_bt.tacot import Ask, Check, Feedback, Gate, LayerSelector, TickTracker, annotate
 
 from .loader_skills import SKILLS, Grasp, Side, Wave
+from .snippets import run_python
 
 S, F, R = (
     py_trees.common.Status.SUCCESS,
@@ -361,9 +362,6 @@ def test_ask_inside_a_gate_condition_runs_off_the_tick(tmp_path):
 
 
 def test_loader_imports_no_heavy_library_even_when_validating():
-    import subprocess
-    import sys
-
     code = (
         "import sys\n"
         "import tracer_bt.loader, tracer_bt.tacot, tracer_bt.expr, tracer_bt.blackboard\n"
@@ -372,9 +370,7 @@ def test_loader_imports_no_heavy_library_even_when_validating():
         "heavy = ('torch', 'mujoco', 'pinocchio', 'ruckig', 'cv2')\n"
         "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "[]"
+    assert run_python(code) == "[]"
 
 
 def test_installed_trees_validate_with_the_registered_skills():

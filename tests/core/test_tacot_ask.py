@@ -12,6 +12,8 @@ from tracer_bt.context import RunContext
 from tracer_bt.protocols import VLMAnswer
 from tracer_bt.tacot import Ask, TickTracker
 
+from .snippets import run_python
+
 S, F, R = (
     py_trees.common.Status.SUCCESS,
     py_trees.common.Status.FAILURE,
@@ -179,9 +181,6 @@ def test_typed_blackboard_refuses_bad_writes():
 
 
 def test_a_hanging_vlm_does_not_keep_the_process_alive():
-    import subprocess
-    import sys
-
     code = (
         "import threading, time\n"
         "from tracer_bt.blackboard import KeySpec, TypedBlackboard\n"
@@ -195,9 +194,7 @@ def test_a_hanging_vlm_does_not_keep_the_process_alive():
         "ask.setup(context=RunContext(vlm=Hang()))\n"
         "print(TickTracker().tick(ask).value)\n"
     )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "RUNNING"
+    assert run_python(code, timeout_s=30) == "RUNNING"
 
 
 def test_the_asking_tick_returns_running_even_for_an_instant_answer():
