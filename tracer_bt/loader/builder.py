@@ -46,7 +46,7 @@ class NodeBuilder:
         skills: registered skill classes by name.
         out: where problems go.
         board: the blackboard shared by the tree and all its subtrees.
-        include: loads a subtree file with params: ``include(path, params, marks, site) -> root``.
+        include: builds a subtree file: ``include(path, params, marks, site, chain) -> root``.
     """
 
     def __init__(
