@@ -87,13 +87,12 @@ class MotionStreamer:
         try:
             arms = self._check(targets)
             start = [self.sample(a, now) for a in arms]
-            seg = plan_joint_motion(
-                np.concatenate([s[0] for s in start]),
-                np.concatenate([np.asarray(targets[a], dtype=float) for a in arms]),
-                self.limits(arms),
-                start_dq=np.concatenate([s[1] for s in start]),
-                start_ddq=np.concatenate([s[2] for s in start]),
-            )
+            q0, dq0, ddq0 = (np.concatenate([s[k] for s in start]) for k in range(3))
+            goal = np.concatenate([np.asarray(targets[a], dtype=float) for a in arms])
+            # A blend that would pass a joint limit raises OvershootError: braking first would
+            # not help (it decelerates no harder), so the command is refused and the running
+            # motion, planned within the limits, carries on.
+            seg = plan_joint_motion(q0, goal, self.limits(arms), start_dq=dq0, start_ddq=ddq0)
         except RobotError as e:
             return failed("move_joints", str(e))
         return self._start(arms, seg, "move_joints", now)

@@ -24,6 +24,7 @@ from tracer_bt.errors import RobotError
 __all__ = [
     "Chain",
     "HoldSegment",
+    "OvershootError",
     "RuckigSegment",
     "SampledSegment",
     "Segment",
@@ -194,7 +195,25 @@ def plan_joint_motion(
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise TrajectoryError(f"Ruckig could not plan to {target.round(4).tolist()}: {result}")
+    _check_extrema(traj, limits)
     return RuckigSegment(traj, n, float(traj.duration))
+
+
+def _check_extrema(traj, limits: JointLimits) -> None:
+    """Ruckig's free version ignores position limits: from a moving start the path can
+    overshoot. Refuse such a plan (OvershootError), so the caller brakes first.
+    """
+    for name, bound, lo, hi in zip(limits.names, traj.position_extrema, limits.lower, limits.upper):
+        if bound.min < lo - 1e-9 or bound.max > hi + 1e-9:
+            raise OvershootError(
+                f"the motion would overshoot {name}: {np.degrees(bound.min):.1f}.."
+                f"{np.degrees(bound.max):.1f} deg "
+                f"(range {np.degrees(lo):.0f}..{np.degrees(hi):.0f})"
+            )
+
+
+class OvershootError(TrajectoryError):
+    """A motion from a moving state would pass a joint limit on its way to the target."""
 
 
 def plan_brake(

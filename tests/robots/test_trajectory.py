@@ -10,6 +10,7 @@ from robots.kinematics import arm_kinematics, top_down_pose
 from robots.limits import arm_limits, cell_limits
 from robots.trajectory import (
     Chain,
+    OvershootError,
     TrajectoryError,
     check_limits,
     plan_brake,
@@ -25,14 +26,21 @@ def _vec(lo, hi):
     return st.lists(st.floats(lo, hi, allow_nan=False), min_size=12, max_size=12).map(np.array)
 
 
-@settings(max_examples=40, deadline=None)
-@given(start=_vec(-0.9, 0.9), target=_vec(-0.9, 0.9), v=_vec(-1, 1), a=_vec(-1, 1))
+@settings(max_examples=60, deadline=None)
+@given(start=_vec(0.02, 0.98), target=_vec(0.02, 0.98), v=_vec(-1, 1), a=_vec(-1, 1))
 def test_random_states_respect_limits_and_arrive(start, target, v, a):
-    # Start from a moving state within the limits (fractions of max speed and acceleration).
+    # Start from a moving state anywhere in the ranges (fractions of max speed and acceleration).
+    start = LIMITS.lower + start * (LIMITS.upper - LIMITS.lower)
+    target = LIMITS.lower + target * (LIMITS.upper - LIMITS.lower)
     dq0 = v * LIMITS.velocity * 0.9
     ddq0 = a * LIMITS.acceleration * 0.5
-    seg = plan_joint_motion(start, target, LIMITS, start_dq=dq0, start_ddq=ddq0)
+    try:
+        seg = plan_joint_motion(start, target, LIMITS, start_dq=dq0, start_ddq=ddq0)
+    except OvershootError as e:  # refused rather than passing a joint limit
+        assert "overshoot" in str(e)
+        return
     _, q, dq, ddq = sample(seg, DT)
+    assert np.all(q >= LIMITS.lower - 1e-9) and np.all(q <= LIMITS.upper + 1e-9)
     np.testing.assert_allclose(q[-1], target, atol=1e-7)  # Ruckig's own precision: ~1e-8
     np.testing.assert_allclose(dq[-1], 0, atol=1e-7)
     # Velocity and acceleration exactly from Ruckig; jerk and the rest via the stream checker.
@@ -125,3 +133,12 @@ def test_linear_move_follows_the_line_within_limits():
         p = kl.fk(seg.q[i, :6]).position  # on the vertical line x=0.45, y=0.25
         assert abs(p[0] - 0.45) < 1e-6 and abs(p[1] - 0.25) < 1e-6
     np.testing.assert_allclose(kr.fk(seg.q[-1, 6:]).position, [0.6, -0.2, 0.15], atol=1e-6)
+
+
+def test_overshooting_blend_is_refused():
+    start = np.zeros(12)
+    start[2] = LIMITS.upper[2] - 0.05  # joint 3 just below +85 deg, moving up fast
+    dq0 = np.zeros(12)
+    dq0[2] = LIMITS.velocity[2]
+    with pytest.raises(OvershootError, match="left_joint_3"):
+        plan_joint_motion(start, start, LIMITS, start_dq=dq0)
