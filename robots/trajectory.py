@@ -195,19 +195,31 @@ def plan_joint_motion(
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise TrajectoryError(f"Ruckig could not plan to {target.round(4).tolist()}: {result}")
-    _check_extrema(traj, limits)
+    moving = (
+        start_dq is not None
+        and np.any(np.asarray(start_dq) != 0)
+        or (start_ddq is not None and np.any(np.asarray(start_ddq) != 0))
+    )
+    _check_extrema(traj, limits, bool(moving))
     return RuckigSegment(traj, n, float(traj.duration))
 
 
-def _check_extrema(traj, limits: JointLimits) -> None:
+def _check_extrema(traj, limits: JointLimits, moving: bool) -> None:
     """Ruckig's free version ignores position limits: from a moving start the path can
-    overshoot. Refuse such a plan (OvershootError), so the caller brakes first.
+    overshoot. Refuse such a plan (OvershootError). From rest each joint moves monotonically
+    between two in-range values, so only plans from a moving state are checked, by sampling
+    every 2 ms (Ruckig 0.19.4's ``position_extrema`` under-reports some braking profiles).
     """
-    for name, bound, lo, hi in zip(limits.names, traj.position_extrema, limits.lower, limits.upper):
-        if bound.min < lo - 1e-9 or bound.max > hi + 1e-9:
+    if not moving:
+        return
+    times = np.append(np.arange(0.0, traj.duration, 0.002), traj.duration)
+    q = np.array([traj.at_time(float(t))[0] for t in times])
+    lo_seen, hi_seen = q.min(axis=0), q.max(axis=0)
+    for name, qmin, qmax, lo, hi in zip(limits.names, lo_seen, hi_seen, limits.lower, limits.upper):
+        if qmin < lo - 1e-9 or qmax > hi + 1e-9:
             raise OvershootError(
-                f"the motion would overshoot {name}: {np.degrees(bound.min):.1f}.."
-                f"{np.degrees(bound.max):.1f} deg "
+                f"the motion would overshoot {name}: {np.degrees(qmin):.1f}.."
+                f"{np.degrees(qmax):.1f} deg "
                 f"(range {np.degrees(lo):.0f}..{np.degrees(hi):.0f})"
             )
 

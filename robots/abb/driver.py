@@ -175,7 +175,9 @@ class EgmDriver:
         lim = self.limits[arm]
         if q.shape != (6,) or not np.all(np.isfinite(q)):
             return f"refused a malformed setpoint for {arm}: {q!r}"
-        out = (q < lim.lower - 1e-9) | (q > lim.upper + 1e-9)
+        # 1e-5 rad: the planner checks limits on a 2 ms grid; between grid points a peak can
+        # rise by at most acc * dt^2 / 8 = 2.5e-6 rad.
+        out = (q < lim.lower - 1e-5) | (q > lim.upper + 1e-5)
         if out.any():
             j = int(np.argmax(out))
             return (
