@@ -7,7 +7,9 @@ world as its hook and lets the cloth settle. A run is repeatable from what ``des
 the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the
-task's) and ``settle_s`` (initial settle time, simulated seconds).
+task's), ``settle_s`` (initial settle time, simulated seconds) and ``world.*`` fields of
+``robots.world.WorldOptions``, ``world.grasp.*`` those of ``GraspOptions``
+(``--set world.grasp.slip_probability=0.3`` makes grasps slip, to exercise the retries).
 """
 
 from __future__ import annotations
@@ -84,6 +86,34 @@ def _object_name(task: Any, extra: dict[str, Any]) -> str:
     return str(name)
 
 
+def _world_options(settings: Any) -> Any:
+    """``WorldOptions`` from the ``world`` settings mapping (``None``: the defaults)."""
+    import dataclasses
+
+    from robots.world import GraspOptions, WorldOptions
+
+    if not settings:
+        return None
+    if not isinstance(settings, dict):
+        raise RobotError(f"--set world=... must name fields (world.FIELD=VALUE), got {settings!r}")
+
+    def build(cls: type, values: dict, where: str) -> Any:
+        fields = {f.name for f in dataclasses.fields(cls)}
+        for key in values:
+            if key not in fields:
+                hint = did_you_mean(key, fields)
+                raise RobotError(
+                    f"unknown setting {where}.{key}{'; ' + hint if hint else ''} "
+                    f"(choose from: {', '.join(sorted(fields))})"
+                )
+        return cls(**values)
+
+    values = dict(settings)
+    if isinstance(values.get("grasp"), dict):
+        values["grasp"] = build(GraspOptions, values["grasp"], "world.grasp")
+    return build(WorldOptions, values, "world")
+
+
 def open_sim(task: Any, options: Any) -> SimSession:
     """Build and settle the simulated scene of ``task`` (a ``TaskInfo``) with ``options``.
 
@@ -103,7 +133,13 @@ def open_sim(task: Any, options: Any) -> SimSession:
     object_name = _object_name(task, extra)
     seed = options.seed if options.seed is not None else secrets.randbelow(2**31)
     spec = cell_spec()
-    world = make_world(spec, object_name, seed=int(seed), texture=options.texture)
+    world = make_world(
+        spec,
+        object_name,
+        seed=int(seed),
+        texture=options.texture,
+        options=_world_options(extra.get("world")),
+    )
     model = spec.compile()
     robot = MujocoRobot(model, hooks=[world])  # pacing, if any, is the runner's job
     settle_s = float(extra.get("settle_s", DEFAULT_SETTLE_S))
