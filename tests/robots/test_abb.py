@@ -169,3 +169,56 @@ def test_driver_refuses_a_jump_faster_than_the_datasheet():
 def test_no_controller_is_a_clear_error():
     with pytest.raises(RobotError, match="no EGM feedback"):
         AbbRobot(free_ports(), connect_timeout_s=0.1)
+
+
+@pytest.mark.parametrize("cell", [{"latency_s": 0.012}], indirect=True)
+def test_tolerates_latency_below_the_watchdog(cell):
+    robot, stub = cell
+    goal = HOME["right"] + np.array([-0.3, 0.1, 0.2, -0.2, 0.1, 0.3])
+    h = wait(robot.move_joints({"right": goal}))
+    time.sleep(0.2)
+    assert h.error is None and not robot.faults()
+    np.testing.assert_allclose(robot.state().arms["right"].q, goal, atol=np.radians(0.05))
+
+
+def test_open_abb_session_describes_the_link():
+    from robots.abb.session import open_abb
+    from tracer_bt.providers import RunOptions
+
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    extra = {"left_port": ports["left"], "right_port": ports["right"], "missing_cycles": 5}
+    session = open_abb(None, RunOptions(backend="abb", extra=extra))
+    try:
+        info = session.describe()
+        assert info["backend"] == "abb" and info["ports"] == ports and info["missing_cycles"] == 5
+        assert session.world is None and session.realtime
+        with pytest.raises(RobotError, match="no camera"):
+            session.robot.camera()
+    finally:
+        session.close()
+        stub.close()
+
+
+def test_stub_cli_runs_and_reports(capsys):
+    import argparse
+
+    from robots.abb import cli
+
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    ports = free_ports()
+    args = parser.parse_args(
+        [
+            "--left-port",
+            str(ports["left"]),
+            "--right-port",
+            str(ports["right"]),
+            "--duration",
+            "0.3",
+        ]
+    )
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    assert "250 Hz" in out and "sent" in out
+    assert cli.main(parser.parse_args(["--loss", "1.5", "--duration", "0.1"])) == 2
