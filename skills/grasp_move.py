@@ -17,11 +17,11 @@ import py_trees
 
 from skills.grasp_points import left_arm_image_side, pixels_per_arm
 from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
-from skills.pick_place import AFFORDANCES, home_joints, missing_context, perceive
+from skills.pick_place import check_affordance, home_joints, missing_context, perceive
 from skills.planning import choose_arm
 from skills.run_files import plan_image_path
 from skills.targets import highest_point, pixel_to_world, tcp_pose_above
-from tracer_bt.errors import PerceptionError, SkillError, did_you_mean
+from tracer_bt.errors import PerceptionError
 from tracer_bt.skill import Skill, register_skill
 
 __all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
@@ -65,12 +65,7 @@ class GraspMove(Skill):
         settle_s: float = 0.4
 
         def __post_init__(self) -> None:
-            if self.affordance not in AFFORDANCES:
-                hint = did_you_mean(self.affordance, AFFORDANCES)
-                raise SkillError(
-                    f"affordance {self.affordance!r} is not one of the 15"
-                    f"{'; ' + hint if hint else ''} (choose from: {', '.join(AFFORDANCES)})"
-                )
+            check_affordance("affordance", self.affordance)
 
     def __init__(self, name: str, params: Params | None = None):
         super().__init__(name, params)

@@ -26,10 +26,18 @@ from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from skills.planning import PickPlacePlan, plan_pick_place
 from skills.run_files import plan_image_path
 from skills.targets import tcp_pose_above
+from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
 from tracer_bt.skill import Skill, register_skill
 
-__all__ = ["AFFORDANCES", "PickPlace", "home_joints", "missing_context", "perceive"]
+__all__ = [
+    "AFFORDANCES",
+    "PickPlace",
+    "check_affordance",
+    "home_joints",
+    "missing_context",
+    "perceive",
+]
 
 Status = py_trees.common.Status
 
@@ -55,6 +63,16 @@ def perceive(skill: Skill, affordances: tuple[str, ...]):
     object_name = storage.get("/category") or getattr(ctx.world, "object_name", None)
     heats = {a: np.asarray(ctx.perception.predict(frame, a, object_name)) for a in affordances}
     return frame, heats
+
+
+def check_affordance(what: str, value: str) -> None:
+    """Raise ``SkillError`` naming ``value`` and the 15 affordances unless it is one of them."""
+    if value not in AFFORDANCES:
+        hint = did_you_mean(value, AFFORDANCES)
+        raise SkillError(
+            f"{what}={value!r} is not an affordance{'; ' + hint if hint else ''} "
+            f"(choose from: {', '.join(AFFORDANCES)})"
+        )
 
 
 def missing_context(skill: Skill) -> str:
@@ -102,16 +120,8 @@ class PickPlace(Skill):
         attempts: int = 2
 
         def __post_init__(self) -> None:
-            from tracer_bt.errors import SkillError, did_you_mean
-
-            for field_name in ("pick", "place"):
-                value = getattr(self, field_name)
-                if value not in AFFORDANCES:
-                    hint = did_you_mean(value, AFFORDANCES)
-                    raise SkillError(
-                        f"pick_place {field_name}={value!r} is not an affordance"
-                        f"{'; ' + hint if hint else ''} (choose from: {', '.join(AFFORDANCES)})"
-                    )
+            check_affordance("pick_place pick", self.pick)
+            check_affordance("pick_place place", self.place)
             if self.attempts < 1:
                 raise SkillError(f"pick_place attempts must be >= 1, got {self.attempts}")
 
