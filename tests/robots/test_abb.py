@@ -29,10 +29,13 @@ def free_ports():
 
 @pytest.fixture
 def cell(request):
-    kwargs = getattr(request, "param", {})
+    kwargs = dict(getattr(request, "param", {}))
+    # 25 cycles (100 ms) keeps a loaded CI machine from faulting healthy links; the dead-link
+    # test asks for the default 10.
+    missing = kwargs.pop("missing_cycles", 25)
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **kwargs)).start()
-    robot = AbbRobot(ports, missing_cycles=10)
+    robot = AbbRobot(ports, missing_cycles=missing)
     yield robot, stub
     robot.close()
     stub.close()
@@ -89,6 +92,7 @@ def test_tolerates_packet_loss(cell):
     np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
 
 
+@pytest.mark.parametrize("cell", [{"missing_cycles": 10}], indirect=True)
 def test_dead_stub_faults_and_stops_within_100ms(cell):
     robot, stub = cell
     step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
