@@ -130,3 +130,18 @@ def make_frame(width=160, height=120, f=100.0, height_m=1.0) -> CameraFrame:
 @pytest.fixture
 def down_frame():
     return make_frame
+
+
+def make_blobs(centres, shape=(120, 160), radius=6):
+    """A heatmap (H, W) with a disc of heat 1 around each ``(u, v)`` centre."""
+    h, w = shape
+    vv, uu = np.mgrid[0:h, 0:w]
+    out = np.zeros(shape, np.float32)
+    for u, v in centres:
+        out[(uu - u) ** 2 + (vv - v) ** 2 <= radius**2] = 1.0
+    return out
+
+
+@pytest.fixture
+def blobs():
+    return make_blobs

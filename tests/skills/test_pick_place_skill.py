@@ -11,15 +11,6 @@ from tracer_bt.errors import SkillError
 Status = py_trees.common.Status
 
 
-def blobs(centres, shape=(120, 160), radius=6):
-    h, w = shape
-    vv, uu = np.mgrid[0:h, 0:w]
-    out = np.zeros(shape, np.float32)
-    for u, v in centres:
-        out[(uu - u) ** 2 + (vv - v) ** 2 <= radius**2] = 1.0
-    return out
-
-
 class ScriptedHeat:
     """Perception double: a fixed heatmap per affordance; counts the calls."""
 
@@ -58,16 +49,18 @@ def tick_until_done(skill, robot, limit=200):
     raise AssertionError("skill never finished")
 
 
-MAPS = {
-    "grasp_sleeve": blobs([(40, 60), (120, 60)]),
-    "put_hem": blobs([(40, 100), (120, 100)]),
-}
+@pytest.fixture
+def maps(blobs):
+    return {
+        "grasp_sleeve": blobs([(40, 60), (120, 60)]),
+        "put_hem": blobs([(40, 100), (120, 100)]),
+    }
 
 
-def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, tmp_path):
+def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, maps, tmp_path):
     robot = fake_robot(frame=down_frame())
     skill, ctx = make(
-        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS, tmp_path
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps, tmp_path
     )
     tick_until_done(skill, robot)
     assert skill.status == Status.SUCCESS, skill.reason
@@ -97,9 +90,9 @@ def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, tmp_pa
     assert py_trees.blackboard.Blackboard.get("/skills/last_plan")["node"] == "fold sleeves"
 
 
-def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_frame):
+def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame())
-    maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": MAPS["put_hem"]}
+    maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": maps["put_hem"]}
     skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
     skill.tick_once()
     assert skill.status == Status.FAILURE
@@ -108,9 +101,9 @@ def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_fram
     assert ctx.journal.events[-1][0] == "skill_failure"
 
 
-def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame):
+def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame())
-    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "left"}, MAPS)
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "left"}, maps)
     slipped = []
 
     original = robot.move_poses
@@ -133,10 +126,10 @@ def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame):
     assert ctx.perception.calls == ["grasp_sleeve", "put_hem"] * 2  # perceived again
 
 
-def test_grasp_lost_twice_fails_after_the_attempts(fake_robot, down_frame):
+def test_grasp_lost_twice_fails_after_the_attempts(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame())
     skill, _ = make(
-        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "right", "attempts": 2}, MAPS
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "right", "attempts": 2}, maps
     )
     original = robot.set_gripper
 
@@ -151,17 +144,17 @@ def test_grasp_lost_twice_fails_after_the_attempts(fake_robot, down_frame):
     assert skill.reason == "attempt 2: lift: grasp lost (right) after the lift"
 
 
-def test_unreachable_target_fails_naming_the_step(fake_robot, down_frame):
+def test_unreachable_target_fails_naming_the_step(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame(), unreachable_below_x=0.2)
-    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS)
+    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
     tick_until_done(skill, robot)
     assert skill.status == Status.FAILURE
     assert "carry: IK found no solution" in skill.reason
 
 
-def test_halt_cancels_the_running_motion(fake_robot, down_frame):
+def test_halt_cancels_the_running_motion(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame(), spins_per_motion=10)
-    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, MAPS)
+    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
     skill.tick_once()
     assert skill.status == Status.RUNNING
     skill.stop(Status.INVALID)

@@ -13,15 +13,6 @@ from skills.targets import depth_at, pixel_to_world, tcp_pose_above
 from tracer_bt.errors import PerceptionError
 
 
-def blobs(shape, centres, radius=6):
-    h, w = shape
-    vv, uu = np.mgrid[0:h, 0:w]
-    out = np.zeros(shape, np.float32)
-    for u, v in centres:
-        out[(uu - u) ** 2 + (vv - v) ** 2 <= radius**2] = 1.0
-    return out
-
-
 def test_depth_at_takes_the_median_of_valid_pixels():
     depth = np.zeros((10, 10), np.float32)
     depth[4:7, 4:7] = [[1.0, 1.1, 0.0], [1.2, 5.0, 1.0], [np.nan, 1.0, 1.3]]
@@ -32,7 +23,7 @@ def test_depth_at_takes_the_median_of_valid_pixels():
         depth_at(depth, (10, 2))
 
 
-def test_pixel_to_world_matches_the_pinhole_model(down_frame):
+def test_pixel_to_world_matches_the_pinhole_model(down_frame, blobs):
     frame = down_frame()
     np.testing.assert_allclose(pixel_to_world(frame, (80, 60)), [0.5, 0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(pixel_to_world(frame, (130, 60)), [0.5, -0.5, 0.0], atol=1e-12)
@@ -46,10 +37,10 @@ def test_tcp_pose_above_points_down_at_the_height():
     assert tcp_pose_above(np.array([0.4, 0.1, 0.0]), -0.02, min_z_m=0.004).position[2] == 0.004
 
 
-def test_two_arm_plan_maps_each_side_to_its_arm(down_frame):
+def test_two_arm_plan_maps_each_side_to_its_arm(down_frame, blobs):
     frame = down_frame()
-    pick = blobs((120, 160), [(40, 60), (120, 60)])
-    place = blobs((120, 160), [(40, 100), (120, 100)])
+    pick = blobs([(40, 60), (120, 60)])
+    place = blobs([(40, 100), (120, 100)])
     plan = plan_pick_place(frame, pick, place, "both")
     assert plan.ok, plan.reason
     assert plan.pick_px == {"left": (40, 60), "right": (120, 60)}
@@ -59,28 +50,26 @@ def test_two_arm_plan_maps_each_side_to_its_arm(down_frame):
     assert plan.carry_distance_m == pytest.approx(0.4)
 
 
-def test_pairing_takes_the_shorter_total_path(down_frame):
+def test_pairing_takes_the_shorter_total_path(down_frame, blobs):
     frame = down_frame()
-    pick = blobs((120, 160), [(40, 20), (120, 100)])
-    place = blobs((120, 160), [(50, 100), (110, 20)])
+    pick = blobs([(40, 20), (120, 100)])
+    place = blobs([(50, 100), (110, 20)])
     plan = plan_pick_place(frame, pick, place, "both")
     assert plan.pick_px["left"] == (40, 20)
     assert plan.place_px["left"] == (110, 20)  # straight across, not diagonally past the other arm
     assert plan.place_px["right"] == (50, 100)
 
 
-def test_auto_arm_is_the_one_on_the_pick_side(down_frame):
+def test_auto_arm_is_the_one_on_the_pick_side(down_frame, blobs):
     frame = down_frame()
-    plan = plan_pick_place(
-        frame, blobs((120, 160), [(130, 60)]), blobs((120, 160), [(90, 60)]), "auto"
-    )
+    plan = plan_pick_place(frame, blobs([(130, 60)]), blobs([(90, 60)]), "auto")
     assert plan.arms == ("right",)
     np.testing.assert_allclose(plan.pick_world["right"], [0.5, -0.5, 0.0], atol=1e-9)
 
 
-def test_plan_failures_name_the_stage(down_frame):
+def test_plan_failures_name_the_stage(down_frame, blobs):
     frame = down_frame()
-    pick = blobs((120, 160), [(40, 60), (120, 60)])
+    pick = blobs([(40, 60), (120, 60)])
     plan = plan_pick_place(frame, pick, np.zeros((120, 160), np.float32), "both")
     assert not plan.ok and plan.reason.startswith("place: no region found")
     plan = plan_pick_place(frame, np.zeros((120, 160), np.float32), pick, "left")
