@@ -174,12 +174,17 @@ class ArmKinematics:
         lo, hi = self.limits.lower, self.limits.upper
         q = np.clip(q0, lo, hi) if clamp else q0.copy()
         damping = 1e-4
+        history: list[float] = []
         for it in range(1, iters + 1):
             pin.framesForwardKinematics(model, data, q)
             current = data.oMf[fid]
             err_local = pin.log6(current.actInv(goal)).vector  # (v, w) in the TCP frame
             perr, rerr = float(np.linalg.norm(err_local[:3])), float(np.linalg.norm(err_local[3:]))
             if perr <= ptol and rerr <= rtol:
+                return IKResult(q, perr, rerr, it)
+            # Stalled (stuck on a limit or in a local minimum): give the next seed a chance.
+            history.append(perr + 0.1 * rerr)
+            if it > 20 and history[-1] > 0.9 * history[-11]:
                 return IKResult(q, perr, rerr, it)
             jac = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
             jac = pin.Jlog6(current.actInv(goal).inverse()) @ jac
