@@ -19,7 +19,7 @@ from skills.grasp_points import left_arm_image_side, pixels_per_arm
 from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from skills.pick_place import check_affordance, home_joints, missing_context, perceive
 from skills.planning import choose_arm
-from skills.run_files import plan_image_path
+from skills.run_files import plan_image_path, run_relative
 from skills.targets import highest_point, pixel_to_world, tcp_pose_above
 from tracer_bt.errors import PerceptionError
 from tracer_bt.skill import Skill, register_skill
@@ -91,7 +91,7 @@ class GraspMove(Skill):
             save_pick_place_overlay(
                 image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, "")
             )
-            record["overlay"] = str(image)
+            record["overlay"] = run_relative(self.context, image)
         if not probe.ok:
             self.context.record("grasp_move_plan", reason=probe.reason, **record)
             self.fail(probe.reason)

@@ -24,7 +24,7 @@ import py_trees
 from perception.oracle import AFFORDANCES
 from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from skills.planning import PickPlacePlan, plan_pick_place
-from skills.run_files import plan_image_path
+from skills.run_files import plan_image_path, run_relative
 from skills.targets import tcp_pose_above
 from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
@@ -200,7 +200,7 @@ class PickPlace(Skill):
                 titles=(f"pick: {p.pick}", f"place: {p.place}"),
                 threshold=p.threshold,
             )
-            record["overlay"] = str(image)
+            record["overlay"] = run_relative(self.context, image)
         if not plan.ok:
             self.context.record("pick_place_plan", **record)
             self.fail(plan.reason)

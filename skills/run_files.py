@@ -11,7 +11,24 @@ from pathlib import Path
 
 from tracer_bt.context import RunContext
 
-__all__ = ["plan_image_path"]
+__all__ = ["plan_image_path", "run_relative"]
+
+
+def _run_dir(context: RunContext) -> Path | None:
+    run_dir = context.settings.get("run_dir")
+    if run_dir:
+        return Path(run_dir)
+    path = getattr(context.journal, "path", None)
+    return Path(path).parent if path is not None else None
+
+
+def run_relative(context: RunContext, path: Path) -> str:
+    """``path`` relative to the run folder (as the journal names its files), else as given."""
+    run_dir = _run_dir(context)
+    try:
+        return str(Path(path).relative_to(run_dir)) if run_dir is not None else str(path)
+    except ValueError:
+        return str(path)
 
 
 def plan_image_path(context: RunContext, node: str, attempt: int) -> Path | None:
@@ -19,12 +36,9 @@ def plan_image_path(context: RunContext, node: str, attempt: int) -> Path | None
 
     The folder is ``settings["run_dir"]``, else the journal's folder (the run folder).
     """
-    run_dir = context.settings.get("run_dir")
-    if not run_dir:
-        path = getattr(context.journal, "path", None)
-        if path is None:
-            return None
-        run_dir = Path(path).parent
+    run_dir = _run_dir(context)
+    if run_dir is None:
+        return None
     count = int(context.settings.get("_overlay_count", 0)) + 1
     context.settings["_overlay_count"] = count
     slug = re.sub(r"[^A-Za-z0-9]+", "-", node).strip("-").lower() or "skill"

@@ -57,6 +57,7 @@ def test_fold_towel_succeeds_and_leaves_an_explainable_run_folder(tmp_path):
     assert (result.run_dir / "before.png").is_file() and (result.run_dir / "after.png").is_file()
     overlays = list((result.run_dir / "heatmaps").glob("*.png"))
     assert len(overlays) == len(plans)
+    assert (result.run_dir / plans[0]["overlay"]).is_file()
     heat = np.load(result.run_dir / plans[0]["heatmaps"]["pick"]["file"])
     assert heat.dtype == np.uint8 and heat.max() > 128
     header = recs[0]
