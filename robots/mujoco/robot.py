@@ -43,6 +43,12 @@ __all__ = ["MujocoRobot"]
 
 _GRIPPER_TIMEOUT_S = 1.0  # a gripper that has not settled by then is blocked by something
 _GRIPPER_SETTLE_SPEED = 2e-3  # [m/s] finger opening speed under which it counts as stopped
+# MuJoCo warnings on which it resets mjData: the run cannot go on.
+_INSTABILITY = {
+    "mjWARN_BADQACC": "bad qacc",
+    "mjWARN_BADQPOS": "bad qpos",
+    "mjWARN_BADQVEL": "bad qvel",
+}
 
 
 @dataclass
@@ -111,6 +117,7 @@ class MujocoRobot:
             a: bool(self.data.ctrl[self._act[a]] < GRIPPER_MAX_OPENING / 2) for a in ARMS
         }
         self._faults: list[str] = []
+        self._warned: dict[int, int] = {}
         self._hooks = list(hooks)
         self._camera_size = camera_size
         self._camera: MujocoCamera | None = None
@@ -235,11 +242,17 @@ class MujocoRobot:
                         h.on_gripper(arm, True)
 
     def _check_physics(self) -> None:
-        if not np.all(np.isfinite(self.data.qpos)):
-            fault = f"physics diverged at t={self.time:.3f} s (non-finite qpos)"
-            self._faults.append(fault)
-            self.motion.refusal = fault
-            self.motion.abort(fault)
+        """Turn MuJoCo's instability warnings into faults (it resets the state on them)."""
+        warnings = self.data.warning
+        for name, what in _INSTABILITY.items():
+            kind = int(getattr(self._mj.mjtWarning, name))
+            count = int(warnings[kind].number)
+            if count > self._warned.get(kind, 0):
+                self._warned[kind] = count
+                fault = f"physics unstable at t={self.time:.3f} s: {what} (MuJoCo reset the state)"
+                self._faults.append(fault)
+                self.motion.refusal = fault
+                self.motion.abort(fault)
 
     # ------------------------------------------------------------------ camera
     def camera(self) -> CameraFrame:

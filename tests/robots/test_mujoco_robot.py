@@ -226,3 +226,21 @@ def test_viewer_without_display_says_so(model, monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(RobotError, match="no display"):
         MujocoRobot(model).show()
+
+
+def test_unstable_physics_is_a_fault(model):
+    robot = MujocoRobot(model)
+    robot.data.qvel[model.joint("left_finger_a").dofadr[0]] = np.nan  # a blown-up contact
+    robot.spin(robot.dt)
+    assert robot.faults() and "physics unstable" in robot.faults()[0]
+    assert "fault" in robot.move_joints({"left": robot.state().arms["left"].q}).error
+
+
+def test_motions_and_grips_leave_no_mujoco_warnings(model):
+    robot = MujocoRobot(model)
+    robot.set_gripper("left", True)
+    run(robot, robot.move_poses({"left": top_down_pose([0.5, 0.2, 0.005], 0.0),
+                                 "right": top_down_pose([0.5, -0.2, 0.005], 0.0)}))  # fmt: skip
+    run(robot, robot.set_gripper("right", True))
+    assert all(w.number == 0 for w in robot.data.warning)
+    assert robot.faults() == ()
