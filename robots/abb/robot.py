@@ -53,6 +53,12 @@ class AbbRobot:
         cycle_s: float = 0.004,
         rt_priority: int | None = None,
     ):
+        # Build what the first commands need before the EGM thread runs: Pinocchio models and
+        # Ruckig imports hold the GIL for tens of ms, which would stall the 4 ms loop.
+        import ruckig  # noqa: F401
+
+        for a in ARMS:
+            arm_kinematics(a)
         self._faults: list[str] = []
         self._gripper_closed = dict.fromkeys(ARMS, False)
         self._grippers: dict[str, tuple[Handle, float]] = {}

@@ -153,6 +153,8 @@ class EgmControllerStub:
 
     # ------------------------------------------------------------------ control
     def start(self) -> EgmControllerStub:
+        for a in ARMS:  # build the kinematics (tens of ms) before the loop needs them
+            arm_kinematics(a)
         self._alive.set()
         self._thread = threading.Thread(target=self._run, name="egm-stub", daemon=True)
         self.started_at = time.perf_counter()
