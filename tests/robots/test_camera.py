@@ -85,3 +85,23 @@ def test_shipped_hand_eye_close_to_truth():
     assert np.linalg.norm(est.position - truth.position) < 0.005
     angle = np.degrees(np.arccos(np.clip(abs(est.quaternion @ truth.quaternion), -1, 1)) * 2)
     assert angle < 0.5
+
+
+def test_segmentation_tells_cloth_from_geoms():
+    from robots.mujoco.camera import segmentation_id
+
+    spec = cell_spec()
+    xml = spec.to_xml().replace(
+        "</worldbody>",
+        '<flexcomp name="cloth" type="grid" count="8 8 1" spacing="0.05 0.05 0.05" '
+        'pos="0.5 0 0.02" dim="2" radius="0.003"><edge equality="true"/></flexcomp></worldbody>',
+    )
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    cam = MujocoCamera(model, width=160, height=120)
+    _, _, seg = cam.render(data)
+    cloth = seg == segmentation_id(model, "flex", 0)
+    table = seg == segmentation_id(model, "geom", model.geom("table_top").id)
+    assert cloth.sum() > 200 and table.sum() > 200 and not (cloth & table).any()
+    cam.close()
