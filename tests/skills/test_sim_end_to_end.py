@@ -153,3 +153,23 @@ def test_a_slipped_grasp_is_retried_in_the_simulator():
         assert session.world.measure("final_fold").passed
     finally:
         session.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("tree", "skill"),
+    [
+        ("pull_out_tissue", "pull out the tip"),
+        ("hang_mask", "lift by the hang region"),
+        ("pull_curtain", "pull the edge"),
+    ],
+)
+def test_single_step_objects_get_their_primitive(tmp_path, tree, skill):
+    result, recs = run(tree, tmp_path, seed=1, timeout_s=40.0)
+    assert result.exit_code == 0, result.summary()
+    gates = {e["node"]: e["decision"] for e in events(recs, "gate")}
+    assert gates["single-step object"] == "accept" and "multi-step object" not in gates
+    assert {e["node"] for e in events(recs, "grasp_move_plan")} == {skill}
+    labels = final_labels(recs)  # the deep layers were never reached: dormant
+    fold = [n for n in labels if n.endswith("multi-step object/fold/structure layer")]
+    assert len(fold) == 1 and labels[fold[0]] == "dormant"
