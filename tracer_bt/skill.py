@@ -38,6 +38,10 @@ __all__ = ["Skill", "register_skill", "registered_skills"]
 
 Status = py_trees.common.Status
 
+# One shared placeholder until the runner's setup(context=...): building a RunContext (and its
+# random generator) per skill showed up in load profiles of 1000-node trees.
+_UNSET_CONTEXT = RunContext()
+
 
 class Skill(py_trees.behaviour.Behaviour):
     """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things."""
@@ -59,7 +63,7 @@ class Skill(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, params: Any = None):
         super().__init__(name=name)
         self.params = params if params is not None else self.Params()
-        self.context: RunContext = RunContext()
+        self.context: RunContext = _UNSET_CONTEXT  # replaced by setup(context=...)
         self.reason: str = ""  # why the last run failed, for the journal and the status tree
 
     # -- py_trees life cycle (not overridden by skills) -------------------------------------
