@@ -55,11 +55,15 @@ def test_implements_the_protocol(robot):
     assert isinstance(robot.move_joints({"left": robot.state().arms["left"].q}), MotionHandle)
 
 
-def test_reaches_commanded_poses_in_physics(robot, model):
-    targets = {
-        "left": top_down_pose([0.55, 0.15, 0.05], 0.4),
-        "right": top_down_pose([0.4, -0.3, 0.2], -1.2),
-    }
+@pytest.mark.parametrize("seed", range(4))
+def test_reaches_commanded_poses_in_physics(robot, model, seed):
+    rng = np.random.default_rng(seed)
+
+    def pose(side):
+        p = [rng.uniform(0.22, 0.78), side * rng.uniform(-0.1, 0.5), rng.uniform(0.0, 0.35)]
+        return top_down_pose(p, rng.uniform(-np.pi / 2, np.pi / 2))
+
+    targets = {"left": pose(1.0), "right": pose(-1.0)}
     run(robot, robot.move_poses(targets))
     robot.spin(0.01)
     import mujoco
@@ -69,7 +73,8 @@ def test_reaches_commanded_poses_in_physics(robot, model):
         site = robot.data.site_xpos[model.site(f"{arm}_tcp").id]
         assert np.linalg.norm(site - target.position) < 0.002
         rot = robot.data.site_xmat[model.site(f"{arm}_tcp").id].reshape(3, 3)
-        assert np.degrees(np.arccos((np.trace(rot.T @ target.rotation) - 1) / 2)) < 0.5
+        cos = np.clip((np.trace(rot.T @ target.rotation) - 1) / 2, -1.0, 1.0)
+        assert np.degrees(np.arccos(cos)) < 0.5
 
 
 def test_both_arms_arrive_together_and_stream_within_limits(robot):
