@@ -117,6 +117,10 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         )
         return Status.SUCCESS
 
+    def background(self) -> concurrent.futures.Future | None:
+        """The query in flight; the runner's fast mode waits on it so a run is repeatable."""
+        return self._future
+
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._future is not None:
             self._future.cancel()  # a query already running is left to finish, its answer dropped
