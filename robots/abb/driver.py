@@ -189,7 +189,8 @@ class EgmDriver:
         if last is not None:
             dt = max(t - last[0], 1e-6)
             speed = np.abs(q - last[1]) / dt
-            fast = speed > lim.hard_velocity * 1.05 + 1e-3 / dt
+            # Setpoints are sampled at the same t they are timed by, so no slack for jitter.
+            fast = speed > lim.hard_velocity * 1.001 + 1e-6 / dt
             if fast.any():
                 j = int(np.argmax(speed / lim.hard_velocity))
                 return (
