@@ -153,6 +153,15 @@ class MotionStreamer:
             handle.finish(reason)
         self._stop_waits.clear()
 
+    def rehome(self, hold: Mapping[str, np.ndarray], reason: str) -> None:
+        """End every motion with ``reason`` and stand the arms at ``hold`` (e.g. measured joints
+        after a fault, when the setpoints and the real arms may have parted).
+        """
+        with self.lock:
+            self._abort(reason, self.clock())
+            for a, q in hold.items():
+                self._hold[a] = np.asarray(q, dtype=float).copy()
+
     def limits(self, arms: tuple[str, ...]) -> JointLimits:
         """Planning limits of the named arms stacked (6 or 12 joints)."""
         return cell_limits(arms) if len(arms) > 1 else self._limits[arms[0]]

@@ -108,6 +108,12 @@ class EgmDriver:
             "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
         )
 
+    def resume(self) -> None:
+        """Clear the fault (the caller re-synchronised its setpoints to the feedback)."""
+        with self._lock:
+            self._last_sent = dict.fromkeys(ARMS)
+            self.fault = self.fault_at = None
+
     def close(self) -> None:
         self._stop.set()
         if self._thread.is_alive():

@@ -226,3 +226,21 @@ def test_stub_cli_runs_and_reports(capsys):
     out = capsys.readouterr().out
     assert "250 Hz" in out and "sent" in out
     assert cli.main(parser.parse_args(["--loss", "1.5", "--duration", "0.1"])) == 2
+
+
+def test_fault_reset_after_the_link_returns(cell):
+    robot, stub = cell
+    stub.kill()
+    time.sleep(0.15)
+    assert robot.faults()
+    with pytest.raises(RobotError, match="still missing"):
+        robot.reset_faults()
+    stub.revive()
+    time.sleep(0.05)
+    robot.reset_faults()
+    assert robot.faults() == ()
+    goal = HOME["left"] + np.array([0.2, 0.1, -0.1, 0.2, 0.1, -0.2])
+    h = wait(robot.move_joints({"left": goal}))
+    time.sleep(0.15)
+    assert h.error is None and not robot.faults()
+    np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
