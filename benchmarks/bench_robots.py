@@ -83,7 +83,23 @@ def bench_ruckig(n):
         out.pass_to_input(oin)
 
     online = _median_us(cycle, n)
-    return {"traj12_median_us": ours[0], "traj12_p99_us": ours[1], "ruckig_raw_median_us": raw_t[0],
+    # what our backends do every cycle: sample both arms' setpoints from the running motion
+    from robots.models import home_joints
+    from robots.motion import MotionStreamer
+
+    clock = [0.0]
+    streamer = MotionStreamer(home_joints(), 0.004, lambda: clock[0])
+    streamer.move_joints({a: q + 0.3 for a, q in home_joints().items()})
+
+    def stream_cycle():
+        clock[0] += 0.004
+        streamer.sample("left")
+        streamer.sample("right")
+        streamer.advance(0.004)
+
+    stream = _median_us(stream_cycle, min(n, 200))
+    return {
+        "stream_cycle_median_us": stream[0],"traj12_median_us": ours[0], "traj12_p99_us": ours[1], "ruckig_raw_median_us": raw_t[0],
             "online_cycle_median_us": online[0], "online_cycle_p99_us": online[1]}  # fmt: skip
 
 
@@ -181,6 +197,7 @@ def main():
         ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
         ("12-DoF trajectory (plan_joint_motion)", f"{r['traj12_median_us']:.1f} us", "< 50 us", f"{r['traj12_median_us'] / r['ruckig_raw_median_us']:.2f}x raw Ruckig"),
         ("online cycle Ruckig(12, 4 ms)", f"{r['online_cycle_median_us']:.1f} us", "< 20 us", ""),
+        ("our stream cycle (sample 2 arms + advance)", f"{r['stream_cycle_median_us']:.1f} us", "< 20 us", "MotionStreamer"),
         ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
         ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
