@@ -162,7 +162,7 @@ def hoodie() -> ObjectDef:
         armhole=0.11,
         angle=45,
         hood=(0.18, 0.17),
-        spacing=0.034,
+        spacing=0.028,
     )
 
 
