@@ -8,6 +8,8 @@ the whole cost of a frame).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from robots.camera import intrinsics_from_fovy
@@ -16,20 +18,23 @@ from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose, matrix_to_quat
 from tracer_bt.protocols import CameraIntrinsics
 
+if TYPE_CHECKING:
+    import mujoco
+
 __all__ = ["MujocoCamera", "camera_in_world", "segmentation_id"]
 
 # MuJoCo cameras look along -z with y up; the OpenCV optical frame has y down, z forward.
 _MJ_TO_OPTICAL = np.diag([1.0, -1.0, -1.0])
 
 
-def camera_in_world(model, data, name: str = CAMERA_NAME) -> Pose:
+def camera_in_world(model: mujoco.MjModel, data: mujoco.MjData, name: str = CAMERA_NAME) -> Pose:
     """Ground-truth optical frame (OpenCV convention) of a MuJoCo camera in world."""
     cid = model.camera(name).id
     rot = data.cam_xmat[cid].reshape(3, 3) @ _MJ_TO_OPTICAL
     return Pose(data.cam_xpos[cid].copy(), matrix_to_quat(rot))
 
 
-def segmentation_id(model, kind: str, index: int) -> int:
+def segmentation_id(model: mujoco.MjModel, kind: str, index: int) -> int:
     """Segmentation pixel value of a geom (its id) or a flex (``ngeom + flex id``)."""
     if kind == "geom":
         return int(index)
@@ -55,7 +60,9 @@ class MujocoCamera:
         self.intrinsics: CameraIntrinsics = intrinsics_from_fovy(fovy, width, height)
         self._renderer = mujoco.Renderer(model, height=height, width=width)
 
-    def render(self, data, *, depth: bool = True, segmentation: bool = True):
+    def render(
+        self, data: mujoco.MjData, *, depth: bool = True, segmentation: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """(rgb (H, W, 3) uint8, depth (H, W) float32 [m] or None, seg (H, W) int32 or None)."""
         r = self._renderer
         r.update_scene(data, camera=self.camera_id)

@@ -8,12 +8,16 @@ memory until ``close()`` (keep GIFs short and small).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from robots.models import CAMERA_NAME
 from robots.mujoco.camera import MujocoCamera
 from tracer_bt.errors import RobotError
+
+if TYPE_CHECKING:
+    from robots.mujoco.robot import MujocoRobot
 
 __all__ = ["Recorder"]
 
@@ -56,7 +60,7 @@ class Recorder:
         self.frames_written = 0
         self.closed = False
 
-    def after_step(self, robot) -> None:
+    def after_step(self, robot: MujocoRobot) -> None:
         """Grab a frame when a period of simulated time has passed (called by the robot)."""
         if self.closed:
             return

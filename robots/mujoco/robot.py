@@ -18,6 +18,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -38,6 +39,10 @@ from robots.mujoco.camera import MujocoCamera, camera_in_world
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
+
+if TYPE_CHECKING:
+    from robots.mujoco.recorder import Recorder
+    from robots.mujoco.viewer import Viewer
 
 __all__ = ["MujocoRobot"]
 
@@ -269,7 +274,9 @@ class MujocoRobot:
         return CameraFrame(rgb, depth, self._camera.intrinsics, self._camera_pose, self.time, seg)
 
     # ------------------------------------------------------------------ recording
-    def record(self, path: Path | str, *, fps: float = 25.0, size: tuple[int, int] = (320, 240)):
+    def record(
+        self, path: Path | str, *, fps: float = 25.0, size: tuple[int, int] = (320, 240)
+    ) -> Recorder:
         """Start recording ``ego_camera`` to an MP4 or GIF; returns the recorder (``close()``)."""
         from robots.mujoco.recorder import Recorder
 
@@ -277,7 +284,7 @@ class MujocoRobot:
         self._observers.append(rec)
         return rec
 
-    def show(self, fps: float = 30.0):
+    def show(self, fps: float = 30.0) -> Viewer:
         """Open MuJoCo's viewer on this robot (needs a display; RobotError otherwise)."""
         from robots.mujoco.viewer import Viewer
 

@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import os
 import time
+from typing import TYPE_CHECKING
 
 from tracer_bt.errors import RobotError
+
+if TYPE_CHECKING:
+    from robots.mujoco.robot import MujocoRobot
 
 __all__ = ["Viewer", "display_available"]
 
@@ -34,7 +38,7 @@ class Viewer:
         self._period = 1.0 / fps
         self._last = 0.0
 
-    def after_step(self, robot) -> None:
+    def after_step(self, robot: MujocoRobot) -> None:
         now = time.perf_counter()
         if now - self._last >= self._period and self._handle.is_running():
             self._handle.sync()
