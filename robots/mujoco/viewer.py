@@ -1,7 +1,7 @@
 """Optional interactive viewer (MuJoCo's passive viewer), when a display exists.
 
-Headless machines (CI, this project's servers) have none: ``open_viewer`` then raises a
-RobotError saying so, and recording (``MujocoRobot.record``) is the way to watch a run.
+Headless machines (CI, this project's servers) have none: ``MujocoRobot.show()`` then raises
+a RobotError saying so, and recording (``MujocoRobot.record``) is the way to watch a run.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def display_available() -> bool:
 class Viewer:
     """Mirror a MujocoRobot's data into MuJoCo's passive viewer, at most ``fps`` times a second.
 
-    Register with ``robot.add_observer(viewer)``; it syncs after physics steps.
+    ``MujocoRobot.show()`` creates one and calls ``after_step`` after each physics step.
     """
 
     def __init__(self, model, data, fps: float = 30.0):
