@@ -101,25 +101,41 @@ class MotionStreamer:
         """TCP targets in world: IK seeded from the current setpoint, then a joint motion; or a
         straight TCP line sampled at the cycle when ``linear`` (the arms must be at rest).
         """
+        if linear:
+            return self._move_linear(targets)
         with self.lock:
-            return self._move_poses(targets, self.clock(), linear)
+            now = self.clock()
+            try:
+                arms = self._check(targets)
+                goals = {
+                    a: arm_kinematics(a).solve(targets[a], self.sample(a, now)[0]).q for a in arms
+                }
+            except IKError as e:
+                return failed("move_poses", f"{e} [{e.reason}]")
+            except RobotError as e:
+                return failed("move_poses", str(e))
+            return self._move_joints(goals, now)
 
-    def _move_poses(self, targets: Mapping[str, Pose], now: float, linear: bool) -> Handle:
+    def _move_linear(self, targets: Mapping[str, Pose]) -> Handle:
+        # IK every cycle takes ~0.1 s: plan outside the lock so that a streaming thread keeps
+        # sampling the standing arms meanwhile; install only if they are still standing there.
         try:
-            arms = self._check(targets)
-            if linear:
-                moving = [a for a in arms if np.abs(self.sample(a, now)[1]).max() > 1e-6]
+            with self.lock:
+                arms = self._check(targets)
+                now = self.clock()
+                moving = [a for a in arms if self.moving(a)]
                 if moving:
                     raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
                 start = {a: self.sample(a, now)[0] for a in arms}
-                seg = plan_linear(start, {a: targets[a] for a in arms}, self.cycle_s)
-                return self._start(arms, seg, "move_poses(linear)", now)
-            goals = {a: arm_kinematics(a).solve(targets[a], self.sample(a, now)[0]).q for a in arms}
+            seg = plan_linear(start, {a: targets[a] for a in arms}, self.cycle_s)
+            with self.lock:
+                if any(self.moving(a) for a in arms):
+                    raise RobotError("another command moved the arms while the line was planned")
+                return self._start(arms, seg, "move_poses(linear)", self.clock())
         except IKError as e:
             return failed("move_poses", f"{e} [{e.reason}]")
         except RobotError as e:
             return failed("move_poses", str(e))
-        return self._move_joints(goals, now)
 
     def stop(self) -> Handle:
         """Brake every moving arm to rest; the handle ends when all stand still."""

@@ -244,3 +244,19 @@ def test_fault_reset_after_the_link_returns(cell):
     time.sleep(0.15)
     assert h.error is None and not robot.faults()
     np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
+
+
+def test_linear_descent_over_egm_stays_on_the_line(cell):
+    robot, stub = cell
+    wait(robot.move_poses({"left": top_down_pose([0.5, 0.25, 0.2], 0.0)}))
+    time.sleep(0.1)
+    h = robot.move_poses({"left": top_down_pose([0.5, 0.25, 0.01], 0.0)}, linear=True)
+    worst = 0.0
+    while not h.done:
+        p = robot.state().arms["left"].tcp.position  # from the measured joints
+        worst = max(worst, float(np.hypot(p[0] - 0.5, p[1] - 0.25)))
+        time.sleep(0.005)
+    time.sleep(0.15)
+    assert h.error is None and not robot.faults()
+    assert worst < 0.002  # the stub's lag trails along the line, it does not leave it
+    assert robot.state().arms["left"].tcp.position[2] == pytest.approx(0.01, abs=5e-4)
