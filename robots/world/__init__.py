@@ -10,8 +10,9 @@ from robots.world.measures import MEASURES
 from robots.world.objects import OBJECTS
 from robots.world.regions import AFFORDANCES
 from robots.world.render import render_frame
+from robots.world.scene import WorldOptions, make_world
 from robots.world.textures import TEXTURES
-from robots.world.world import World, WorldOptions, make_world
+from robots.world.world import World
 
 __all__ = [
     "AFFORDANCES",

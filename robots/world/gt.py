@@ -14,7 +14,14 @@ import numpy as np
 
 from tracer_bt.protocols import CameraFrame
 
-__all__ = ["project", "rasterise", "visible_triangles", "soft_mask", "DEPTH_TOL"]
+__all__ = [
+    "DEPTH_TOL",
+    "interpolate",
+    "project",
+    "rasterise",
+    "soft_mask",
+    "visible_triangles",
+]
 
 DEPTH_TOL = 0.015  # [m] frame depth closer than the cloth by more than this = occluded
 
@@ -59,6 +66,33 @@ def visible_triangles(
     occluded = (depth > 0) & (depth < zbuf - DEPTH_TOL)
     ids[occluded] = -1
     return ids
+
+
+def interpolate(
+    ids: np.ndarray, uv: np.ndarray, triangles: np.ndarray, values: np.ndarray
+) -> np.ndarray:
+    """Per-vertex ``values`` (n,) interpolated over the pixels of their triangles (H, W) float32.
+
+    Barycentric weights of each pixel centre in its front-most triangle ``ids`` (projected
+    vertices ``uv`` (n, 2)); pixels without cloth get 0. A region's border then follows the
+    0.5 iso-line of its membership instead of the triangles' jagged edges.
+    """
+    out = np.zeros(ids.shape, np.float32)
+    rows, cols = np.nonzero(ids >= 0)
+    if rows.size == 0:
+        return out
+    tri = triangles[ids[rows, cols]]
+    a, b, c = uv[tri[:, 0]], uv[tri[:, 1]], uv[tri[:, 2]]
+    p = np.stack([cols, rows], axis=1).astype(float)
+    v0, v1, v2 = b - a, c - a, p - a
+    den = v0[:, 0] * v1[:, 1] - v1[:, 0] * v0[:, 1]
+    den = np.where(np.abs(den) < 1e-9, 1e-9, den)
+    wb = (v2[:, 0] * v1[:, 1] - v1[:, 0] * v2[:, 1]) / den
+    wc = (v0[:, 0] * v2[:, 1] - v2[:, 0] * v0[:, 1]) / den
+    wb, wc = np.clip(wb, 0, 1), np.clip(wc, 0, 1)
+    wa = np.clip(1 - wb - wc, 0, 1)
+    out[rows, cols] = wa * values[tri[:, 0]] + wb * values[tri[:, 1]] + wc * values[tri[:, 2]]
+    return out
 
 
 def soft_mask(region: np.ndarray, mask: np.ndarray, tau_px: float) -> np.ndarray:

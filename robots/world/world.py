@@ -1,118 +1,31 @@
 """The World: one object in a simulated cell, with its ground truth, grasping and measures.
 
-``make_world`` edits a cell spec (adds the object, its texture and fixtures, the grasp
-equalities) and returns a :class:`World`; after ``spec.compile()`` the robot backend calls
-``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
+Built by ``robots.world.make_world`` (robots/world/scene.py). After ``spec.compile()`` the robot
+backend calls ``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
 ``after_step()`` after every ``mj_step``. The World implements ``tracer_bt.protocols.World``.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from robots.world import gt
-from robots.world.build import ARMS, PREFIX, BuiltObject, add_object
-from robots.world.grasp import Grasper, GraspEvent, GraspOptions
+from robots.world.build import ARMS, PREFIX, BuiltObject
+from robots.world.grasp import Grasper, GraspEvent
 from robots.world.measures import MEASURES, MeasureInput, compute
-from robots.world.objects import object_def
-from robots.world.randomise import (
-    Deformation,
-    Placement,
-    deform,
-    sample_deformation,
-    sample_placement,
-)
+from robots.world.randomise import Deformation, Placement, deform
 from robots.world.regions import AFFORDANCES, affordance_regions
-from robots.world.textures import make_texture, texture_kind
 from tracer_bt.protocols import CameraFrame, Measure
 
 if TYPE_CHECKING:
     import mujoco
 
-__all__ = ["World", "WorldOptions", "make_world"]
+    from robots.world.scene import WorldOptions
 
-
-@dataclass(frozen=True)
-class WorldOptions:
-    """Scene randomisation and grasp model (defaults: mild, the tasks can handle them).
-
-    Attributes:
-        max_yaw_deg: placement yaw range +- [deg].
-        jitter: placement offset range +- [m] around the workspace centre.
-        fold_probability: chance of a corner folded over at the start.
-        wrinkle_probability: chance of a wrinkle band at the start.
-        light_jitter: relative jitter of the lights' intensity and position.
-        camera_jitter: +- [m] offset of ``ego_camera`` (0: off; the hand-eye file stays nominal,
-            so a jittered camera also models a calibration error).
-        grasp: the grasp model.
-        heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
-    """
-
-    max_yaw_deg: float = 12.0
-    jitter: float = 0.04
-    fold_probability: float = 0.2
-    wrinkle_probability: float = 0.5
-    light_jitter: float = 0.2
-    camera_jitter: float = 0.0
-    grasp: GraspOptions = field(default_factory=GraspOptions)
-    heatmap_tau_px: float = 3.0
-
-
-def _jitter_scene(spec: mujoco.MjSpec, options: WorldOptions, rng: np.random.Generator) -> None:
-    for light in spec.lights:
-        if options.light_jitter > 0:
-            light.diffuse = np.clip(
-                np.asarray(light.diffuse) * (1 + rng.uniform(-1, 1) * options.light_jitter), 0, 1
-            )
-            light.pos = np.asarray(light.pos) + rng.uniform(-1, 1, 3) * 0.2 * options.light_jitter
-    camera = spec.camera("ego_camera")
-    if options.camera_jitter > 0 and camera is not None:
-        camera.pos = np.asarray(camera.pos) + rng.uniform(-1, 1, 3) * options.camera_jitter
-
-
-def make_world(
-    spec: mujoco.MjSpec,
-    object_name: str,
-    *,
-    seed: int,
-    texture: str | None = None,
-    options: WorldOptions | None = None,
-) -> World:
-    """Add ``object_name`` to ``spec`` (randomised from ``seed``) and return its World.
-
-    Args:
-        spec: an editable cell spec with ``left_gripper`` / ``right_gripper`` bodies.
-        object_name: one of ``robots.world.OBJECTS``.
-        seed: everything random (placement, deformation, texture, lights) comes from it.
-        texture: a kind of ``robots.world.TEXTURES``, an image file, or None for a random kind.
-        options: randomisation and grasp settings.
-    """
-    options = options or WorldOptions()
-    odef = object_def(object_name)
-    rng = np.random.default_rng(seed)
-    kind = texture_kind(texture, rng)
-    image = make_texture(kind, rng)
-    placement = sample_placement(odef, rng, max_yaw_deg=options.max_yaw_deg, jitter=options.jitter)
-    deformation = sample_deformation(
-        odef,
-        rng,
-        fold_probability=options.fold_probability,
-        wrinkle_probability=options.wrinkle_probability,
-    )
-    _jitter_scene(spec, options, rng)
-    built = add_object(spec, odef, placement, image)
-    return World(
-        built,
-        seed=seed,
-        texture=kind,
-        placement=placement,
-        deformation=deformation,
-        options=options,
-        rng=rng,
-    )
+__all__ = ["World"]
 
 
 class World:
@@ -267,12 +180,13 @@ class World:
         names = affordance_regions(self.built.odef, affordance)
         ids = self._visible(frame)
         mask = ids >= 0
-        tris = self.built.mesh.triangles
-        member = np.zeros(len(self.built.flat_uv), bool)
+        member = np.zeros(len(self.built.flat_uv), np.float32)
         for name in names:
-            member[self.built.regions[name]] = True
-        tri_in = member[tris].sum(axis=1) >= 2
-        region = mask & tri_in[np.maximum(ids, 0)]
+            member[self.built.regions[name]] = 1.0
+        if not member.any():
+            return np.zeros(mask.shape, np.float32)
+        uv, _ = gt.project(self.positions(), frame)
+        region = mask & (gt.interpolate(ids, uv, self.built.mesh.triangles, member) >= 0.5)
         tau = self.options.heatmap_tau_px * frame.depth.shape[1] / 640.0
         return gt.soft_mask(region, mask, max(tau, 0.5))
 

@@ -1,0 +1,105 @@
+"""Building a scene: the randomisation options and ``make_world``.
+
+``make_world`` edits a cell spec (adds the object, its texture and fixtures, the grasp
+equalities) and returns the :class:`robots.world.world.World` that the robot backend binds after
+``spec.compile()``. Everything random comes from one generator seeded by ``seed``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from robots.world.build import add_object
+from robots.world.grasp import GraspOptions
+from robots.world.objects import object_def
+from robots.world.randomise import sample_deformation, sample_placement
+from robots.world.textures import make_texture, texture_kind
+from robots.world.world import World
+
+if TYPE_CHECKING:
+    import mujoco
+
+__all__ = ["WorldOptions", "make_world"]
+
+
+@dataclass(frozen=True)
+class WorldOptions:
+    """Scene randomisation and grasp model (defaults: mild, the tasks can handle them).
+
+    Attributes:
+        max_yaw_deg: placement yaw range +- [deg].
+        jitter: placement offset range +- [m] around the workspace centre.
+        fold_probability: chance of a corner folded over at the start.
+        wrinkle_probability: chance of a wrinkle band at the start.
+        light_jitter: relative jitter of the lights' intensity and position.
+        camera_jitter: +- [m] offset of ``ego_camera`` (0: off; the hand-eye file stays nominal,
+            so a jittered camera also models a calibration error).
+        grasp: the grasp model.
+        heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
+    """
+
+    max_yaw_deg: float = 12.0
+    jitter: float = 0.04
+    fold_probability: float = 0.2
+    wrinkle_probability: float = 0.5
+    light_jitter: float = 0.2
+    camera_jitter: float = 0.0
+    grasp: GraspOptions = field(default_factory=GraspOptions)
+    heatmap_tau_px: float = 3.0
+
+
+def _jitter_scene(spec: mujoco.MjSpec, options: WorldOptions, rng: np.random.Generator) -> None:
+    for light in spec.lights:
+        if options.light_jitter > 0:
+            light.diffuse = np.clip(
+                np.asarray(light.diffuse) * (1 + rng.uniform(-1, 1) * options.light_jitter), 0, 1
+            )
+            light.pos = np.asarray(light.pos) + rng.uniform(-1, 1, 3) * 0.2 * options.light_jitter
+    camera = spec.camera("ego_camera")
+    if options.camera_jitter > 0 and camera is not None:
+        camera.pos = np.asarray(camera.pos) + rng.uniform(-1, 1, 3) * options.camera_jitter
+
+
+def make_world(
+    spec: mujoco.MjSpec,
+    object_name: str,
+    *,
+    seed: int,
+    texture: str | None = None,
+    options: WorldOptions | None = None,
+) -> World:
+    """Add ``object_name`` to ``spec`` (randomised from ``seed``) and return its World.
+
+    Args:
+        spec: an editable cell spec with ``left_gripper`` / ``right_gripper`` bodies.
+        object_name: one of ``robots.world.OBJECTS``.
+        seed: everything random (placement, deformation, texture, lights) comes from it.
+        texture: a kind of ``robots.world.TEXTURES``, an image file, or None for a random kind.
+        options: randomisation and grasp settings.
+    """
+    options = options or WorldOptions()
+    odef = object_def(object_name)
+    rng = np.random.default_rng(seed)
+    kind = texture_kind(texture, rng)
+    image = make_texture(kind, rng)
+    placement = sample_placement(odef, rng, max_yaw_deg=options.max_yaw_deg, jitter=options.jitter)
+    deformation = sample_deformation(
+        odef,
+        rng,
+        fold_probability=options.fold_probability,
+        wrinkle_probability=options.wrinkle_probability,
+    )
+    _jitter_scene(spec, options, rng)
+    built = add_object(spec, odef, placement, image)
+    return World(
+        built,
+        seed=seed,
+        texture=kind,
+        placement=placement,
+        deformation=deformation,
+        options=options,
+        rng=rng,
+    )
