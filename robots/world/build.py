@@ -89,6 +89,22 @@ def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, m
 </worldbody></mujoco>"""
 
 
+def _connect(spec: mujoco.MjSpec, name: str, body1: str, body2: str, *, active: bool) -> None:
+    """Declare a ``connect`` equality between two bodies (anchors computed at compile)."""
+    import mujoco
+
+    spec.add_equality(
+        name=name,
+        type=mujoco.mjtEq.mjEQ_CONNECT,
+        objtype=mujoco.mjtObj.mjOBJ_BODY,
+        name1=body1,
+        name2=body2,
+        data=np.zeros(12),
+        active=active,
+        solref=[0.01, 1.0],
+    )
+
+
 def _add_tissue_box(spec: mujoco.MjSpec, centre: tuple[float, float]) -> None:
     """A fixed box, open slot on top (along y), walls that the tissue collides with."""
     import mujoco
@@ -156,15 +172,7 @@ def _add_rod(
             rgba=[0.4, 0.4, 0.4, 1],
         )
         name = f"{PREFIX}ring_hold_{k}"
-        spec.add_equality(
-            name=name,
-            type=mujoco.mjtEq.mjEQ_CONNECT,
-            objtype=mujoco.mjtObj.mjOBJ_BODY,
-            name1=f"{PREFIX}ring_{k}",
-            name2=f"{PREFIX}{FLEX_NAME}_{i}",
-            data=np.zeros(12),
-            active=True,
-        )
+        _connect(spec, name, f"{PREFIX}ring_{k}", f"{PREFIX}{FLEX_NAME}_{i}", active=True)
         built.fixture_equalities.append(name)
         built.ring_joints.append(f"{PREFIX}ring_{k}")
         built.ring_vertices.append(int(i))
@@ -226,17 +234,8 @@ def add_object(
     for arm in ARMS:
         grasp[arm] = []
         for k in range(GRASP_SLOTS):
-            name = f"{PREFIX}{arm}_grasp_{k}"
-            spec.add_equality(
-                name=name,
-                type=mujoco.mjtEq.mjEQ_CONNECT,
-                objtype=mujoco.mjtObj.mjOBJ_BODY,
-                name1=f"{arm}_gripper",
-                name2=f"{PREFIX}{FLEX_NAME}_0",
-                data=np.zeros(12),
-                active=False,
-                solref=[0.01, 1.0],
-            )
+            name = f"{PREFIX}{arm}_grasp_{k}"  # retargeted to a vertex at grasp time
+            _connect(spec, name, f"{arm}_gripper", f"{PREFIX}{FLEX_NAME}_0", active=False)
             grasp[arm].append(name)
     built = BuiltObject(
         odef=odef,
