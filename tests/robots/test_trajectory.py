@@ -10,6 +10,7 @@ from robots.kinematics import arm_kinematics, top_down_pose
 from robots.limits import arm_limits, cell_limits
 from robots.trajectory import (
     Chain,
+    HoldSegment,
     OvershootError,
     TrajectoryError,
     check_limits,
@@ -110,8 +111,9 @@ def test_brake_reaches_rest_within_limits():
 def test_chain_is_continuous():
     a = plan_joint_motion(np.zeros(12), np.full(12, 0.5), LIMITS)
     b = plan_joint_motion(np.full(12, 0.5), np.full(12, -0.2), LIMITS)
-    chain = Chain([a, b])
-    assert chain.duration == pytest.approx(a.duration + b.duration)
+    chain = Chain([a, HoldSegment(np.full(12, 0.5), 0.3), b])
+    assert chain.duration == pytest.approx(a.duration + 0.3 + b.duration)
+    np.testing.assert_allclose(chain.at(a.duration + 0.15)[0], 0.5)  # dwelling
     _, q, _, _ = sample(chain, DT)
     assert check_limits(q, DT, LIMITS) == []
     np.testing.assert_allclose(q[-1], -0.2, atol=1e-9)
