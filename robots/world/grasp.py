@@ -152,15 +152,12 @@ class Grasper:
 
     def pull_force(self, arm: str) -> float:
         """Magnitude [N] of the equality constraint force holding the cloth to the arm."""
-        import mujoco
-
         d = self.data
-        rows = (d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(
-            d.efc_id[: d.nefc], self._eq[arm]
-        )
+        ne = int(d.ne)  # equality rows come first in MuJoCo's constraint ordering
+        rows = np.isin(d.efc_id[:ne], self._eq[arm])
         if not rows.any():
             return 0.0
-        return float(np.linalg.norm(d.efc_force[: d.nefc][rows]))
+        return float(np.linalg.norm(d.efc_force[:ne][rows]))
 
     def after_step(self) -> None:
         """Apply drawn slips and the pull limit."""
