@@ -50,7 +50,7 @@ class World:
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
         self.grasper: Grasper | None = None
-        self._frame_cache: tuple[int, np.ndarray] | None = None
+        self._frame_cache: tuple | None = None  # (id, triangle ids, pixel uv, frame)
 
     # -- hooks ------------------------------------------------------------------------------
     def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
@@ -164,28 +164,33 @@ class World:
             self.after_step()
 
     # -- ground truth -----------------------------------------------------------------------
-    def _visible(self, frame: CameraFrame) -> np.ndarray:
-        key = id(frame)
-        if self._frame_cache is None or self._frame_cache[0] != key:
-            ids = gt.visible_triangles(self.positions(), self.built.mesh.triangles, frame)
-            self._frame_cache = (key, ids, frame)  # keep the frame alive so its id stays unique
-        return self._frame_cache[1]
+    def _visible(self, frame: CameraFrame) -> tuple[np.ndarray, np.ndarray]:
+        """(front-most visible triangle per pixel (H, W), vertex pixels (n, 2)) of ``frame``.
+
+        Computed once per frame from the cloth as it is at the first call (take the GT right
+        after the frame, before stepping), and kept for the frame's other affordances.
+        """
+        if self._frame_cache is None or self._frame_cache[0] != id(frame):
+            pos = self.positions()
+            ids = gt.visible_triangles(pos, self.built.mesh.triangles, frame)
+            uv, _ = gt.project(pos, frame)
+            self._frame_cache = (id(frame), ids, uv, frame)  # the frame kept: its id stays unique
+        return self._frame_cache[1], self._frame_cache[2]
 
     def object_mask(self, frame: CameraFrame) -> np.ndarray:
         """Object mask (H, W) bool of the frame: visible cloth pixels."""
-        return self._visible(frame) >= 0
+        return self._visible(frame)[0] >= 0
 
     def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
         """GT soft heatmap (H, W) float32 in [0, 1]; zeros where the affordance does not apply."""
         names = affordance_regions(self.built.odef, affordance)
-        ids = self._visible(frame)
+        ids, uv = self._visible(frame)
         mask = ids >= 0
         member = np.zeros(len(self.built.flat_uv), np.float32)
         for name in names:
             member[self.built.regions[name]] = 1.0
         if not member.any():
             return np.zeros(mask.shape, np.float32)
-        uv, _ = gt.project(self.positions(), frame)
         region = mask & (gt.interpolate(ids, uv, self.built.mesh.triangles, member) >= 0.5)
         tau = self.options.heatmap_tau_px * frame.depth.shape[1] / 640.0
         return gt.soft_mask(region, mask, max(tau, 0.5))

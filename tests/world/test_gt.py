@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from robots.world import AFFORDANCES, render_frame
-from robots.world.gt import project, soft_mask
+from robots.world.gt import project, soft_mask, visible_triangles
 
 from .conftest import FLAT, build
 
@@ -82,7 +82,7 @@ def test_folded_layer_hides_the_one_below(camera_for):
     world, model, data = build("towel", seed=2, options=options)
     world.settle(None, 0.3)
     frame = render_frame(camera_for(model), data)
-    ids = world._visible(frame)
+    ids = visible_triangles(world.positions(), world.built.mesh.triangles, frame)
     seen = np.unique(ids[ids >= 0])
     assert len(seen) < len(world.built.mesh.triangles) - 10
 
