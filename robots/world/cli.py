@@ -16,7 +16,9 @@ __all__ = ["add_arguments", "main", "build_scene"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of the ``scene`` verb."""
-    parser.add_argument("name", help="AGDDO15 object, e.g. cloth_hat, towel, tissue")
+    from robots.world.objects import OBJECTS
+
+    parser.add_argument("name", help=f"AGDDO15 object: {', '.join(sorted(OBJECTS))}")
     parser.add_argument(
         "--texture",
         default=None,

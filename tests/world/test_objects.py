@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from robots.world import AFFORDANCES, MEASURES, OBJECTS
+from robots.world import AFFORDANCES, MEASURES, OBJECTS, WorldOptions
 from robots.world.objects import object_def
 from robots.world.randomise import WORKSPACE_X, WORKSPACE_Y
 
@@ -12,8 +12,8 @@ from .conftest import build
 
 @pytest.mark.parametrize("name", sorted(OBJECTS))
 def test_object_builds_and_settles(name):
-    world, model, data = build(name)
-    world.settle(None, 0.3)
+    world, model, data = build(name, seed=1, options=WorldOptions())  # randomised start
+    world.settle(None, 0.8)
     pos = world.positions()
     assert np.isfinite(data.qpos).all()
     assert 60 <= len(pos) <= 350, "keep multi-step garments near 150-300 vertices"
@@ -33,7 +33,7 @@ def test_object_builds_and_settles(name):
 
 @pytest.mark.parametrize("name", sorted(OBJECTS))
 def test_flat_objects_fit_the_workspace(name):
-    world, _, _ = build(name, seed=5, options=__import__("robots.world").world.WorldOptions())
+    world, _, _ = build(name, seed=5, options=WorldOptions())
     if world.built.odef.mount != "table":
         return
     rest = world.built.rest
