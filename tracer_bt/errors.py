@@ -48,7 +48,9 @@ class Diagnostic:
     hint: str = ""
 
     def __str__(self) -> str:
-        where = f"{self.file}:{self.line}:{self.column}"
+        # ``file:line:column`` as compilers print it; a file that was never read (a missing
+        # path, an unknown tree name) has no position, and ``file:0:0`` would point nowhere.
+        where = f"{self.file}:{self.line}:{self.column}" if self.line > 0 else self.file
         text = (
             f"{where}: {self.key_path}: {self.message}"
             if self.key_path

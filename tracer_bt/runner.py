@@ -137,6 +137,7 @@ class Runner:
         self.dt = 1.0 / self.options.rate_hz
         self.watch: TreeWatch | None = None
         self._stop_reason: str | None = None
+        self._ticks = 0  # ticks run so far (the halt's records are stamped with it)
         self._lock = threading.Lock()
 
     # -- stopping ---------------------------------------------------------------------------
@@ -162,6 +163,14 @@ class Runner:
         self.root.stop(Status.INVALID)
         if journal is not None:
             journal.write({"type": "halt", "reason": reason, "running": running})
+        if self.watch is not None:  # the halt is a status change too: journal and draw it
+            changes = self.watch.diff()
+            if journal is not None:
+                for record in changes.records():
+                    journal.write(record)
+                journal.flush()
+            if self.display is not None:
+                self.display(self.watch, changes, self._ticks, self._ticks * self.dt)
         robot = self.context.robot
         if robot is None:
             return
@@ -214,6 +223,7 @@ class Runner:
                 if self.display is not None:
                     self.display(watch, changes, ticks, ticks * self.dt)
                 ticks += 1
+                self._ticks = ticks
                 if not self.realtime:
                     _wait_for_background(watch.last_ticked)
                 if robot is not None:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import py_trees
 
-from tracer_bt.render.model import NodeInfo, TreeView, structure, tacot_labels
+from tracer_bt.render.model import NodeInfo, TreeView, node_message, structure, tacot_labels
 from tracer_bt.skill import Skill
 
 __all__ = ["TickChanges", "TreeWatch"]
@@ -52,10 +52,6 @@ def _same(a: Any, b: Any) -> bool:
         return bool(a == b) and type(a) is type(b)
     except Exception:  # objects whose == raises or is ambiguous
         return False
-
-
-def _reason(node: py_trees.behaviour.Behaviour) -> str:
-    return str(getattr(node, "reason", "") or node.feedback_message or "")
 
 
 class TreeWatch:
@@ -106,7 +102,7 @@ class TreeWatch:
                     record["label"] = labels[path]
                 out.status.append(record)
                 self._status[path] = new
-            message = _reason(node)
+            message = node_message(node)
             if message != self._messages.get(path, ""):
                 out.messages_changed = True
                 self._messages[path] = message
@@ -130,7 +126,7 @@ class TreeWatch:
                 if node.status == Status.SUCCESS:
                     self.actions += 1
             if node.status == Status.FAILURE:
-                record["reason"] = _reason(node)
+                record["reason"] = node_message(node)
             out.outcomes.append(record)
         self._last_ticked = []
         storage = py_trees.blackboard.Blackboard.storage

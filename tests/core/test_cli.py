@@ -75,6 +75,21 @@ def test_validate_prints_every_error_of_every_file_and_exits_1(tmp_path, capsys)
     assert "in 2 of 3 file(s)" in out
 
 
+def test_validate_names_missing_files_without_a_fake_position(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "fold_towl.yaml").write_text("tree: fold_towl\nroot: {check: {expr: 'true'}}\n")
+    assert main(["validate", "fold_towel.yaml", "nowhere/x.yaml", "fold_hodie"]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == (
+        "fold_towel.yaml: no tree file 'fold_towel.yaml' (did you mean 'fold_towl.yaml'?)"
+    )
+    assert lines[1].startswith("nowhere/x.yaml: no tree file 'nowhere/x.yaml' (there is no folder")
+    assert lines[2].startswith("fold_hodie: unknown tree 'fold_hodie'; installed trees:")
+    assert lines[2].endswith("(did you mean 'fold_hoodie'?)")
+    assert lines[3] == "3 error(s) in 3 of 3 file(s)"
+    assert ":0:0" not in "\n".join(lines)
+
+
 def test_show_writes_formats_to_files(tmp_path, capsys):
     out = tmp_path / "tree.xml"
     assert main(["show", SCRIPTED, "--format", "xml", "-o", str(out)]) == 0

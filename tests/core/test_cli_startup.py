@@ -43,3 +43,16 @@ def test_importing_the_runtime_modules_is_light():
     code = f"import sys, {modules}; print([m for m in {HEAVY!r} if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_listing_plugin_verbs_imports_none_of_their_packages():
+    """``--help`` finds ``robots.world.cli`` on disk; importing robots.world costs tens of ms."""
+    code = (
+        "import sys\n"
+        "from tracer_bt.cli import PLUGIN_VERBS, build_parser\n"
+        "text = build_parser([]).format_help()\n"
+        "modules = {m.rpartition('.')[0] for m, _ in PLUGIN_VERBS.values()}\n"
+        "print(sorted(m for m in modules if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -440,3 +440,33 @@ def test_validate_files_expands_folders(tmp_path):
     write(tmp_path / "sub", "bad.yml", "tree: bad\nroot: {check: {expr: 'nope'}}\n")
     (diag,) = validate_files([str(tmp_path)], skills=SKILLS)
     assert diag.file.endswith("bad.yml") and "unknown name 'nope'" in diag.message
+
+
+def test_a_failed_check_says_what_the_values_were(tmp_path):
+    path = write(
+        tmp_path,
+        "why.yaml",
+        """
+        tree: why
+        params: {least: {type: int, default: 3}}
+        blackboard:
+          sleeve: {type: str, default: short, enum: [short, long]}
+          count: {type: int, default: 2}
+        root: {check: {expr: 'sleeve == "long" and count >= least'}}
+        """,
+    )
+    check = load_tree(str(path), skills=SKILLS).root
+    assert check.reason == ""  # not failed (yet): nothing to explain, nothing read
+    py_trees.trees.setup(check)
+    check.tick_once()
+    assert check.status == F
+    # the blackboard keys it read, in the order written; params and constants are not keys
+    assert (
+        check.reason
+        == "sleeve == \"long\" and count >= least is false: sleeve = 'short', count = 2"
+    )
+    tree = load_tree(str(path), skills=SKILLS)
+    tree.store.set("sleeve", "long")
+    tree.store.set("count", 3)
+    tree.root.tick_once()
+    assert tree.root.status == S and tree.root.reason == ""

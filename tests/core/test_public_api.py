@@ -41,3 +41,27 @@ def test_every_exported_name_exists(name):
     assert len(set(exported)) == len(exported), f"{name}.__all__ lists a name twice"
     missing = [n for n in exported if not hasattr(module, n)]
     assert not missing, f"{name}.__all__ names missing attributes: {missing}"
+
+
+def test_top_level_face_is_lazy_and_complete():
+    """``import tracer_bt`` stays light; the names users need resolve on first use."""
+    from .snippets import run_python
+
+    code = (
+        "import sys, tracer_bt\n"
+        "eager = sorted(m for m in ('tracer_bt.loader', 'tracer_bt.runner', 'tracer_bt.launch',"
+        " 'tracer_bt.render', 'yaml') if m in sys.modules)\n"
+        "import tracer_bt.loader, tracer_bt.runner, tracer_bt.launch, tracer_bt.providers\n"
+        "same = [tracer_bt.load_tree is tracer_bt.loader.load_tree,"
+        " tracer_bt.RunOptions is tracer_bt.providers.RunOptions,"
+        " tracer_bt.run_task is tracer_bt.launch.run_task,"
+        " tracer_bt.Runner is tracer_bt.runner.Runner]\n"
+        "print(eager, same)\n"
+    )
+    assert run_python(code) == "[] [True, True, True, True]"
+    import tracer_bt
+
+    assert set(tracer_bt._LAZY) <= set(tracer_bt.__all__)
+    assert set(tracer_bt._LAZY) <= set(dir(tracer_bt))
+    with pytest.raises(AttributeError, match=r"did you mean 'load_tree'\?"):
+        tracer_bt.load_tre  # noqa: B018

@@ -181,3 +181,29 @@ def test_realtime_mode_does_not_wait_for_background_work():
     root = SlowThought("think")
     result = Runner(root, RunContext(), RunOptions(rate_hz=1000, realtime=True)).run()
     assert result.ticks > 10  # 50 ms of thinking at 1 kHz: the loop kept ticking
+
+
+def test_halt_is_journalled_and_drawn_as_status_changes(tmp_path):
+    """A replay or live view ends on the halted tree, not on its last running tick."""
+    root = seq("root", move("long move", 3.0), scripted("after"))
+    journal = Journal(tmp_path / "journal.jsonl")
+    drawn = []
+    result = Runner(
+        root,
+        RunContext(robot=FakeRobot(max_speed=1.0), journal=journal),
+        RunOptions(timeout_s=0.2),
+        display=lambda watch, changes, tick, t: drawn.append((tick, changes.status)),
+    ).run()
+    journal.close()
+    assert result.outcome == "timeout" and result.ticks == 10
+    records = list(read_journal(tmp_path / "journal.jsonl"))
+    halt = next(i for i, r in enumerate(records) if r["type"] == "halt")
+    after = [
+        (r["node"], r["old"], r["new"], r["tick"]) for r in records[halt:] if r["type"] == "status"
+    ]
+    assert after == [
+        ("root/long move", "RUNNING", "INVALID", 10),
+        ("root", "RUNNING", "INVALID", 10),
+    ]
+    tick, changes = drawn[-1]
+    assert tick == 10 and [c["new"] for c in changes] == ["INVALID", "INVALID"]

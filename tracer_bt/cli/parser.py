@@ -10,6 +10,7 @@ import argparse
 import importlib
 import importlib.util
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 __all__ = ["PLUGIN_VERBS", "build_parser", "nest_settings"]
@@ -173,10 +174,26 @@ def _add_simple(sub: Any) -> None:
 
 
 def _plugin_available(module: str) -> bool:
+    """Whether ``module`` exists, found on disk without importing its parent packages.
+
+    ``importlib.util.find_spec("robots.world.cli")`` would import ``robots.world`` (tens of
+    milliseconds of scene code) just to list a verb in ``--help``; only the top-level package
+    is looked up, the rest is a file check.
+    """
+    top, *rest = module.split(".")
     try:
-        return importlib.util.find_spec(module) is not None
-    except (ImportError, ValueError):  # a parent package missing or broken
+        spec = importlib.util.find_spec(top)
+    except (ImportError, ValueError):
         return False
+    if spec is None:
+        return False
+    if not rest:
+        return True
+    for location in spec.submodule_search_locations or ():
+        folder = Path(location, *rest[:-1])
+        if (folder / f"{rest[-1]}.py").is_file() or (folder / rest[-1] / "__init__.py").is_file():
+            return True
+    return False
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:

@@ -113,4 +113,5 @@ def compile_check(
         out.error(mark_at(mark, expression.names[key]), path, f"in {source!r}: {message}", hint)
     if problems:
         return None
-    return Check(name or source, source, expression.compile(getters.__getitem__))
+    keys = {ident: getters[ident] for ident in expression.names if ident in scope.keys}
+    return Check(name or source, source, expression.compile(getters.__getitem__), keys)

@@ -53,7 +53,11 @@ def find_tree(name_or_path: str) -> pathlib.Path:
         return trees[name_or_path]
     if path.suffix in _SUFFIXES or len(path.parts) > 1:
         message = f"no tree file {name_or_path!r}"
-        hint = did_you_mean(path.stem, trees)
+        folder = path.parent
+        siblings = [str(folder / p.name) for p in folder.glob("*") if p.suffix in _SUFFIXES]
+        hint = did_you_mean(str(path), siblings) or did_you_mean(path.stem, trees)
+        if not hint and not folder.is_dir():
+            hint = f"there is no folder {str(folder)!r} (relative to {pathlib.Path.cwd()})"
         raise TreeLoadError([Diagnostic(name_or_path, 0, 0, "", message, hint)])
     message = _unknown(name_or_path, list(trees), "tree")
     raise TreeLoadError([Diagnostic(name_or_path, 0, 0, "", message)])

@@ -16,7 +16,15 @@ import py_trees
 
 from tracer_bt.skill import Skill
 
-__all__ = ["NodeInfo", "TreeView", "node_kind", "structure", "tacot_labels", "view_of"]
+__all__ = [
+    "NodeInfo",
+    "TreeView",
+    "node_kind",
+    "node_message",
+    "structure",
+    "tacot_labels",
+    "view_of",
+]
 
 _COMPOSITES = {
     py_trees.composites.Sequence: "sequence",
@@ -215,9 +223,13 @@ def _annotate() -> Any:
     return annotate
 
 
-def _message(node: py_trees.behaviour.Behaviour) -> str:
-    reason = getattr(node, "reason", "") if isinstance(node, Skill) else ""
-    return str(reason or node.feedback_message or "")
+def node_message(node: py_trees.behaviour.Behaviour) -> str:
+    """What a node says about itself: its failure ``reason``, else its ``feedback_message``.
+
+    Skills, ``ask`` and ``check`` set ``reason`` when they fail; py_trees' ``feedback_message``
+    carries a running leaf's progress. "" when neither is set.
+    """
+    return str(getattr(node, "reason", "") or node.feedback_message or "")
 
 
 def view_of(
@@ -244,7 +256,7 @@ def view_of(
     for node in _preorder(root):
         path = paths[node.id]
         status[path] = node.status.name
-        message = _message(node)
+        message = node_message(node)
         if message:
             messages[path] = message
     labels = {

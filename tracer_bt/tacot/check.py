@@ -6,7 +6,8 @@ nothing per tick but call one closure built at load time (tracer_bt.expr).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import py_trees
 
@@ -17,12 +18,36 @@ _FAILURE = py_trees.common.Status.FAILURE
 
 
 class Check(py_trees.behaviour.Behaviour):
-    """SUCCESS when ``predicate()`` is true, else FAILURE; never RUNNING."""
+    """SUCCESS when ``predicate()`` is true, else FAILURE; never RUNNING.
 
-    def __init__(self, name: str, source: str, predicate: Callable[[], bool]):
+    Args:
+        name: the node's name.
+        source: the expression text (display, journal).
+        predicate: the compiled expression.
+        keys: getters of the blackboard keys the expression reads, so that a failure can say
+            what the values were (``sleeve == "long" is false: sleeve = 'short'``); read only
+            when someone asks for :attr:`reason`, never on the tick.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        source: str,
+        predicate: Callable[[], bool],
+        keys: Mapping[str, Callable[[], Any]] | None = None,
+    ):
         super().__init__(name=name)
         self.source = source  # the expression text, for display and the journal
         self.predicate = predicate
+        self.keys = dict(keys or {})
 
     def update(self) -> py_trees.common.Status:
         return _SUCCESS if self.predicate() else _FAILURE
+
+    @property
+    def reason(self) -> str:
+        """Why the check failed, with the values it read ("" unless it failed)."""
+        if self.status != _FAILURE:
+            return ""
+        values = ", ".join(f"{key} = {getter()!r}" for key, getter in self.keys.items())
+        return f"{self.source} is false" + (f": {values}" if values else "")
