@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 
-__all__ = ["add_arguments", "main", "build_scene"]
+__all__ = ["add_arguments", "main"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,41 +36,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rgb-only", action="store_true", help="save only the camera image")
 
 
-def build_scene(
-    name: str, *, seed: int, texture: str | None, cell: str = "gofa", settle: float = 0.5
-):
-    """(world, frame, closer) of a settled scene; ``closer()`` frees the renderer."""
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede importing mujoco
-    import mujoco
-
-    from robots.world import fixture_spec, make_world, render_frame
-
-    if cell == "gofa":
-        from robots.models import cell_spec
-        from robots.mujoco import MujocoRobot
-
-        spec = cell_spec()
-        world = make_world(spec, name, seed=seed, texture=texture)
-        robot = MujocoRobot(spec.compile(), hooks=[world])
-        world.settle(robot, settle)
-        return world, robot.camera(), robot.close
-    from robots.mujoco import MujocoCamera
-
-    spec = fixture_spec()
-    world = make_world(spec, name, seed=seed, texture=texture)
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    world.bind(model, data)
-    world.settle(data, settle)
-    camera = MujocoCamera(model)
-    return world, render_frame(camera, data), camera.close
-
-
 def main(args: argparse.Namespace) -> int:
     """Run the verb; 0 on success, 2 on a bad object or texture name."""
     import cv2
 
     from robots.world.overlay import overlay_sheet
+    from robots.world.samples import build_scene
 
     try:
         world, frame, close = build_scene(

@@ -4,6 +4,7 @@ import argparse
 import json
 
 import cv2
+import numpy as np
 
 from robots.world import cli
 
@@ -42,3 +43,22 @@ def test_scene_writes_a_contact_sheet_and_describes_it(tmp_path, capsys):
 def test_scene_rejects_unknown_names(tmp_path, capsys):
     assert _run(["towl", "--out", str(tmp_path / "x.png"), "--cell", "fixture"]) == 2
     assert "did you mean 'towel'" in capsys.readouterr().out
+
+
+def test_scene_samples_give_frames_masks_and_heatmaps():
+    from robots.world.samples import scene_samples
+
+    samples = list(scene_samples(["towel"], [0, 1], texture="dots", cell="fixture", settle=0.1))
+    assert [(s.object_name, s.seed) for s in samples] == [("towel", 0), ("towel", 1)]
+    for s in samples:
+        assert s.mask.shape == s.frame.depth.shape and s.mask.sum() > 1000
+        assert set(s.heatmaps) == {
+            "grasp_shoulder",
+            "hang",
+            "pick",
+            "place",
+            "put_center",
+            "put_hem",
+        }
+        assert all(not h[~s.mask].any() and h.max() > 0.7 for h in s.heatmaps.values())
+    assert not np.array_equal(samples[0].frame.rgb, samples[1].frame.rgb)
