@@ -63,3 +63,16 @@ def test_plaid_render_has_the_pattern(camera_for):
     frame = render_frame(camera_for(model), data)
     cloth = frame.rgb[world.object_mask(frame)]
     assert cloth.std(axis=0).mean() > 15  # stripes of different colours, not a flat colour
+
+
+def test_light_and_camera_jitter_are_seeded():
+    from robots.world.fixture import CAMERA_POS
+
+    options = WorldOptions(camera_jitter=0.02, light_jitter=0.3)
+    models = [build("towel", seed=s, options=options)[1] for s in (5, 5, 6)]
+    cams = [m.cam_pos[m.camera("ego_camera").id].copy() for m in models]
+    lights = [m.light_diffuse.copy() for m in models]
+    assert np.array_equal(cams[0], cams[1]) and np.array_equal(lights[0], lights[1])
+    assert not np.allclose(cams[0], cams[2]) and not np.allclose(lights[0], lights[2])
+    offset = np.abs(cams[0] - np.array(CAMERA_POS))
+    assert 0 < offset.max() <= 0.02 + 1e-9
