@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 
     from robots.world.randomise import Placement
 
-__all__ = ["BuiltObject", "add_object", "GRASP_SLOTS", "PREFIX", "FLEX_NAME", "ARMS"]
+__all__ = ["BuiltObject", "add_object", "table_xy", "GRASP_SLOTS", "PREFIX", "FLEX_NAME", "ARMS"]
 
 PREFIX = "obj_"
 FLEX_NAME = "cloth"
@@ -68,11 +68,15 @@ def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement) -> np.ndarray:
         return np.stack(
             [np.full(n, CURTAIN_ROD["x"]), y0 + uv[:, 0], top - (uv[:, 1].max() - uv[:, 1])], axis=1
         )
+    return np.column_stack([table_xy(uv, placement), np.full(n, RADIUS + 0.001)])
+
+
+def table_xy(uv: np.ndarray, placement: Placement) -> np.ndarray:
+    """World (x, y) (n, 2) [m] of flat points on the table: v along +x, u along +y, then yaw."""
     c, s = np.cos(placement.yaw), np.sin(placement.yaw)
-    # Flat frame -> world: v along +x (away from the robot), u along +y (robot's left).
     x = placement.centre[0] + c * uv[:, 1] - s * uv[:, 0]
     y = placement.centre[1] + s * uv[:, 1] + c * uv[:, 0]
-    return np.stack([x, y, np.full(n, RADIUS + 0.001)], axis=1)
+    return np.stack([x, y], axis=1)
 
 
 def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, mass: float) -> str:

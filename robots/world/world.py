@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robots.world import gt
-from robots.world.build import ARMS, PREFIX, BuiltObject
+from robots.world.build import ARMS, PREFIX, BuiltObject, table_xy
 from robots.world.grasp import Grasper, GraspEvent
 from robots.world.measures import MEASURES, MeasureInput, compute
 from robots.world.randomise import Deformation, Placement, deform
@@ -88,15 +88,8 @@ class World:
         if self.deformation.fold is None and self.deformation.wrinkle is None:
             return
         flat3 = deform(self.built.flat_uv, self.deformation, self.placement.scale)
-        c, s = np.cos(self.placement.yaw), np.sin(self.placement.yaw)
-        u, v, h = flat3.T
-        target = np.stack(
-            [
-                self.placement.centre[0] + c * v - s * u,
-                self.placement.centre[1] + s * v + c * u,
-                self._rest[:, 2] + h,
-            ],
-            axis=1,
+        target = np.column_stack(
+            [table_xy(flat3[:, :2], self.placement), self._rest[:, 2] + flat3[:, 2]]
         )
         self.data.qpos[self._qadr] = target - self._rest
 
