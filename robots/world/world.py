@@ -199,23 +199,33 @@ class World:
                 f"measures: {', '.join(MEASURES)}"
             )
         rings = self.data.qpos[self._rings] if len(self._rings) else None
-        return compute(
-            name,
-            MeasureInput(
-                self.positions(), self.built, self.placement.scale, self._box_centre, rings
-            ),
+        state = MeasureInput(
+            self.positions(), self.built, self.placement.scale, self._box_centre, rings
         )
+        try:
+            return compute(name, state)
+        except KeyError as e:  # a region the measure needs, e.g. a towel has no hood
+            raise KeyError(
+                f"measure {name!r} does not apply to {self.object_name} (it has no region "
+                f"{e.args[0]!r}); its measures: {', '.join(self.measures())}"
+            ) from None
 
     def measures(self) -> tuple[str, ...]:
         """The measures that apply to this object (its success measure last)."""
         return self.built.odef.measures
 
     def fact(self, topic: str) -> str | None:
-        """Ground truth for the oracle VLM: category/hood/sleeve/leg, or a measure -> yes/no."""
+        """Ground truth for the oracle VLM: category/hood/sleeve/leg, or a measure -> yes/no.
+
+        None when the topic is unknown or its measure does not apply (a towel's hood).
+        """
         if topic in self.built.odef.facts:
             return self.built.odef.facts[topic]
         if topic in MEASURES and self.model is not None:
-            return "yes" if self.measure(topic).passed else "no"
+            try:
+                return "yes" if self.measure(topic).passed else "no"
+            except KeyError:  # the measure does not apply to this object
+                return None
         return None
 
     def describe(self) -> dict:

@@ -67,3 +67,13 @@ def test_positions_match_mujoco_flex_vertices():
     world.settle(None, 0.05)
     mujoco.mj_forward(model, data)
     assert np.allclose(world.positions(), data.flexvert_xpos, atol=1e-9)
+
+
+def test_measures_that_do_not_apply_say_so():
+    world, _, _ = build("towel")
+    with pytest.raises(KeyError, match="does not apply to towel"):
+        world.measure("hood_folded")
+    with pytest.raises(KeyError, match="did you mean 'final_fold'"):
+        world.measure("final_fol")
+    assert world.fact("hood_folded") is None and world.fact("weather") is None
+    assert world.fact("final_fold") == "no" and world.fact("hood") == "no"
