@@ -4,6 +4,7 @@ The example plug-in is really built and installed by pip (into a temporary targe
 the venv), found through importlib.metadata, and its tree runs on the fake robot.
 """
 
+import os
 import shutil
 import subprocess
 import sys
@@ -66,3 +67,28 @@ def test_installed_plugin_skill_runs_in_a_tree(installed, monkeypatch):
     assert 1.6 <= result.sim_time_s <= 1.6 + 8 * 0.02
     for name in [m for m in sys.modules if m.startswith("tracer_bt_example_plugin")]:
         del sys.modules[name]
+
+
+def test_installed_plugin_is_listed_and_validated_by_the_cli(installed):
+    """What a user types after ``pip install``: a fresh ``tracer-bt`` process finds the skill."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(installed), *sys.path])}
+    tree_file = installed / "tracer_bt_example_plugin" / "trees" / "wave.yaml"
+
+    def cli(*args):
+        return subprocess.run(
+            [sys.executable, "-m", "tracer_bt", *args],
+            capture_output=True, text=True, env=env, timeout=60,
+        )  # fmt: skip
+
+    listed = cli("skills", "wave_arm")
+    assert listed.returncode == 0, listed.stderr
+    lines = listed.stdout.splitlines()
+    assert lines[0].startswith("wave_arm  (tracer_bt_example_plugin.skills.WaveArm)")
+    assert "entry point 'example'" in lines[0] and "tracer-bt-example-plugin" in lines[0]
+    assert [line.split(":")[0].strip() for line in lines[2:]] == ["arm", "times", "amplitude"]
+    assert cli("validate", str(tree_file)).stdout.strip() == "ok: 1 file(s) valid"
+    without = subprocess.run(
+        [sys.executable, "-m", "tracer_bt", "validate", str(tree_file)],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert without.returncode == 1 and "unknown skill 'wave_arm'" in without.stdout

@@ -231,12 +231,39 @@ def test_live_display_redraws_only_on_change_on_a_tty_and_logs_lines_otherwise()
     live.update(view, status_change, 0, 0.0)
     live.update(view, TickChanges(), 1, 0.02)  # nothing changed: no redraw
     live.update(view, TickChanges(messages_changed=True), 2, 0.04)  # progress only, too soon
-    assert live.draws == 1 and tty.getvalue().count("\x1b[H\x1b[2J") == 1
+    assert live.draws == 1 and tty.getvalue().count("\x1b[H") == 1
     lines = io.StringIO()
     log = LiveDisplay(lines, tty=False)
     log.update(view, status_change, 5, 0.1)
     log.update(view, TickChanges(messages_changed=True), 6, 0.12)
     assert lines.getvalue() == "t=   0.10s  TA-CoT: RUNNING -> SUCCESS\n"
+
+
+def test_a_tree_taller_than_the_terminal_is_cut_around_the_running_leaf():
+    """fold_hoodie has over 100 nodes: a frame taller than the terminal would scroll."""
+    leaves = [skill(f"step {i:02d}", ticks=2) for i in range(40)]
+    root = py_trees.composites.Sequence("long", memory=True, children=leaves)
+    screen = io.StringIO()
+    frames = []
+
+    def draw(watch, changes, tick, time_s):
+        live.update(watch.view(), changes, tick, time_s)
+        frames.append(screen.getvalue().rpartition("\x1b[H")[2])
+
+    live = LiveDisplay(screen, tty=True, size=(50, 12))
+    Runner(root, RunContext(), RunOptions(), display=draw).run()
+    assert len(frames) == 41  # step k runs on ticks k and k + 1; the next starts as it ends
+    for tick, frame in enumerate(frames[:40]):
+        lines = frame.removeprefix("\x1b[2J").removesuffix("\x1b[J").split("\x1b[K\n")
+        assert lines.pop() == ""
+        assert len(lines) == 11  # 12 rows less one, so the last newline does not scroll
+        assert all(len(line) <= 49 for line in lines)  # cut to the width: nothing wraps
+        running = [line for line in lines if "<<< running" in line]
+        assert len(running) == 1 and f"step {tick:02d}" in running[0]
+        assert lines[0] == f"tick {tick}  t={tick * 0.02:.2f}s"  # the header always shows
+        # 41 tree lines (root, 40 steps): 9 shown, from a third above the running line
+        start = max(0, min(1 + tick - 3, 41 - 9))
+        assert lines[-1] == f"... {start} lines above, {41 - start - 9} below"
 
 
 def test_treeview_round_trips_through_the_journal_form():

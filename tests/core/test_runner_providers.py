@@ -4,6 +4,7 @@ import sys
 
 import pytest
 
+from tracer_bt.errors import VLMError
 from tracer_bt.protocols import VLMQuery
 from tracer_bt.providers import BACKENDS, VLMS, ProviderError, ProviderRegistry
 from tracer_bt.testing import FakeSession, ScriptedVLM, open_fake
@@ -72,3 +73,12 @@ def test_none_providers_give_no_model():
 
     assert PERCEPTION.resolve("none")(object()) is None
     assert VLMS.resolve("none")(object()) is None
+
+
+def test_scripted_vlm_explains_yaml_booleans_and_typos():
+    # `--set vlm_answers.folded='[no, yes]'` is read as YAML: [False, True]
+    vlm = ScriptedVLM({"folded": [False, True], "category": "towl"})
+    with pytest.raises(VLMError, match=r"answer False .*quote them"):
+        vlm.ask(VLMQuery("Is it folded?", ("yes", "no"), "folded"))
+    with pytest.raises(VLMError, match=r"did you mean 'towel'\?"):
+        vlm.ask(VLMQuery("?", ("bag", "towel"), "category"))

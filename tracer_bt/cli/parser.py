@@ -128,7 +128,13 @@ def _add_show(sub: Any) -> None:
         _SHOW_EPILOG,
     )
     p.add_argument("tree", help="installed tree name or YAML path")
-    p.add_argument("--format", default="ascii", choices=("ascii", "unicode", "dot", "svg", "xml"))
+    p.add_argument(
+        "--format",
+        default="ascii",
+        choices=("ascii", "unicode", "dot", "svg", "xml"),
+        help="ascii (default), unicode, dot (Graphviz source), svg (needs Graphviz's dot), "
+        "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back)",
+    )
     p.add_argument("-o", "--output", help="write to this file instead of stdout")
     _add_param(p)
 
@@ -170,7 +176,7 @@ def _add_simple(sub: Any) -> None:
     p.add_argument("journal", help="journal.jsonl or the run folder")
     p.add_argument("--speed", type=float, default=1.0, help="playback speed (0: no waiting)")
     p.add_argument("--at", type=int, metavar="TICK", help="draw only the tree after TICK")
-    p.add_argument("--style", choices=("ascii", "unicode"), default="ascii")
+    p.add_argument("--style", choices=("ascii", "unicode"), default="ascii", help="tree drawing")
 
 
 def _plugin_available(module: str) -> bool:

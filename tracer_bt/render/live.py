@@ -1,27 +1,53 @@
 """The status tree during ``tracer-bt run``: redrawn in place on a terminal, logged otherwise.
 
-On a TTY the tree is redrawn (ANSI home + clear) only when a status or TA-CoT label changed, or
-when a running leaf's progress message changed and ``min_interval_s`` has passed, so a 50 Hz
-tick loop does not flood the terminal. When stdout is a pipe or a file, each status / label
-change is one plain line (``t=  1.24s  TA-CoT/Type layer: RUNNING -> SUCCESS``), which reads
-well in CI logs.
+On a TTY the tree is redrawn in place (cursor home, each line cleared to its end, the rest of
+the screen cleared: no flicker) only when a status or TA-CoT label changed, or when a running
+leaf's progress message changed and ``min_interval_s`` has passed, so a 50 Hz tick loop does not
+flood the terminal. A frame taller or wider than the terminal cannot be redrawn in place (it
+scrolls), and fold_hoodie has over 100 nodes: the frame is cut to the terminal's height around
+the running leaf, with a line saying how much is hidden, and long lines are cut to its width.
+The final tree is drawn whole. When stdout is a pipe or a file, each status / label change is
+one plain line (``t=  1.24s  TA-CoT/Type layer: RUNNING -> SUCCESS``), which reads well in CI
+logs.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from typing import TYPE_CHECKING, TextIO
 
 from tracer_bt.render.model import TreeView
-from tracer_bt.render.text import render_text
+from tracer_bt.render.text import render_text, running_marker
 
 if TYPE_CHECKING:  # watch imports render.model; a runtime import here would be circular
     from tracer_bt.watch import TickChanges
 
-__all__ = ["LiveDisplay"]
+__all__ = ["LiveDisplay", "fit_to_height"]
 
 _HOME_CLEAR = "\x1b[H\x1b[2J"
+_HOME, _CLEAR_LINE, _CLEAR_BELOW = "\x1b[H", "\x1b[K", "\x1b[J"
+
+
+def fit_to_height(lines: list[str], rows: int, marker: str) -> list[str]:
+    """At most ``rows`` lines: all of them, or a window around the first line holding ``marker``.
+
+    Args:
+        lines: the frame, one entry per screen line.
+        rows: the terminal's height [lines].
+        marker: text of the line to keep in view (the running leaf).
+
+    Returns:
+        The lines to draw; a cut frame ends with a line saying how many lines are hidden.
+    """
+    if len(lines) <= rows:
+        return lines
+    keep = max(1, rows - 1)  # one line for the note
+    focus = next((i for i, line in enumerate(lines) if marker in line), 0)
+    start = max(0, min(focus - keep // 3, len(lines) - keep))
+    above, below = start, len(lines) - start - keep
+    return [*lines[start : start + keep], f"... {above} lines above, {below} below"]
 
 
 class LiveDisplay:
@@ -32,6 +58,8 @@ class LiveDisplay:
         style: ``"ascii"`` or ``"unicode"`` for the TTY drawing.
         tty: force TTY (True) or line mode (False); default: ``stream.isatty()``.
         min_interval_s: least wall time [s] between redraws caused only by progress messages.
+        size: the terminal's ``(columns, lines)``; default: asked of the terminal (80 x 24 if
+            it cannot say).
     """
 
     def __init__(
@@ -41,12 +69,14 @@ class LiveDisplay:
         style: str = "ascii",
         tty: bool | None = None,
         min_interval_s: float = 0.1,
+        size: tuple[int, int] | None = None,
     ):
         self.stream = stream if stream is not None else sys.stdout
         self.style = style
         isatty = getattr(self.stream, "isatty", None)
         self.tty = bool(isatty()) if tty is None and callable(isatty) else bool(tty)
         self.min_interval_s = min_interval_s
+        self.size = size
         self._last_draw = -float("inf")
         self.draws = 0
 
@@ -56,8 +86,14 @@ class LiveDisplay:
             now = time.monotonic()
             due = changes.messages_changed and now - self._last_draw >= self.min_interval_s
             if changes.structural or due or self.draws == 0:
-                head = f"tick {tick}  t={time_s:.2f}s\n"
-                self.stream.write(_HOME_CLEAR + head + render_text(view, style=self.style) + "\n")
+                columns, rows = self._size()
+                tree = render_text(view, style=self.style).splitlines()
+                # the header stays; one row is left free so that the last newline cannot scroll
+                tree = fit_to_height(tree, rows - 2, running_marker(self.style))
+                lines = [f"tick {tick}  t={time_s:.2f}s", *tree]
+                frame = "".join(f"{line[: columns - 1]}{_CLEAR_LINE}\n" for line in lines)
+                start = _HOME_CLEAR if self.draws == 0 else _HOME  # start on a clean screen
+                self.stream.write(start + frame + _CLEAR_BELOW)
                 self.stream.flush()
                 self._last_draw = now
                 self.draws += 1
@@ -75,6 +111,16 @@ class LiveDisplay:
             self.draws += 1
         if changes.structural:
             self.stream.flush()
+
+    def _size(self) -> tuple[int, int]:
+        """``(columns, lines)`` of the terminal, asked each frame (the user may resize it)."""
+        if self.size is not None:
+            return self.size
+        try:
+            size = os.get_terminal_size(self.stream.fileno())
+        except (AttributeError, OSError, ValueError):  # not a real terminal (tests, wrappers)
+            return 80, 24
+        return (size.columns or 80, size.lines or 24)
 
     def final(self, view: TreeView) -> None:
         """Draw the final tree: redrawn in place on a TTY, appended to a log otherwise."""

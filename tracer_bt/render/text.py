@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from tracer_bt.render.model import NodeInfo, TreeView
 
-__all__ = ["render_text"]
+__all__ = ["render_text", "running_marker"]
 
 _ASCII = {
     "SUCCESS": "[o]",
@@ -40,6 +40,11 @@ _UNICODE = {
     "blank": "    ",
     "running": "◀ running",
 }
+
+
+def running_marker(style: str = "ascii") -> str:
+    """The text that ends the line of a running leaf (the live view keeps that line in sight)."""
+    return (_ASCII if style == "ascii" else _UNICODE)["running"]
 
 
 def _describe(node: NodeInfo) -> str:

@@ -6,7 +6,7 @@ import threading
 from collections.abc import Mapping
 from typing import Any
 
-from tracer_bt.errors import VLMError
+from tracer_bt.errors import VLMError, did_you_mean
 from tracer_bt.protocols import VLMAnswer, VLMQuery
 
 __all__ = ["ScriptedVLM"]
@@ -42,7 +42,11 @@ class ScriptedVLM:
         if answer is None:
             answer = query.answers[0]
         if answer not in query.answers:
+            hint = did_you_mean(str(answer), query.answers) if isinstance(answer, str) else ""
+            if isinstance(answer, bool):  # --set vlm_answers.k=yes is read as YAML: True
+                hint = 'YAML reads unquoted yes/no as booleans: quote them, e.g. \'["no", "yes"]\''
             raise VLMError(
                 f"scripted answer {answer!r} for {query.topic!r}: not one of {list(query.answers)}"
+                + (f" ({hint})" if hint else "")
             )
         return VLMAnswer(answer=answer, confidence=1.0, raw=f"scripted: {answer}")

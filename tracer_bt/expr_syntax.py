@@ -1,0 +1,227 @@
+"""The syntax of tree expressions: tokens, a recursive-descent parser, errors with columns.
+
+Split from :mod:`tracer_bt.expr` (which compiles and evaluates) so that each file holds one
+job. The grammar, loosest first::
+
+    or_       := and_ ("or" and_)*
+    and_      := not_ ("and" not_)*
+    not_      := "not" not_ | comparison
+    comparison:= primary (OP primary)?        OP: == != < <= > >= in, not in (never chained)
+    primary   := number | string | true | false | null | [literal, ...] | name | "(" or_ ")"
+
+The AST is nested tuples (``("cmp", "==", ("name", "sleeve"), ("lit", "long"))``). Every
+error is an :class:`ExprError` with the 0-based column of the offending token and, where a
+Python habit is the likely cause, a hint (``True`` -> ``true``, ``=`` -> ``==``).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from tracer_bt.errors import TracerError
+
+__all__ = ["ExprError", "parse_syntax"]
+
+
+class ExprError(TracerError):
+    """An expression that does not parse; ``offset`` is the 0-based column in its source."""
+
+    def __init__(self, message: str, offset: int, hint: str = ""):
+        super().__init__(message)
+        self.message = message
+        self.offset = offset
+        self.hint = hint
+
+
+_TOKEN = re.compile(
+    r"""\s*(?:
+    (?P<num>\d+\.\d*|\.\d+|\d+)
+  | (?P<str>"(?:[^"\\]|\\.)*"|'(?:[^'\\]|\\.)*')
+  | (?P<name>[A-Za-z_][A-Za-z0-9_]*)
+  | (?P<op>==|!=|<=|>=|<|>|\(|\)|\[|\]|,|-)
+  | (?P<bad>\S)
+)""",
+    re.VERBOSE,
+)
+_KEYWORDS = {"and", "or", "not", "in", "true", "false", "null"}
+_LITERALS = {"true": True, "false": False, "null": None}
+_WRONG_WORDS = {"True": "true", "False": "false", "None": "null", "is": "==", "nil": "null"}
+_WRONG_OPS = {"=": "==", "&": "and", "|": "or", "!": "not", ".": "", "{": "[", "}": "]"}
+_COMPARE = ("==", "!=", "<", "<=", ">", ">=", "in", "not in")
+
+
+@dataclass(frozen=True)
+class _Tok:
+    kind: str  # num | str | name | op | end
+    text: str
+    offset: int
+
+
+def _tokenize(source: str) -> list[_Tok]:
+    tokens: list[_Tok] = []
+    pos = 0
+    while pos < len(source):
+        match = _TOKEN.match(source, pos)
+        if match is None or match.lastgroup is None:  # only trailing whitespace left
+            break
+        kind, text, start = (
+            match.lastgroup,
+            match.group(match.lastgroup),
+            match.start(match.lastgroup),
+        )
+        if kind == "bad":
+            if text == ".":
+                raise ExprError("attribute access ('.') is not allowed", start)
+            if text in "\"'":
+                raise ExprError("unterminated string", start, "close it with " + text)
+            wanted = _WRONG_OPS.get(text, "")
+            raise ExprError(
+                f"unexpected character {text!r}",
+                start,
+                f"did you mean '{wanted}'?" if wanted else "",
+            )
+        if kind == "name" and text.startswith("__"):
+            raise ExprError(f"names starting with '__' are not allowed: {text!r}", start)
+        tokens.append(_Tok(kind, text, start))
+        pos = match.end()
+    tokens.append(_Tok("end", "", len(source)))
+    return tokens
+
+
+class _Parser:
+    """Recursive descent: or > and > not > comparison > primary. The AST is nested tuples."""
+
+    def __init__(self, source: str):
+        self.tokens = _tokenize(source)
+        self.i = 0
+        self.names: dict[str, int] = {}  # name -> offset of first use
+
+    def peek(self, text: str | None = None, kind: str | None = None) -> bool:
+        tok = self.tokens[self.i]
+        return (text is None or tok.text == text) and (kind is None or tok.kind == kind)
+
+    def take(self) -> _Tok:
+        tok = self.tokens[self.i]
+        self.i += 1
+        return tok
+
+    def expect(self, text: str) -> None:
+        tok = self.take()
+        if tok.text != text:
+            raise ExprError(
+                f"expected {text!r}, found {tok.text or 'end of expression'!r}", tok.offset
+            )
+
+    def parse(self) -> tuple:
+        if self.peek(kind="end"):
+            raise ExprError("empty expression", 0)
+        node = self.or_()
+        tok = self.tokens[self.i]
+        if tok.kind != "end":
+            raise ExprError(
+                f"unexpected {tok.text!r} after a complete expression",
+                tok.offset,
+                "join conditions with 'and' / 'or'",
+            )
+        return node
+
+    def or_(self) -> tuple:
+        node = self.and_()
+        while self.peek("or", "name"):
+            self.take()
+            node = ("or", node, self.and_())
+        return node
+
+    def and_(self) -> tuple:
+        node = self.not_()
+        while self.peek("and", "name"):
+            self.take()
+            node = ("and", node, self.not_())
+        return node
+
+    def not_(self) -> tuple:
+        if self.peek("not", "name"):
+            self.take()
+            return ("not", self.not_())
+        return self.comparison()
+
+    def comparison(self) -> tuple:
+        left = self.primary()
+        op = self.compare_op()
+        if op is None:
+            return left
+        node = ("cmp", op, left, self.primary())
+        tok = self.tokens[self.i]
+        if self.compare_op() is not None:
+            raise ExprError(
+                "chained comparisons are not supported", tok.offset, "write 'a < b and b < c'"
+            )
+        return node
+
+    def compare_op(self) -> str | None:
+        tok = self.tokens[self.i]
+        if tok.kind == "op" and tok.text in _COMPARE:
+            self.i += 1
+            return tok.text
+        if tok.kind == "name" and tok.text == "in":
+            self.i += 1
+            return "in"
+        if tok.kind == "name" and tok.text == "not" and self.tokens[self.i + 1].text == "in":
+            self.i += 2
+            return "not in"
+        return None
+
+    def primary(self) -> tuple:
+        tok = self.take()
+        if tok.kind == "num":
+            return ("lit", float(tok.text) if "." in tok.text else int(tok.text))
+        if tok.kind == "str":
+            return ("lit", _unquote(tok.text))
+        if tok.text == "-" and self.peek(kind="num"):
+            value = self.primary()[1]
+            return ("lit", -value)
+        if tok.text == "(":
+            node = self.or_()
+            self.expect(")")
+            return node
+        if tok.text == "[":
+            items: list[tuple] = []
+            while not self.peek("]"):
+                items.append(self.primary())
+                if items[-1][0] != "lit":
+                    raise ExprError("list items must be literals", self.tokens[self.i - 1].offset)
+                if not self.peek("]"):
+                    self.expect(",")
+            self.take()
+            return ("lit", tuple(item[1] for item in items))
+        if tok.kind == "name" and tok.text in _LITERALS:
+            return ("lit", _LITERALS[tok.text])
+        if tok.kind == "name" and tok.text not in _KEYWORDS:
+            if self.peek("("):
+                raise ExprError(f"function calls are not allowed: {tok.text}(...)", tok.offset)
+            if tok.text in _WRONG_WORDS:
+                raise ExprError(
+                    f"unknown word {tok.text!r}",
+                    tok.offset,
+                    f"did you mean '{_WRONG_WORDS[tok.text]}'?",
+                )
+            self.names.setdefault(tok.text, tok.offset)
+            return ("name", tok.text)
+        found = tok.text or "end of expression"
+        raise ExprError(f"expected a value (literal, name or '('), found {found!r}", tok.offset)
+
+
+def _unquote(text: str) -> str:
+    return re.sub(r"\\(.)", r"\1", text[1:-1])
+
+
+def parse_syntax(source: str) -> tuple[tuple, dict[str, int]]:
+    """Parse ``source`` into its AST and the names it reads (name -> column of first use).
+
+    Raises:
+        ExprError: the source is not a valid expression (with the column and a hint).
+    """
+    parser = _Parser(source)
+    ast = parser.parse()
+    return ast, parser.names
