@@ -68,10 +68,11 @@ def _real_time(step, dt: float, seconds: float) -> float:
     return n * dt / (time.perf_counter() - t)
 
 
-def bench_physics(name: str, seconds: float) -> dict:
+def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
     out = {}
     spec = fixture_spec()
-    world = make_world(spec, name, seed=0, options=WorldOptions(fold_probability=0))
+    options = WorldOptions(fold_probability=0, mesh_scale=mesh_scale)
+    world = make_world(spec, name, seed=0, options=options)
     model = spec.compile()
     data = mujoco.MjData(model)
     world.bind(model, data)
@@ -95,6 +96,8 @@ def bench_physics(name: str, seconds: float) -> dict:
     out["fixture_grasped_rtf"] = _real_time(step, model.opt.timestep, seconds)
     out["vertices"] = len(world.positions())
     out["grasp_held"] = bool(world.holding("left"))
+    if mesh_scale != 1.0:
+        return out
 
     empty = MujocoRobot(cell_spec().compile())
     out["cell_empty_rtf"] = _real_time(lambda: empty.spin(empty.dt), empty.dt, seconds)
@@ -129,11 +132,14 @@ def main() -> None:
     res.update(bench_render(args.object, 30))
     res.update(bench_physics(args.object, args.seconds))
     res.update(bench_build(args.object, 3))
+    fine = bench_physics(args.object, args.seconds, mesh_scale=0.68)
+    res.update({f"fine_{k}": v for k, v in fine.items() if k.startswith(("fixture", "vert"))})
     res["render_ratio_vs_empty"] = res["render_224_ms"] / res["render_224_empty_ms"]
     res["cell_ratio_vs_empty"] = res["cell_resting_rtf"] / res["cell_empty_rtf"]
     res["targets"] = {
         "render_224_ms < 10": res["render_224_ms"] < 10,
         "fixture_grasped_rtf >= 0.5": res["fixture_grasped_rtf"] >= 0.5,
+        "fine_fixture_grasped_rtf >= 0.5": res["fine_fixture_grasped_rtf"] >= 0.5,
         "build_settle_0.5s_s < 3": res["build_settle_0.5s_s"] < 3,
     }
     print(json.dumps(res, indent=1, default=float))

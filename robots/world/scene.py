@@ -7,6 +7,7 @@ equalities) and returns the :class:`robots.world.world.World` that the robot bac
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -39,6 +40,8 @@ class WorldOptions:
             so a jittered camera also models a calibration error).
         grasp: the grasp model.
         heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
+        mesh_scale: multiplies the object's mesh spacing (0.7 gives about twice the vertices:
+            finer folds, slower physics).
     """
 
     max_yaw_deg: float = 12.0
@@ -49,6 +52,7 @@ class WorldOptions:
     camera_jitter: float = 0.0
     grasp: GraspOptions = field(default_factory=GraspOptions)
     heatmap_tau_px: float = 3.0
+    mesh_scale: float = 1.0
 
 
 def _jitter_scene(spec: mujoco.MjSpec, options: WorldOptions, rng: np.random.Generator) -> None:
@@ -82,6 +86,10 @@ def make_world(
     """
     options = options or WorldOptions()
     odef = object_def(object_name)
+    if options.mesh_scale != 1.0:
+        if not 0.3 <= options.mesh_scale <= 3.0:
+            raise ValueError(f"mesh_scale must be in [0.3, 3], got {options.mesh_scale}")
+        odef = dataclasses.replace(odef, spacing=odef.spacing * options.mesh_scale)
     rng = np.random.default_rng(seed)
     kind = texture_kind(texture, rng)
     image = make_texture(kind, rng)

@@ -77,3 +77,12 @@ def test_measures_that_do_not_apply_say_so():
         world.measure("final_fol")
     assert world.fact("hood_folded") is None and world.fact("weather") is None
     assert world.fact("final_fold") == "no" and world.fact("hood") == "no"
+
+
+def test_mesh_scale_refines_the_mesh():
+    coarse, _, _ = build("towel")
+    fine, _, _ = build("towel", options=WorldOptions(mesh_scale=0.7))
+    ratio = len(fine.positions()) / len(coarse.positions())
+    assert 1.7 < ratio < 2.4  # vertex count ~ 1 / scale^2
+    with pytest.raises(ValueError, match="mesh_scale"):
+        build("towel", options=WorldOptions(mesh_scale=0.1))
