@@ -95,3 +95,21 @@ def test_soft_mask_is_half_at_the_border_and_sharp_inside():
     assert soft[20, 20] > 0.99 and soft[0, 0] < 0.01
     assert 0.5 < soft[10, 20] < 0.75 and 0.25 < soft[9, 20] < 0.5
     assert not soft_mask(region, np.zeros_like(region), 2.0).any()
+
+
+@pytest.mark.parametrize(
+    "affordance,regions",
+    [("grasp_hat", ["hood_tip"]), ("put_hem", ["hem"]), ("put_center", ["body_center"])],
+)
+def test_heatmap_sits_where_its_region_projects(affordance, regions, camera_for):
+    world, model, data = build("cloth_hat")
+    frame = render_frame(camera_for(model), data)
+    heat = world.affordance_map(frame, affordance)
+    rows, cols = np.nonzero(heat > 0.5)
+    uv, _ = project(np.concatenate([world.region_points(r) for r in regions]), frame)
+    assert abs(cols.mean() - uv[:, 0].mean()) < 6 and abs(rows.mean() - uv[:, 1].mean()) < 6
+    # and covers about the area the region's vertices span (convex hull in pixels)
+    import cv2
+
+    hull = cv2.contourArea(cv2.convexHull(uv.astype(np.float32)))
+    assert 0.4 * hull < len(rows) < 2.0 * hull + 50
