@@ -122,6 +122,15 @@ class TypedBlackboard:
         storage = py_trees.blackboard.Blackboard.storage  # cleared in place, never rebound
         return lambda: storage.get(storage_key, default)
 
+    def release(self) -> None:
+        """Unregister from py_trees' blackboard, leaving the stored values alone.
+
+        py_trees keeps every client and its key registrations in class-level tables; a load
+        that fails (or ``validate``, which only builds to check) releases its board so that
+        nothing of it stays behind.
+        """
+        self._client.unregister(clear=False)
+
     def snapshot(self) -> dict[str, Any]:
         """Every declared key's current value (for the journal)."""
         return {key: self.get(key) for key in self.specs}

@@ -126,6 +126,7 @@ def run_task(
             seed=options.seed,
             session=session.describe(),
             structure=[n.to_dict() for n in nodes],
+            blackboard=loaded.store.snapshot(),  # the defaults; later writes are records
             started=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         )
         journal.flush()

@@ -133,6 +133,7 @@ def test_a_run_journals_statuses_gates_outcomes_blackboard_and_events(scripted_r
     assert header["tree"] == "scripted_task" and header["seed"] == 7
     assert header["session"]["backend"] == "fake"
     assert header["options"]["vlm"] == "scripted"
+    assert header["blackboard"] == {"category": None, "folded": None}  # the declared defaults
     paths = [n["path"] for n in header["structure"]]
     assert "TA-CoT/structure layer/towel?/move arm" in paths
 

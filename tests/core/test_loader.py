@@ -470,3 +470,31 @@ def test_a_failed_check_says_what_the_values_were(tmp_path):
     tree.store.set("count", 3)
     tree.root.tick_once()
     assert tree.root.status == S and tree.root.reason == ""
+
+
+def test_failed_loads_and_validation_leave_nothing_on_the_blackboard(tmp_path):
+    """All or nothing: py_trees' global blackboard tables look as they did before."""
+    Blackboard = py_trees.blackboard.Blackboard
+    bad = write(
+        tmp_path,
+        "half.yaml",
+        """
+        tree: half
+        blackboard: {sleeve: {type: str, default: long}}
+        root:
+          sequence:
+            memory: true
+            children: [{check: {expr: 'sleeve == "long"'}}, {skill: {skill: nope}}]
+        """,
+    )
+    good = write(tmp_path, "good.yaml", "tree: good\nroot: {check: {expr: 'true'}}\n")
+    before = (dict(Blackboard.clients), dict(Blackboard.storage), set(Blackboard.metadata))
+    with pytest.raises(TreeLoadError, match="unknown skill 'nope'"):
+        load_tree(str(bad), skills=SKILLS)
+    assert len(validate_files([str(bad), str(good)], skills=SKILLS)) == 1
+    after = (dict(Blackboard.clients), dict(Blackboard.storage), set(Blackboard.metadata))
+    assert after == before
+    loaded = load_tree(
+        str(write(tmp_path, "ok.yaml", bad.read_text().replace("nope", "t_wave"))), skills=SKILLS
+    )
+    assert Blackboard.storage["/sleeve"] == "long" and loaded.store.get("sleeve") == "long"

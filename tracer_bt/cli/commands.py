@@ -80,6 +80,7 @@ def _cmd_trees(args: argparse.Namespace) -> int:
     trees = list_trees()
     if not trees:
         print("no trees installed")
+    rows = []
     for name, path in trees.items():
         try:  # only the header fields: listing must not build (or import skills for) every tree
             data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
@@ -89,7 +90,10 @@ def _cmd_trees(args: argparse.Namespace) -> int:
         task = data.get("task") if isinstance(data.get("task"), dict) else {}
         obj = f"[{task['object']}]" if task.get("object") else ""
         description = " ".join(str(data.get("description", "")).split())
-        print(f"{name:<20} {obj:<16} {description}".rstrip())
+        rows.append((name, obj, description))
+    widths = [max((len(row[i]) for row in rows), default=0) for i in (0, 1)]
+    for name, obj, description in rows:
+        print(f"{name:<{widths[0]}}  {obj:<{widths[1]}}  {description}".rstrip())
     return EXIT_OK
 
 

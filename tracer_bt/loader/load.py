@@ -226,6 +226,7 @@ def load_tree(
     load, (tree, root, values) = _run(path, display, params, skills)
     problems = load.out.unique()
     if problems or tree is None or root is None:
+        load.board.release()  # all or nothing: a failed load leaves no blackboard client behind
         raise TreeLoadError(problems or [Diagnostic(display, 0, 0, "", "the tree did not build")])
     load.board.reset()
     task = None
@@ -269,6 +270,7 @@ def validate_files(
             continue
         display = name if path == pathlib.Path(name) else _display(path)
         load, (tree, root, _) = _run(path, display, None, skills)
+        load.board.release()  # built only to be checked
         problems = load.out.unique()
         if not problems and (tree is None or root is None):
             problems = [Diagnostic(display, 0, 0, "", "the tree did not build")]
