@@ -96,7 +96,9 @@ class MotionHandle(Protocol):
     """A command in flight. Never blocks; poll it from a tick."""
 
     @property
-    def done(self) -> bool: ...
+    def done(self) -> bool:
+        """True once the command has ended: reached, cancelled to rest, or failed."""
+        ...
 
     @property
     def progress(self) -> float:
@@ -119,7 +121,9 @@ class Robot(Protocol):
 
     arms: tuple[str, ...]
 
-    def state(self) -> RobotState: ...
+    def state(self) -> RobotState:
+        """The latest joint, TCP and gripper state (what the backend last measured)."""
+        ...
 
     def move_joints(self, targets: Mapping[str, Sequence[float]]) -> MotionHandle:
         """Move the named arms to joint targets [rad], time-synchronised."""
@@ -129,15 +133,21 @@ class Robot(Protocol):
         """Move the named arms' TCPs to world poses (IK inside); ``linear`` follows a line."""
         ...
 
-    def set_gripper(self, arm: str, close: bool) -> MotionHandle: ...
+    def set_gripper(self, arm: str, close: bool) -> MotionHandle:
+        """Close (``close=True``) or open one arm's gripper; ``done`` once it has finished."""
+        ...
 
     def stop(self) -> MotionHandle:
         """Jerk-limited brake of both arms to rest; cancels whatever is running."""
         ...
 
-    def camera(self) -> CameraFrame: ...
+    def camera(self) -> CameraFrame:
+        """The latest RGB-D frame of the egocentric camera, with intrinsics and its pose."""
+        ...
 
-    def faults(self) -> tuple[str, ...]: ...
+    def faults(self) -> tuple[str, ...]:
+        """Active faults, one message each (empty while the robot is healthy)."""
+        ...
 
     def spin(self, dt: float) -> None:
         """Advance the backend's own time by ``dt`` [s].
@@ -148,7 +158,9 @@ class Robot(Protocol):
         """
         ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Release the backend (threads, sockets, the simulation); the robot is unusable after."""
+        ...
 
 
 # --------------------------------------------------------------------------- perception
@@ -195,7 +207,13 @@ class VLMAnswer:
 class VLM(Protocol):
     """A vision-language backend. ``ask`` may block: the tree runs it off the tick."""
 
-    def ask(self, query: VLMQuery) -> VLMAnswer: ...
+    def ask(self, query: VLMQuery) -> VLMAnswer:
+        """Answer ``query`` with one of ``query.answers``.
+
+        Raises:
+            VLMError: the backend failed or could not choose an allowed answer.
+        """
+        ...
 
 
 # --------------------------------------------------------------------------- world
@@ -226,6 +244,10 @@ class World(Protocol):
         """Object mask (H, W) bool of the frame."""
         ...
 
-    def measure(self, name: str) -> Measure: ...
+    def measure(self, name: str) -> Measure:
+        """The named state measure (one of :meth:`measures`) of the scene now."""
+        ...
 
-    def measures(self) -> tuple[str, ...]: ...
+    def measures(self) -> tuple[str, ...]:
+        """Names of the measures this world computes (what ``task.success`` may name)."""
+        ...

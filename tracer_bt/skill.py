@@ -109,7 +109,12 @@ _REGISTRY: dict[str, type[Skill]] = {}
 
 
 def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
-    """Class decorator: make a :class:`Skill` subclass usable as ``skill: <name>`` in YAML."""
+    """Class decorator: make a :class:`Skill` subclass usable as ``skill: <name>`` in YAML.
+
+    Raises:
+        SkillError: not a Skill subclass, ``Params`` not a dataclass, no docstring of its
+            own, or ``name`` taken by another class.
+    """
 
     def wrap(cls: type[Skill]) -> type[Skill]:
         if not (isinstance(cls, type) and issubclass(cls, Skill)):
@@ -118,6 +123,11 @@ def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
             )
         if not dataclasses.is_dataclass(cls.Params):
             raise SkillError(f"skill {name!r}: {cls.__name__}.Params must be a dataclass")
+        if not (cls.__dict__.get("__doc__") or "").strip():  # an inherited one would mislead
+            raise SkillError(
+                f"skill {name!r}: {cls.__name__} needs a docstring (its first line is what "
+                "`tracer-bt skills` shows: say what the skill does)"
+            )
         existing = _REGISTRY.get(name)
         if existing is not None and existing is not cls:
             where = f"{existing.__module__}.{existing.__qualname__}"

@@ -71,6 +71,17 @@ def test_decorated_skills_are_available(clean_registry):
     assert get_skill("t_reg_local") is Local
 
 
+def test_a_skill_needs_a_docstring_of_its_own(clean_registry):
+    """`tracer-bt skills` shows the first line; Skill's own docstring would be inherited."""
+    with pytest.raises(SkillError, match=r"skill 't_reg_nodoc': Quiet needs a docstring"):
+
+        @register_skill("t_reg_nodoc")
+        class Quiet(Skill):
+            pass
+
+    assert "t_reg_nodoc" not in available_skills()
+
+
 def test_entry_points_naming_a_module_or_a_class_register_their_skills(
     clean_registry, tmp_path, monkeypatch
 ):
