@@ -105,13 +105,7 @@ class GraspMove(Skill):
             self.fail(str(exc))
             return
         arm = choose_arm(point) if p.arm == "auto" else p.arm
-        move = np.array([p.dx, p.dy, p.dz])
-        yaw = float(np.radians(p.yaw_deg))
-        poses = {
-            "approach": tcp_pose_above(point, p.approach_height, 0.004, yaw),
-            "grasp": tcp_pose_above(point, p.grasp_height, 0.004, yaw),
-            "moved": tcp_pose_above(point + move, p.grasp_height, 0.004, yaw),
-        }
+        steps, poses = self._steps(arm, point, home)
         record.update(
             arm=arm,
             pixel=list(probe.pixels["left"]),
@@ -119,26 +113,41 @@ class GraspMove(Skill):
             poses={k: v.to_dict() for k, v in poses.items()},
         )
         self.context.record("grasp_move_plan", **record)
+        self.sequence = MotionSequence(steps, on_step=self._on_step)
+
+    def _steps(self, arm: str, point: np.ndarray, home: dict) -> tuple[list[Step], dict]:
+        """Approach, descend, close, move (grasp checked), then release and home if asked."""
+        p = self.params
         robot = self.context.robot
+        move = np.array([p.dx, p.dy, p.dz])
+        yaw = float(np.radians(p.yaw_deg))
+        poses = {
+            "approach": tcp_pose_above(point, p.approach_height, 0.004, yaw),
+            "grasp": tcp_pose_above(point, p.grasp_height, 0.004, yaw),
+            "moved": tcp_pose_above(point + move, p.grasp_height, 0.004, yaw),
+            "rise": tcp_pose_above(point + move, p.approach_height, 0.004, yaw),
+        }
 
         def held() -> str:
             return "" if robot.state().arms[arm].holding else f"grasp lost ({arm}) while moving"
 
+        def line(key: str):
+            return lambda: robot.move_poses({arm: poses[key]}, linear=True)
+
         steps = [
             Step("approach", lambda: robot.move_poses({arm: poses["approach"]})),
-            Step("descend", lambda: robot.move_poses({arm: poses["grasp"]}, linear=True)),
+            Step("descend", line("grasp")),
             Step("close", lambda: AllHandles([robot.set_gripper(arm, True)])),
-            Step("move", lambda: robot.move_poses({arm: poses["moved"]}, linear=True), held),
+            Step("move", line("moved"), held),
         ]
         if p.release:
-            rise = tcp_pose_above(point + move, p.approach_height, 0.004, yaw)
             steps += [
                 Step("open", lambda: AllHandles([robot.set_gripper(arm, False)])),
-                Step("retreat", lambda: robot.move_poses({arm: rise}, linear=True)),
+                Step("retreat", line("rise")),
                 Step("home", lambda: robot.move_joints({arm: home[arm]})),
                 Step("settle", lambda: Wait(robot, p.settle_s)),
             ]
-        self.sequence = MotionSequence(steps, on_step=self._on_step)
+        return steps, poses
 
     def _on_step(self, step: str) -> None:
         self.context.record("motion_step", node=self.name, step=step)
