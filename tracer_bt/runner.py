@@ -2,7 +2,7 @@
 
 Leaves never block a tick (design.md), so the loop can promise that a halt - the run timeout,
 Ctrl-C or SIGTERM - reaches the robot within one tick: the tree is stopped with
-``root.stop(INVALID)`` (every running leaf gets ``terminate`` and a skill its ``stop()``), then
+``root.stop(INVALID)`` (every running leaf gets ``terminate`` and a skill its ``halt()``), then
 ``robot.stop()`` brakes both arms and the loop keeps spinning the robot until the brake is done
 (bounded), and the journal is flushed and closed.
 
@@ -16,6 +16,10 @@ thread) may expose ``background() -> concurrent.futures.Future | None``. In fast
 waits for those futures before advancing the simulation, so such work takes exactly one tick of
 simulated time whatever the thread scheduling: a seeded simulated run is reproducible. In
 realtime mode nothing waits (the tick must keep its rate).
+
+Blocking leaves are caught, not assumed away: a tick of the tree that takes longer than
+``1 / rate_hz`` of wall time counts in ``RunResult.slow_ticks`` and (the first
+:data:`SLOW_TICKS_JOURNALLED`) gets a ``slow_tick`` journal event naming the leaves it ticked.
 """
 
 from __future__ import annotations
@@ -26,8 +30,6 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import py_trees
@@ -35,72 +37,19 @@ import py_trees
 from tracer_bt.context import RunContext
 from tracer_bt.protocols import Measure
 from tracer_bt.providers import RunOptions
+from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunResult
 from tracer_bt.watch import TreeWatch
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK", "RunResult", "Runner"]
 
 Status = py_trees.common.Status
 
-EXIT_OK = 0
-EXIT_FAILURE = 1
-EXIT_BAD_INPUT = 2
-EXIT_INTERRUPTED = 130
-
 #: Longest a brake may take before the runner gives up waiting [s of robot time].
 BRAKE_LIMIT_S = 5.0
+#: How many slow ticks (longer than ``1 / rate_hz`` of wall time) get a journal event each.
+SLOW_TICKS_JOURNALLED = 20
 #: Longest fast mode waits for a leaf's background work in one tick [s of wall time].
 BACKGROUND_WAIT_S = 120.0
-
-
-@dataclass(frozen=True)
-class RunResult:
-    """How a run ended.
-
-    Attributes:
-        tree: the tree's name.
-        outcome: ``success`` | ``failure`` | ``timeout`` | ``interrupted`` | ``error``.
-        exit_code: 0 success, 1 failure / timeout / error, 130 interrupted.
-        status: the root's final status (``SUCCESS``, ``FAILURE``, ``INVALID`` when halted).
-        reason: why it failed or stopped ("" on success).
-        measure: the task's success measure (``None`` without a world or a ``task.success``).
-        sim_time_s: tree time [s] = ticks / rate_hz.
-        wall_time_s: wall-clock time of the tick loop [s].
-        actions: skill leaves that succeeded.
-        ticks: ticks run.
-        run_dir: the run folder (``None`` when the run kept no files).
-    """
-
-    tree: str
-    outcome: str
-    exit_code: int
-    status: str
-    reason: str
-    measure: Measure | None
-    sim_time_s: float
-    wall_time_s: float
-    actions: int
-    ticks: int
-    run_dir: Path | None = None
-
-    def summary(self) -> str:
-        """A few lines for the terminal."""
-        lines = [
-            f"{self.tree}: {self.outcome.upper()}" + (f" ({self.reason})" if self.reason else "")
-        ]
-        if self.measure is not None:
-            m = self.measure
-            verdict = "pass" if m.passed else "FAIL"
-            lines.append(
-                f"  measure {m.name} = {m.value:.4g} (threshold {m.threshold:.4g}): {verdict}"
-            )
-        speed = self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
-        lines.append(
-            f"  time {self.sim_time_s:.2f} s simulated, {self.wall_time_s:.2f} s wall"
-            f" ({speed:.2f}x real time); {self.ticks} ticks; {self.actions} actions"
-        )
-        if self.run_dir is not None:
-            lines.append(f"  run folder {self.run_dir}")
-        return "\n".join(lines)
 
 
 class Runner:
@@ -197,7 +146,7 @@ class Runner:
         previous = self._install_signals()
         robot = self.context.robot
         timeout = self.options.timeout_s
-        ticks, outcome, reason = 0, "", ""
+        ticks, slow, outcome, reason = 0, 0, "", ""
         start = time.monotonic()
         deadline = start
         try:
@@ -214,7 +163,18 @@ class Runner:
                     outcome, reason = "timeout", f"timeout after {timeout:g} s"
                     self._halt(reason)
                     break
+                began = time.perf_counter()
                 status = watch.tick()
+                spent = time.perf_counter() - began
+                if spent > self.dt:
+                    slow += 1
+                    if journal is not None and slow <= SLOW_TICKS_JOURNALLED:
+                        journal.event(
+                            "slow_tick",
+                            wall_ms=round(spent * 1e3, 3),
+                            budget_ms=round(self.dt * 1e3, 3),
+                            ticked=[n.name for n in watch.last_ticked if not n.children],
+                        )
                 changes = watch.diff()
                 if journal is not None:
                     for record in changes.records():
@@ -267,6 +227,7 @@ class Runner:
             wall_time_s=wall,
             actions=watch.actions,
             ticks=ticks,
+            slow_ticks=slow,
         )
 
 

@@ -207,3 +207,25 @@ def test_halt_is_journalled_and_drawn_as_status_changes(tmp_path):
     ]
     tick, changes = drawn[-1]
     assert tick == 10 and [c["new"] for c in changes] == ["INVALID", "INVALID"]
+
+
+class Blocking(py_trees.behaviour.Behaviour):
+    """The mistake the runner must catch: waiting inside the tick."""
+
+    def update(self):
+        time.sleep(0.03)
+        return Status.SUCCESS
+
+
+def test_a_leaf_that_blocks_the_tick_is_named_in_the_journal(tmp_path):
+    journal = Journal(tmp_path / "journal.jsonl")
+    root = seq("root", scripted("quick", ticks=3), Blocking("blocks"), scripted("after"))
+    result = Runner(root, RunContext(journal=journal), RunOptions(rate_hz=50)).run()
+    journal.close()
+    assert result.outcome == "success" and result.slow_ticks == 1  # 30 ms > the 20 ms period
+    slow = [r for r in read_journal(tmp_path / "journal.jsonl") if r.get("event") == "slow_tick"]
+    assert len(slow) == 1 and slow[0]["tick"] == 2 and slow[0]["budget_ms"] == 20.0
+    assert slow[0]["wall_ms"] >= 30.0 and slow[0]["ticked"] == ["quick", "blocks", "after"]
+    assert "1 tick(s) took longer than the tick period" in result.summary()
+    quick = Runner(scripted("quick", ticks=3), RunContext(), RunOptions(rate_hz=50)).run()
+    assert quick.slow_ticks == 0 and "tick period" not in quick.summary()
