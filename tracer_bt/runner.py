@@ -108,11 +108,12 @@ class Runner:
     def _halt(self, reason: str) -> None:
         """Stop every running node, brake the robot and wait (bounded) until it is at rest."""
         journal = self.context.journal
-        running = [n.name for n in self.root.iterate() if n.status == Status.RUNNING]
+        running = [n for n in self.root.iterate() if n.status == Status.RUNNING]
         self.root.stop(Status.INVALID)
         if journal is not None:
-            journal.write({"type": "halt", "reason": reason, "running": running})
+            journal.write({"type": "halt", "reason": reason, "running": [n.name for n in running]})
         if self.watch is not None:  # the halt is a status change too: journal and draw it
+            self.watch.mark_halted(running)
             changes = self.watch.diff()
             if journal is not None:
                 for record in changes.records():

@@ -76,7 +76,17 @@ class TreeWatch:
         self._labels: dict[str, str] = {}
         self._messages: dict[str, str] = {}
         self._blackboard: dict[str, Any] = dict(py_trees.blackboard.Blackboard.storage)
+        self._halted: set[str] = set()
         self.actions = 0
+
+    def mark_halted(self, nodes: list[py_trees.behaviour.Behaviour]) -> None:
+        """Label ``nodes`` (those running when the run was halted) ``halted`` from now on.
+
+        After ``root.stop(INVALID)`` every node is INVALID, so without the label the final
+        drawing (and a replay) could not show where the run was stopped. A TA-CoT label
+        (a gate's decision, a layer's kind) is kept instead.
+        """
+        self._halted |= {self.paths[n.id] for n in nodes if n.id in self.paths}
 
     def tick(self) -> Status:
         """Tick the root once; remember the nodes ticked."""
@@ -92,6 +102,8 @@ class TreeWatch:
         """Records for everything that changed since the last call."""
         out = TickChanges()
         labels = {self.paths[i]: v for i, v in tacot_labels(self.root, self.ticked).items()}
+        for path in self._halted:
+            labels[path] = labels.get(path) or "halted"
         for node_id, node in self._by_id.items():
             path = self.paths[node_id]
             new = node.status.name

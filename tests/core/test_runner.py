@@ -205,8 +205,18 @@ def test_halt_is_journalled_and_drawn_as_status_changes(tmp_path):
         ("root/long move", "RUNNING", "INVALID", 10),
         ("root", "RUNNING", "INVALID", 10),
     ]
+    labels = [(r["node"], r["new"]) for r in records[halt:] if r["type"] == "label"]
+    assert labels == [("root", "halted"), ("root/long move", "halted")]  # where it stopped
     tick, changes = drawn[-1]
     assert tick == 10 and [c["new"] for c in changes] == ["INVALID", "INVALID"]
+    from tracer_bt.render import render_text
+    from tracer_bt.replay import Replay
+
+    final = render_text(list(Replay(tmp_path / "journal.jsonl").frames())[-1].view)
+    assert final.splitlines()[:2] == [
+        "[ ] root (sequence) [halted]",
+        " |- [ ] long move (skill fake_move) [halted]",
+    ]
 
 
 class Blocking(py_trees.behaviour.Behaviour):
