@@ -50,6 +50,8 @@ BRAKE_LIMIT_S = 5.0
 SLOW_TICKS_JOURNALLED = 20
 #: Longest fast mode waits for a leaf's background work in one tick [s of wall time].
 BACKGROUND_WAIT_S = 120.0
+#: How often that wait looks for a stop request (Ctrl-C, SIGTERM) [s of wall time].
+BACKGROUND_SLICE_S = 0.05
 
 
 class Runner:
@@ -95,6 +97,10 @@ class Runner:
         with self._lock:
             if self._stop_reason is None:
                 self._stop_reason = reason
+
+    def _stopping(self) -> bool:
+        with self._lock:
+            return self._stop_reason is not None
 
     def _install_signals(self) -> dict[int, Any]:
         if threading.current_thread() is not threading.main_thread():
@@ -186,7 +192,7 @@ class Runner:
                 ticks += 1
                 self._ticks = ticks
                 if not self.realtime:
-                    _wait_for_background(watch.last_ticked)
+                    _wait_for_background(watch.last_ticked, self._stopping)
                 if robot is not None:
                     robot.spin(self.dt)
                 if status in (Status.SUCCESS, Status.FAILURE):
@@ -232,17 +238,24 @@ class Runner:
         )
 
 
-def _wait_for_background(ticked: list[py_trees.behaviour.Behaviour]) -> None:
-    """Fast mode: let the running leaves' off-tick work finish before time advances."""
-    futures = []
+def _wait_for_background(
+    ticked: list[py_trees.behaviour.Behaviour], stopping: Callable[[], bool]
+) -> None:
+    """Fast mode: let the running leaves' off-tick work finish before time advances.
+
+    The wait is cut into short slices and ends as soon as ``stopping()`` is true, so Ctrl-C
+    reaches a run whose VLM hangs at once, not after :data:`BACKGROUND_WAIT_S`.
+    """
+    pending = set()
     for node in ticked:
         background = getattr(node, "background", None)
         if node.status == Status.RUNNING and callable(background):
             future = background()
             if future is not None:
-                futures.append(future)
-    if futures:
-        concurrent.futures.wait(futures, timeout=BACKGROUND_WAIT_S)
+                pending.add(future)
+    deadline = time.monotonic() + BACKGROUND_WAIT_S
+    while pending and not stopping() and time.monotonic() < deadline:
+        _, pending = concurrent.futures.wait(pending, timeout=BACKGROUND_SLICE_S)
 
 
 def _failure_reason(watch: TreeWatch) -> str:

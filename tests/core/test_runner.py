@@ -239,3 +239,28 @@ def test_a_leaf_that_blocks_the_tick_is_named_in_the_journal(tmp_path):
     assert "1 tick(s) took longer than the tick period" in result.summary()
     quick = Runner(scripted("quick", ticks=3), RunContext(), RunOptions(rate_hz=50)).run()
     assert quick.slow_ticks == 0 and "tick period" not in quick.summary()
+
+
+class Hung(py_trees.behaviour.Behaviour):
+    """Off-tick work that never finishes (a VLM server that stopped answering)."""
+
+    def initialise(self):
+        self.future = __import__("concurrent.futures").futures.Future()
+
+    def background(self):
+        return self.future
+
+    def update(self):
+        return Status.RUNNING
+
+
+def test_a_stop_reaches_a_fast_run_waiting_for_hung_background_work():
+    root = Hung("ask forever")
+    runner = Runner(root, RunContext(robot=FakeRobot()), RunOptions())
+    import threading
+
+    threading.Timer(0.2, runner.request_stop, args=("interrupted (SIGINT)",)).start()
+    start = time.monotonic()
+    result = runner.run()
+    assert result.exit_code == EXIT_INTERRUPTED and result.ticks == 1
+    assert time.monotonic() - start < 5.0  # not the 120 s background limit
