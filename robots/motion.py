@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots.cartesian import plan_linear
+from robots.collision import CollisionChecker
 from robots.handles import Handle, failed
 from robots.kinematics import IKError, arm_kinematics
 from robots.limits import JointLimits, arm_limits, cell_limits
@@ -49,10 +50,19 @@ class MotionStreamer:
         hold: joints (6,) [rad] each arm stands at initially.
         cycle_s: the backend's cycle [s] (linear moves are sampled at it).
         clock: the backend's time [s] (simulated or monotonic wall time).
+        collisions: checker of arm-arm and arm-table clearance of every planned motion
+            (None: no check).
     """
 
-    def __init__(self, hold: Mapping[str, np.ndarray], cycle_s: float, clock: Callable[[], float]):
+    def __init__(
+        self,
+        hold: Mapping[str, np.ndarray],
+        cycle_s: float,
+        clock: Callable[[], float],
+        collisions: CollisionChecker | None = None,
+    ):
         self.cycle_s = float(cycle_s)
+        self.collisions = collisions
         self.clock = clock
         self.lock = threading.RLock()
         self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
@@ -93,6 +103,7 @@ class MotionStreamer:
             # not help (it decelerates no harder), so the command is refused and the running
             # motion, planned within the limits, carries on.
             seg = plan_joint_motion(q0, goal, self.limits(arms), start_dq=dq0, start_ddq=ddq0)
+            self._check_collisions(arms, seg, now)
         except RobotError as e:
             return failed("move_joints", str(e))
         return self._start(arms, seg, "move_joints", now)
@@ -128,6 +139,7 @@ class MotionStreamer:
                     raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
                 start = {a: self.sample(a, now)[0] for a in arms}
             seg = plan_linear(start, {a: targets[a] for a in arms}, self.cycle_s)
+            self._check_collisions(arms, seg, now)
             with self.lock:
                 if any(self.moving(a) for a in arms):
                     raise RobotError("another command moved the arms while the line was planned")
@@ -212,6 +224,23 @@ class MotionStreamer:
         if self.refusal:
             raise RobotError(f"robot is in fault: {self.refusal}")
         return tuple(a for a in ARMS if a in targets)
+
+    def _check_collisions(self, arms: tuple[str, ...], seg: Segment, now: float) -> None:
+        """Raise RobotError if the motion (with the other arm on its own plan) collides."""
+        if self.collisions is None:
+            return
+
+        def at(t: float) -> dict[str, np.ndarray]:
+            q = seg.at(t)[0]
+            out = {a: q[6 * k : 6 * k + 6] for k, a in enumerate(arms)}
+            for a in ARMS:
+                if a not in out:
+                    out[a] = self.sample(a, now + t)[0]
+            return out
+
+        why = self.collisions.motion_problem(at, seg.duration)
+        if why:
+            raise RobotError(f"motion of {list(arms)} refused: {why}")
 
     def _start(self, arms: tuple[str, ...], seg: Segment, what: str, now: float) -> Handle:
         for m in [m for m in self._motions if set(m.arms) & set(arms)]:

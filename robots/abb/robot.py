@@ -18,6 +18,7 @@ import numpy as np
 
 from robots.abb.driver import EgmDriver
 from robots.abb.stub import DEFAULT_PORTS
+from robots.collision import CollisionChecker
 from robots.handles import Handle, failed
 from robots.kinematics import arm_kinematics
 from robots.models import ARMS, GRIPPER_MAX_OPENING, check_arm
@@ -40,6 +41,8 @@ class AbbRobot:
         connect_timeout_s: how long to wait for the first feedback of both arms.
         cycle_s: EGM cycle [s].
         rt_priority: SCHED_FIFO priority for the EGM thread (None: normal scheduling).
+        check_collisions: refuse motions in which the arms' capsules touch each other or go
+            below the table top (robots.collision).
     """
 
     arms: tuple[str, ...] = ARMS
@@ -52,6 +55,7 @@ class AbbRobot:
         connect_timeout_s: float = 2.0,
         cycle_s: float = 0.004,
         rt_priority: int | None = None,
+        check_collisions: bool = True,
     ):
         # Build what the first commands need before the EGM thread runs: Pinocchio models and
         # Ruckig imports hold the GIL for tens of ms, which would stall the 4 ms loop.
@@ -59,6 +63,7 @@ class AbbRobot:
 
         for a in ARMS:
             arm_kinematics(a)
+        checker = CollisionChecker() if check_collisions else None
         self._faults: list[str] = []
         self._gripper_closed = dict.fromkeys(ARMS, False)
         self._grippers: dict[str, tuple[Handle, float]] = {}
@@ -81,7 +86,7 @@ class AbbRobot:
             self.driver.close()
             raise
         hold = {a: feedback[a].q for a in ARMS}
-        self.motion = MotionStreamer(hold, cycle_s, clock=self.driver.now)
+        self.motion = MotionStreamer(hold, cycle_s, clock=self.driver.now, collisions=checker)
 
     # -- driver callbacks (EGM thread) -------------------------------------------------
     def _setpoint(self, arm: str, t: float) -> tuple[np.ndarray, bool]:

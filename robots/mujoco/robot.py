@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robots.camera import HAND_EYE_YAML, load_hand_eye
+from robots.collision import CollisionChecker
 from robots.handles import Handle, failed
 from robots.kinematics import arm_kinematics
 from robots.models import (
@@ -77,6 +78,8 @@ class MujocoRobot:
         hand_eye: hand-eye YAML giving ``camera_in_world`` of frames; ``None`` uses the
             simulator's ground truth.
         keyframe: keyframe to start from (``home``), or None to keep the model's qpos0.
+        check_collisions: refuse motions in which the arms' capsules touch each other or go
+            below the table top (robots.collision).
     """
 
     arms: tuple[str, ...] = ARMS
@@ -90,6 +93,7 @@ class MujocoRobot:
         camera_size: tuple[int, int] = (640, 480),
         hand_eye: Path | str | None = HAND_EYE_YAML,
         keyframe: str | None = "home",
+        check_collisions: bool = True,
     ):
         import mujoco
 
@@ -116,7 +120,12 @@ class MujocoRobot:
         self._act = {a: model.actuator(gripper_actuator(a)).id for a in ARMS}
         self._site = {a: model.site(tcp_site(a)).id for a in ARMS}
         hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
-        self.motion = MotionStreamer(hold, self.dt, clock=lambda: float(self.data.time))
+        self.motion = MotionStreamer(
+            hold,
+            self.dt,
+            clock=lambda: float(self.data.time),
+            collisions=CollisionChecker() if check_collisions else None,
+        )
         self._grippers: dict[str, _GripperCommand] = {}
         self._closed = {
             a: bool(self.data.ctrl[self._act[a]] < GRIPPER_MAX_OPENING / 2) for a in ARMS
