@@ -17,6 +17,7 @@ FACES = [
     "robots.limits",
     "robots.motion",
     "robots.cartesian",
+    "robots.collision",
 ]
 
 
