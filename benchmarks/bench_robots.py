@@ -44,6 +44,32 @@ def bench_ik(n):
     return {"ik_median_us": ik[0], "ik_p99_us": ik[1], "fk_median_us": fk[0]}
 
 
+def bench_collision(n):
+    from robots.collision import CollisionChecker
+    from robots.models import home_joints
+    from robots.motion import MotionStreamer
+
+    checker = CollisionChecker()
+    home = home_joints()
+    one = _median_us(lambda: checker.problem(home), n)
+    clock = [0.0]
+    streamer = MotionStreamer(home, 0.004, lambda: clock[0], collisions=checker)
+    step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
+    sign = [1.0]
+
+    def plan_checked():
+        sign[0] = -sign[0]
+        h = streamer.move_joints({"left": home["left"] + sign[0] * step})
+        streamer.abort("benchmark")  # the clock stands still: the arms stay at home
+        return h
+
+    checked = _median_us(plan_checked, 20)
+    return {
+        "collision_config_median_us": one[0],
+        "move_joints_checked_median_ms": checked[0] / 1000,
+    }
+
+
 def bench_ruckig(n):
     import ruckig
 
@@ -190,6 +216,7 @@ def main():
     r = {}
     r.update(bench_ik(n))
     r.update(bench_ruckig(n))
+    r.update(bench_collision(min(n, 300)))
     r.update(bench_egm(1.5 if a.quick else 4.0))
     r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
     r.update(bench_mujoco(2.0 if a.quick else 5.0))
@@ -198,6 +225,8 @@ def main():
         ("12-DoF trajectory (plan_joint_motion)", f"{r['traj12_median_us']:.1f} us", "< 50 us", f"{r['traj12_median_us'] / r['ruckig_raw_median_us']:.2f}x raw Ruckig"),
         ("online cycle Ruckig(12, 4 ms)", f"{r['online_cycle_median_us']:.1f} us", "< 20 us", ""),
         ("our stream cycle (sample 2 arms + advance)", f"{r['stream_cycle_median_us']:.1f} us", "< 20 us", "MotionStreamer"),
+        ("collision check, one configuration", f"{r['collision_config_median_us']:.0f} us", "", "2 arms, 20 capsules"),
+        ("move_joints incl. collision check", f"{r['move_joints_checked_median_ms']:.1f} ms", "", "every 20 ms of the motion"),
         ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
         ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
