@@ -139,9 +139,16 @@ class CollisionChecker:
         import pinocchio as pin
 
         body = pin.FrameType.BODY  # finger joints share their body's name
-        self._frames = {
-            a: [self._kin[a].model.getFrameId(c.body, body) for c in self._caps[a]] for a in ARMS
-        }
+        self._frames: dict[str, list[int]] = {}
+        self._which: dict[str, np.ndarray] = {}
+        self._ends: dict[str, np.ndarray] = {}
+        for a in ARMS:
+            ids = [self._kin[a].model.getFrameId(c.body, body) for c in self._caps[a]]
+            unique = sorted(set(ids))
+            self._frames[a] = unique
+            self._which[a] = np.array([unique.index(i) for i in ids])
+            # (n, 2, 4) homogeneous end points in their body frames
+            self._ends[a] = np.array([[[*c.p0, 1.0], [*c.p1, 1.0]] for c in self._caps[a]])
         self._radii = {a: np.array([c.radius for c in self._caps[a]]) for a in ARMS}
 
     def capsules_in_world(self, arm: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -150,12 +157,9 @@ class CollisionChecker:
 
         k = self._kin[arm]
         pin.framesForwardKinematics(k.model, k.data, np.asarray(q, dtype=float))
-        p0, p1 = [], []
-        for cap, fid in zip(self._caps[arm], self._frames[arm]):
-            m = k.data.oMf[fid]
-            p0.append(m.rotation @ cap.p0 + m.translation)
-            p1.append(m.rotation @ cap.p1 + m.translation)
-        return np.array(p0), np.array(p1)
+        frames = np.array([k.data.oMf[f].homogeneous for f in self._frames[arm]])  # (u, 4, 4)
+        world = np.einsum("nij,nkj->nki", frames[self._which[arm]], self._ends[arm])
+        return world[:, 0, :3], world[:, 1, :3]
 
     def problem(self, q: Mapping[str, np.ndarray]) -> str:
         """Why a configuration of the named arms collides ("" when clear)."""
@@ -172,6 +176,13 @@ class CollisionChecker:
                 return f"{self._caps[a][i].name} would go below the table top (z = {low[i]:.3f} m)"
         if len(ends) == 2:
             (pl0, pl1), (pr0, pr1) = ends["left"], ends["right"]
+            # Bounding spheres first: arms apart (the common case) skip the exact test.
+            cl, cr = (pl0 + pl1) / 2, (pr0 + pr1) / 2
+            bl = np.linalg.norm(pl1 - pl0, axis=1) / 2 + self._radii["left"]
+            br = np.linalg.norm(pr1 - pr0, axis=1) / 2 + self._radii["right"]
+            far = np.linalg.norm(cl[:, None] - cr[None], axis=-1) - bl[:, None] - br[None]
+            if far.min() >= self.clearance_m:
+                return ""
             gap = segment_distances(pl0, pl1, pr0, pr1) - self._radii["left"][:, None]
             gap -= self._radii["right"][None, :]
             if gap.min() < self.clearance_m:
