@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import re
 import typing
 from dataclasses import dataclass
 from importlib import metadata
@@ -35,6 +36,7 @@ __all__ = [
     "available_skills",
     "get_skill",
     "load_plugins",
+    "param_docs",
     "skill_info",
 ]
 
@@ -52,12 +54,17 @@ class PluginError(SkillError):
 
 @dataclass(frozen=True)
 class ParamInfo:
-    """One parameter of a skill: name, type as written, default (``required`` when none)."""
+    """One parameter of a skill: name, type as written, default (``required`` when none), doc.
+
+    ``doc`` is the parameter's entry in the ``Attributes:`` (or ``Args:``) section of the
+    ``Params`` docstring, Google style, as the skills write them ("" when it has none).
+    """
 
     name: str
     type: str
     default: Any = None
     required: bool = False
+    doc: str = ""
 
 
 @dataclass(frozen=True)
@@ -69,6 +76,7 @@ class SkillInfo:
     doc: str  # first paragraph of the class docstring
     params: tuple[ParamInfo, ...]
     source: str  # "decorator" or "entry point NAME (DISTRIBUTION)"
+    params_doc: str = ""  # first paragraph of the Params docstring (often the units and frame)
 
 
 def _entry_points() -> list[metadata.EntryPoint]:
@@ -157,6 +165,33 @@ def _type_name(tp: Any) -> str:
     return str(tp).replace("typing.", "")
 
 
+_SECTIONS = ("Attributes:", "Args:", "Parameters:")
+_ENTRY = re.compile(r"^    (\w+)(?: \([^)]*\))?: ?(.*)$")  # "    name (type): text"
+
+
+def param_docs(params_cls: type) -> dict[str, str]:
+    """Each documented field of a ``Params`` class: its Google-style ``Attributes:`` entry.
+
+    Continuation lines are joined with spaces; a blank line or an unindented line ends the
+    section. Fields without an entry are left out.
+    """
+    out: dict[str, str] = {}
+    inside, current = False, None
+    for line in inspect.cleandoc(params_cls.__dict__.get("__doc__") or "").splitlines():
+        if line.strip() in _SECTIONS:
+            inside, current = True, None
+        elif not inside:
+            continue
+        elif not line.startswith(" "):  # a blank line or the next section
+            inside, current = False, None
+        elif entry := _ENTRY.match(line):
+            current = entry.group(1)
+            out[current] = entry.group(2).strip()
+        elif current is not None and line.startswith("        "):
+            out[current] = f"{out[current]} {line.strip()}".strip()
+    return out
+
+
 def skill_info(cls: type[Skill]) -> SkillInfo:
     """Describe a skill class: its parameters (name, type, default) and docstring.
 
@@ -168,6 +203,7 @@ def skill_info(cls: type[Skill]) -> SkillInfo:
     except Exception:  # unresolvable forward references: fall back to the annotation text
         hints = {}
     params = []
+    docs = param_docs(cls.Params)
     for f in dataclasses.fields(cls.Params):
         required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
         if f.default is not dataclasses.MISSING:
@@ -176,9 +212,9 @@ def skill_info(cls: type[Skill]) -> SkillInfo:
             default = f.default_factory()
         else:
             default = None
-        params.append(ParamInfo(f.name, _type_name(hints.get(f.name, f.type)), default, required))
-    doc = inspect.getdoc(cls) or ""
-    first = doc.split("\n\n", 1)[0].replace("\n", " ").strip()
+        type_name = _type_name(hints.get(f.name, f.type))
+        params.append(ParamInfo(f.name, type_name, default, required, docs.get(f.name, "")))
+    first = _summary(inspect.getdoc(cls) or "", cls.__name__)
     name = cls.skill_name or cls.__name__
     return SkillInfo(
         name=name,
@@ -186,4 +222,12 @@ def skill_info(cls: type[Skill]) -> SkillInfo:
         doc=first,
         params=tuple(params),
         source=_SOURCES.get(name, "decorator"),
+        params_doc=_summary(cls.Params.__dict__.get("__doc__") or "", cls.Params.__name__),
     )
+
+
+def _summary(doc: str, name: str) -> str:
+    """First paragraph of a docstring on one line ("" for a dataclass's generated signature)."""
+    if doc.startswith(f"{name}("):  # what @dataclass writes when the class has no docstring
+        return ""
+    return inspect.cleandoc(doc).split("\n\n", 1)[0].replace("\n", " ").strip()

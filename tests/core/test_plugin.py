@@ -85,7 +85,15 @@ def test_installed_plugin_is_listed_and_validated_by_the_cli(installed):
     lines = listed.stdout.splitlines()
     assert lines[0].startswith("wave_arm  (tracer_bt_example_plugin.skills.WaveArm)")
     assert "entry point 'example'" in lines[0] and "tracer-bt-example-plugin" in lines[0]
-    assert [line.split(":")[0].strip() for line in lines[2:]] == ["arm", "times", "amplitude"]
+    assert lines[2].startswith("    parameters: Which arm, how often, how far")
+    assert lines[3:] == [
+        "    arm: Literal['left', 'right'] (default 'left')",
+        "        the arm that waves.",
+        "    times: int (default 2)",
+        "        out-and-back swings.",
+        "    amplitude: float (default 0.3)",
+        "        swing of the first joint from where it started [rad].",
+    ]
     assert cli("validate", str(tree_file)).stdout.strip() == "ok: 1 file(s) valid"
     without = subprocess.run(
         [sys.executable, "-m", "tracer_bt", "validate", str(tree_file)],

@@ -154,6 +154,53 @@ def test_required_params_are_marked(clean_registry):
     assert not info.params[1].required and info.params[1].default == 0.5
 
 
+def test_parameter_docs_come_from_the_params_docstring(clean_registry):
+    @register_skill("t_reg_documented")
+    class Documented(Skill):
+        """Fold a sleeve.
+
+        More text that the listing leaves out.
+        """
+
+        @dataclass
+        class Params:
+            """Heights [m] above the table top (z = 0).
+
+            Attributes:
+                lift (float): carry height of the
+                    TCP, before the place.
+                arm: which arm.
+
+            Note:
+                speed: not an attribute entry (another section).
+            """
+
+            lift: float = 0.08
+            arm: str = "left"
+            speed: float = 1.0
+
+    info = skill_info(Documented)
+    assert info.doc == "Fold a sleeve."
+    assert info.params_doc == "Heights [m] above the table top (z = 0)."
+    docs = {p.name: p.doc for p in info.params}
+    assert docs == {
+        "lift": "carry height of the TCP, before the place.",
+        "arm": "which arm.",
+        "speed": "",
+    }
+
+    @register_skill("t_reg_bare")
+    class Bare(Skill):
+        """No parameter docs."""
+
+        @dataclass
+        class Params:
+            times: int = 2
+
+    bare = skill_info(Bare)  # the signature @dataclass writes as __doc__ is no summary
+    assert bare.params_doc == "" and bare.params[0].doc == ""
+
+
 def test_overriding_stop_is_refused_with_a_pointer_to_halt():
     with pytest.raises(SkillError, match="override halt"):
 

@@ -158,6 +158,12 @@ def test_btcpp_xml_has_the_v4_structure_and_a_nodes_model():
     }
     ports = {p.get("name"): p.get("default") for p in model.find("Action[@ID='scripted']")}
     assert ports == {"ticks": "1", "outcome": "success", "reason": "scripted failure"}
+    # each port carries its Params docstring entry as text: what Groot2 shows as its description
+    described = {p.get("name"): p.text for p in model.find("Action[@ID='scripted']")}
+    assert described["ticks"] == "ticks from start to the outcome (1: done on the first tick)."
+    assert model.find("Action[@ID='Ask']/output_port[@name='key']").text == (
+        "blackboard key the answer is written to"
+    )
 
 
 def test_memoryless_composites_map_to_reactive_btcpp_nodes():

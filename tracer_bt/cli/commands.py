@@ -97,14 +97,22 @@ def _cmd_trees(args: argparse.Namespace) -> int:
 
 
 def _format_skill(info: Any) -> str:
+    """A skill's name, class, origin, summary, then one entry per parameter with its doc."""
+    import textwrap
+
     lines = [
         f"{info.name}  ({info.cls})" + (f"  [{info.source}]" if info.source != "decorator" else "")
     ]
+    wrap = textwrap.TextWrapper(width=100, initial_indent=" " * 8, subsequent_indent=" " * 8)
     if info.doc:
         lines.append(f"    {info.doc}")
+    if info.params_doc:
+        lines.append(f"    parameters: {info.params_doc}")
     for p in info.params:
         default = "required" if p.required else f"default {p.default!r}"
         lines.append(f"    {p.name}: {p.type} ({default})")
+        if p.doc:
+            lines.extend(wrap.wrap(p.doc))
     return "\n".join(lines)
 
 

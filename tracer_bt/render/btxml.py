@@ -18,6 +18,7 @@ from typing import Any
 
 import py_trees
 
+from tracer_bt.registry import skill_info
 from tracer_bt.render.model import node_kind
 from tracer_bt.skill import Skill
 
@@ -29,6 +30,10 @@ _DECORATORS = {
     py_trees.decorators.Timeout: "Timeout",
     py_trees.decorators.OneShot: "RunOnce",
 }
+
+
+#: A port of ``<TreeNodesModel>``: (direction "input" | "output", type, default, description).
+Port = tuple[str, str, str, str]
 
 
 def _port_text(value: Any) -> str:
@@ -46,10 +51,11 @@ class _Model:
     """Collects the custom node types (ID -> category, ports) for ``<TreeNodesModel>``."""
 
     def __init__(self) -> None:
-        self.nodes: dict[str, tuple[str, dict[str, tuple[str, str, str]]]] = {}
+        self.nodes: dict[str, tuple[str, dict[str, Port]]] = {}
+        self.skills: dict[type, Any] = {}  # skill class -> SkillInfo (one introspection each)
 
-    def add(self, node_id: str, category: str, ports: dict[str, tuple[str, str, str]]) -> None:
-        """ports: name -> (direction "input"|"output", type, default)."""
+    def add(self, node_id: str, category: str, ports: dict[str, Port]) -> None:
+        """ports: name -> (direction "input"|"output", type, default, description)."""
         known = self.nodes.setdefault(node_id, (category, {}))[1]
         for name, port in ports.items():
             known.setdefault(name, port)
@@ -60,25 +66,28 @@ class _Model:
             category, ports = self.nodes[node_id]
             el = ET.SubElement(model, category, {"ID": node_id})
             for name in sorted(ports):
-                direction, type_name, default = ports[name]
+                direction, type_name, default, description = ports[name]
                 attrs = {"name": name, "type": type_name}
                 if default:
                     attrs["default"] = default
-                ET.SubElement(el, f"{direction}_port", attrs)
+                port = ET.SubElement(el, f"{direction}_port", attrs)
+                if description:  # BT.CPP and Groot2 read a port's description as its text
+                    port.text = description
         return model
 
 
 def _skill_element(node: Skill, model: _Model) -> ET.Element:
-    skill_id = type(node).skill_name or type(node).__name__
+    """The skill as an action whose input ports are its parameters (typed and documented)."""
+    cls = type(node)
+    skill_id = cls.skill_name or cls.__name__
     attrs = {"name": node.name}
-    ports: dict[str, tuple[str, str, str]] = {}
-    params = node.params
-    if dataclasses.is_dataclass(params):
-        for f in dataclasses.fields(params):
-            attrs[f.name] = _port_text(getattr(params, f.name))
-            default = "" if f.default is dataclasses.MISSING else _port_text(f.default)
-            type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
-            ports[f.name] = ("input", str(type_name), default)
+    ports: dict[str, Port] = {}
+    if dataclasses.is_dataclass(node.params):
+        info = model.skills.get(cls) or model.skills.setdefault(cls, skill_info(cls))
+        for p in info.params:
+            attrs[p.name] = _port_text(getattr(node.params, p.name))
+            default = "" if p.required else _port_text(p.default)
+            ports[p.name] = ("input", p.type, default, p.doc)
     model.add(skill_id, "Action", ports)
     return ET.Element(skill_id, attrs)
 
@@ -95,7 +104,12 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
         attrs = {**name, "kind": str(getattr(node, "layer_kind", ""))}
         attrs["memory"] = _port_text(getattr(node, "memory", True))
         model.add(
-            layer_id, "Control", {"kind": ("input", "str", ""), "memory": ("input", "bool", "true")}
+            layer_id,
+            "Control",
+            {
+                "kind": ("input", "str", "", "type | structure | attribute | finalization"),
+                "memory": ("input", "bool", "true", "resume at the running child"),
+            },
         )
         el = ET.Element(layer_id, attrs)
     elif kind == "gate":
@@ -103,7 +117,11 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
         el = ET.Element("Gate", name)
     elif kind == "feedback":
         attempts = str(getattr(node, "max_attempts", 3))
-        model.add("Feedback", "Control", {"max_attempts": ("input", "int", "3")})
+        model.add(
+            "Feedback",
+            "Control",
+            {"max_attempts": ("input", "int", "3", "acts allowed before the node fails")},
+        )
         el = ET.Element("Feedback", {**name, "max_attempts": attempts})
     elif kind in ("sequence", "selector"):
         memory = bool(getattr(node, "memory", True))
@@ -141,9 +159,9 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             "Ask",
             "Action",
             {
-                "question": ("input", "str", ""),
-                "answers": ("input", "str", ""),
-                "key": ("output", "str", ""),
+                "question": ("input", "str", "", "the question put to the VLM"),
+                "answers": ("input", "str", "", "the allowed answers, ';'-separated"),
+                "key": ("output", "str", "", "blackboard key the answer is written to"),
             },
         )
         return ET.Element(
@@ -156,7 +174,11 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             },
         )
     elif hasattr(node, "source") and hasattr(node, "predicate"):
-        model.add("Check", "Condition", {"expr": ("input", "str", "")})
+        model.add(
+            "Check",
+            "Condition",
+            {"expr": ("input", "str", "", "expression over blackboard keys (docs/trees.md)")},
+        )
         return ET.Element("Check", {**name, "expr": str(node.source)})
     else:
         tag = type(node).__name__

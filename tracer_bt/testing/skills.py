@@ -24,6 +24,14 @@ class ScriptedSkill(Skill):
 
     @dataclass
     class Params:
+        """The script.
+
+        Attributes:
+            ticks: ticks from start to the outcome (1: done on the first tick).
+            outcome: how it ends.
+            reason: the failure reason it reports when ``outcome`` is ``failure``.
+        """
+
         ticks: int = 1
         outcome: Literal["success", "failure"] = "success"
         reason: str = "scripted failure"
@@ -59,6 +67,13 @@ class MoveJoints(Skill):
 
     @dataclass
     class Params:
+        """The motion.
+
+        Attributes:
+            arm: which arm moves.
+            q: the six joint targets [rad].
+        """
+
         arm: Literal["left", "right"] = "left"
         q: list[float] = field(default_factory=lambda: [0.6, 0.0, 0.0, 0.0, 0.0, 0.0])
 

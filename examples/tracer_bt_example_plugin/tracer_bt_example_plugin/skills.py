@@ -24,9 +24,17 @@ class WaveArm(Skill):
 
     @dataclass
     class Params:
+        """Which arm, how often, how far (``tracer-bt skills wave_arm`` shows these lines).
+
+        Attributes:
+            arm: the arm that waves.
+            times: out-and-back swings.
+            amplitude: swing of the first joint from where it started [rad].
+        """
+
         arm: Literal["left", "right"] = "left"
         times: int = 2
-        amplitude: float = 0.3  # [rad]
+        amplitude: float = 0.3
 
     handle: Any = None
 
