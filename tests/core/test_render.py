@@ -161,8 +161,8 @@ def test_btcpp_xml_has_the_v4_structure_and_a_nodes_model():
     # each port carries its Params docstring entry as text: what Groot2 shows as its description
     described = {p.get("name"): p.text for p in model.find("Action[@ID='scripted']")}
     assert described["ticks"] == "ticks from start to the outcome (1: done on the first tick)."
-    assert model.find("Action[@ID='Ask']/output_port[@name='key']").text == (
-        "blackboard key the answer is written to"
+    assert model.find("Condition[@ID='Check']/input_port[@name='expr']").text == (
+        "expression over blackboard keys (docs/trees.md)"
     )
 
 
