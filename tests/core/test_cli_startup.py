@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from .snippets import run_python
+
 DATA = Path(__file__).parent / "data"
 HEAVY = ("torch", "mujoco", "pinocchio", "ruckig", "cv2")
 
@@ -54,5 +56,4 @@ def test_listing_plugin_verbs_imports_none_of_their_packages():
         "modules = {m.rpartition('.')[0] for m, _ in PLUGIN_VERBS.values()}\n"
         "print(sorted(m for m in modules if m in sys.modules))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "[]"
+    assert run_python(code) == "[]"
