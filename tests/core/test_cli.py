@@ -213,3 +213,27 @@ def test_bad_input_fails_before_a_run_folder_or_backend_exists(tmp_path, monkeyp
     err = capsys.readouterr().err
     assert "unknown skill 'nope'" in err and "error: the tree failed to load (1 problem(s))" in err
     assert not (tmp_path / "runs").exists()
+
+
+def test_sigterm_outside_the_tick_loop_is_an_interrupt_too(tmp_path):
+    """A replay (or a simulator compiling its scene) ends with 130, not a bare kill (143)."""
+    run_dir = tmp_path / "run"
+    args = ["run", SLOW, "--backend", "fake", "--vlm", "none", "--perception", "none"]
+    assert main([*args, "--quiet", "--run-dir", str(run_dir)]) == 0
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tracer_bt", "replay", str(run_dir)],  # 3 s at the run's pace
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    try:
+        assert proc.stdout.readline().startswith("slow_task")  # the first frame: it is playing
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert "result:" not in out  # it stopped before the end

@@ -10,8 +10,11 @@ mistake (a bad tree file, an unknown provider or skill, a missing journal) ends 
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
+import threading
 from collections.abc import Sequence
+from typing import Any
 
 from tracer_bt.cli.commands import COMMANDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
 from tracer_bt.cli.parser import PLUGIN_VERBS, build_parser
@@ -42,6 +45,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     from tracer_bt.errors import TracerError
 
+    previous = _sigterm_interrupts()
     try:
         module = getattr(args, "_plugin", None)
         if module is not None:
@@ -58,3 +62,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # `tracer-bt show ... | head`
         return EXIT_OK
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _sigterm_interrupts() -> Any:
+    """Make SIGTERM act like Ctrl-C while a verb runs; returns the handler it replaced.
+
+    The runner installs its own handlers while the tree ticks (halt, brake, flush); this covers
+    the rest - a simulator compiling its scene, a replay - which would otherwise be killed by
+    the default handler with no cleanup and exit code 143 instead of 130.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    return signal.signal(signal.SIGTERM, interrupt)
