@@ -279,3 +279,27 @@ def test_treeview_round_trips_through_the_journal_form():
     again = tuple(NodeInfo.from_dict(n.to_dict()) for n in nodes)
     assert again == nodes
     assert render_text(TreeView(again)) == render_text(TreeView(nodes))
+
+
+class ClosedPipe(io.StringIO):
+    """A reader that went away after the first line (`tracer-bt run ... | head -1`)."""
+
+    def write(self, text):
+        if self.getvalue():
+            raise BrokenPipeError(32, "Broken pipe")
+        return super().write(text)
+
+
+def test_a_closed_pipe_silences_the_display_but_not_the_run():
+    pipe = ClosedPipe()
+    live = LiveDisplay(pipe, tty=False)
+    runner = Runner(
+        small_tree(),
+        RunContext(),
+        RunOptions(),
+        display=lambda w, c, t, s: live.update(w.view(), c, t, s),
+    )
+    result = runner.run()
+    live.final(runner.watch.view())
+    assert result.outcome == "success" and live.closed
+    assert pipe.getvalue().count("\n") == 1

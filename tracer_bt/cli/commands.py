@@ -33,7 +33,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     result = run_task(
         args.tree, options, params=dict(args.param), live=not args.quiet, style=args.style
     )
-    print(result.summary())
+    try:
+        print(result.summary())
+    except BrokenPipeError:  # `tracer-bt run ... | head`: the run's own outcome still counts
+        pass
     return result.exit_code
 
 

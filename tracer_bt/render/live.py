@@ -79,6 +79,7 @@ class LiveDisplay:
         self.size = size
         self._last_draw = -float("inf")
         self.draws = 0
+        self.closed = False  # the reader went away (a closed pipe): draw nothing more
 
     def update(self, view: TreeView, changes: TickChanges, tick: int, time_s: float) -> None:
         """Draw what changed in the tick just run."""
@@ -93,8 +94,7 @@ class LiveDisplay:
                 lines = [f"tick {tick}  t={time_s:.2f}s", *tree]
                 frame = "".join(f"{line[: columns - 1]}{_CLEAR_LINE}\n" for line in lines)
                 start = _HOME_CLEAR if self.draws == 0 else _HOME  # start on a clean screen
-                self.stream.write(start + frame + _CLEAR_BELOW)
-                self.stream.flush()
+                self._write(start + frame + _CLEAR_BELOW)
                 self._last_draw = now
                 self.draws += 1
             return
@@ -107,10 +107,10 @@ class LiveDisplay:
                     text += f" -- {view.messages[record['node']]}"
             else:
                 text = f"label {record['old'] or '-'} -> {record['new'] or '-'}"
-            self.stream.write(f"t={time_s:7.2f}s  {record['node']}: {text}\n")
+            self._write(f"t={time_s:7.2f}s  {record['node']}: {text}\n", flush=False)
             self.draws += 1
         if changes.structural:
-            self.stream.flush()
+            self._write("")
 
     def _size(self) -> tuple[int, int]:
         """``(columns, lines)`` of the terminal, asked each frame (the user may resize it)."""
@@ -125,5 +125,20 @@ class LiveDisplay:
     def final(self, view: TreeView) -> None:
         """Draw the final tree: redrawn in place on a TTY, appended to a log otherwise."""
         prefix = _HOME_CLEAR if self.tty else ""
-        self.stream.write(prefix + render_text(view, style=self.style) + "\n")
-        self.stream.flush()
+        self._write(prefix + render_text(view, style=self.style) + "\n")
+
+    def _write(self, text: str, flush: bool = True) -> None:
+        """Write unless the reader has gone (a closed pipe: ``tracer-bt run ... | head``).
+
+        That must not stop the robot mid-fold: the display goes quiet and the run (and its
+        journal) goes on.
+        """
+        if self.closed:
+            return
+        try:
+            if text:
+                self.stream.write(text)
+            if flush:
+                self.stream.flush()
+        except (BrokenPipeError, ValueError):  # ValueError: the stream was closed
+            self.closed = True
