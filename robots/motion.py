@@ -7,6 +7,10 @@ current velocity and acceleration. Rules: a command for arms that are already mo
 their motion (its handle ends with an error; arms of that motion not in the new command brake);
 ``cancel`` and ``stop`` brake with Ruckig to rest; a handle ends when its arms stand still.
 MujocoRobot drives it with simulated time, AbbRobot with the EGM cycle on the wall clock.
+
+Threads: commands plan under ``lock`` (a collision check takes ~20 ms); ``sample`` never takes
+it, reading an immutable snapshot of the motions, so a streaming thread keeps its 4 ms cycle
+while the tick thread plans; ``advance`` skips a cycle rather than wait for the lock.
 """
 
 from __future__ import annotations
@@ -67,21 +71,25 @@ class MotionStreamer:
         self.lock = threading.RLock()
         self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
         self._limits = {a: arm_limits(a) for a in ARMS}
-        self._motions: list[_Motion] = []
+        self._motions: tuple[_Motion, ...] = ()  # replaced whole, never mutated: see sample()
         self._stop_waits: list[tuple[Handle, list[_Motion]]] = []
+        self._unaccounted_dt = 0.0
         self.refusal: str | None = None  # when set, every new command fails with it (a fault)
 
     # ------------------------------------------------------------------ queries
     def sample(self, arm: str, now: float | None = None) -> State:
-        """Setpoint (q, dq, ddq), each (6,), of ``arm`` at time ``now`` [s] (default: the clock)."""
-        with self.lock:
-            now = self.clock() if now is None else now
-            for m in self._motions:
-                if arm in m.arms:
-                    q, dq, ddq = m.segment.at(now - m.start)
-                    i = m.arms.index(arm) * 6
-                    return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
-            return self._hold[arm].copy(), np.zeros(6), np.zeros(6)
+        """Setpoint (q, dq, ddq), each (6,), of ``arm`` at time ``now`` [s] (default: the clock).
+
+        Lock-free: writers set an arm's hold before they drop its motion from the snapshot,
+        so a reader sees either the motion or the hold it ended at, never a gap.
+        """
+        now = self.clock() if now is None else now
+        for m in self._motions:
+            if arm in m.arms:
+                q, dq, ddq = m.segment.at(now - m.start)
+                i = m.arms.index(arm) * 6
+                return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
+        return self._hold[arm].copy(), np.zeros(6), np.zeros(6)
 
     def moving(self, arm: str) -> bool:
         """Whether a motion (or brake) of ``arm`` is in flight."""
@@ -172,10 +180,12 @@ class MotionStreamer:
             self._abort(reason, self.clock())
 
     def _abort(self, reason: str, now: float) -> None:
-        for m in list(self._motions):
+        ended = self._motions
+        for m in ended:
             for a in m.arms:
                 self._hold[a] = self.sample(a, now)[0]
-            self._motions.remove(m)
+        self._motions = ()
+        for m in ended:
             m.handle.finish(reason)
         for handle, _ in self._stop_waits:
             handle.finish(reason)
@@ -196,18 +206,31 @@ class MotionStreamer:
 
     # ------------------------------------------------------------------ time
     def advance(self, dt: float) -> None:
-        """Account ``dt`` [s] of elapsed time up to the clock's now: progress, ended motions."""
-        with self.lock:
+        """Account ``dt`` [s] of elapsed time up to the clock's now: progress, ended motions.
+
+        If a command is being planned, the time is kept for the next call instead of waiting.
+        """
+        if not self.lock.acquire(blocking=False):
+            self._unaccounted_dt += dt
+            return
+        try:
+            dt, self._unaccounted_dt = dt + self._unaccounted_dt, 0.0
             self._advance(self.clock(), dt)
+        finally:
+            self.lock.release()
 
     def _advance(self, now: float, dt: float) -> None:
-        for m in list(self._motions):
+        ended = []
+        for m in self._motions:
             m.handle.elapsed += dt
             if now - m.start >= m.segment.duration - 1e-9:
                 q, _, _ = m.segment.at(m.segment.duration)
                 for k, a in enumerate(m.arms):
                     self._hold[a] = q[6 * k : 6 * k + 6].copy()
-                self._motions.remove(m)
+                ended.append(m)
+        if ended:
+            self._motions = tuple(m for m in self._motions if m not in ended)
+            for m in ended:
                 m.handle.finish()
         for handle, braking in list(self._stop_waits):
             handle.elapsed += dt
@@ -243,17 +266,21 @@ class MotionStreamer:
             raise RobotError(f"motion of {list(arms)} refused: {why}")
 
     def _start(self, arms: tuple[str, ...], seg: Segment, what: str, now: float) -> Handle:
-        for m in [m for m in self._motions if set(m.arms) & set(arms)]:
+        old = [m for m in self._motions if set(m.arms) & set(arms)]
+        added = []
+        for m in old:
             rest = tuple(a for a in m.arms if a not in arms)
-            state = self._states(m, now)
-            self._motions.remove(m)
-            if not m.brake:
-                m.handle.finish("superseded by a new motion command")
-            if rest:
-                self._begin_brake(rest, state, Handle("brake", 0.0), now)
+            if rest:  # the superseded motion's other arms brake from where they are
+                added.append(
+                    self._brake_motion(rest, self._states(m, now), Handle("brake", 0.0), now)
+                )
         motion = _Motion(arms, seg, now, Handle(what, seg.duration))
         motion.handle._on_cancel = lambda _h, m=motion: self._cancel(m)
-        self._motions.append(motion)
+        added.append(motion)
+        self._motions = tuple(m for m in self._motions if m not in old) + tuple(added)
+        for m in old:
+            if not m.brake:
+                m.handle.finish("superseded by a new motion command")
         return motion.handle
 
     def _states(self, m: _Motion, now: float) -> dict[str, State]:
@@ -269,11 +296,13 @@ class MotionStreamer:
                 m.handle.finish()
                 return
             now = self.clock()
-            state = self._states(m, now)
-            self._motions.remove(m)
-            self._begin_brake(m.arms, state, m.handle, now)
+            brake = self._brake_motion(m.arms, self._states(m, now), m.handle, now)
+            self._motions = tuple(x for x in self._motions if x is not m) + (brake,)
 
-    def _begin_brake(self, arms, state: Mapping[str, State], handle: Handle, now: float) -> None:
+    def _brake_motion(
+        self, arms: tuple[str, ...], state: Mapping[str, State], handle: Handle, now: float
+    ) -> _Motion:
+        """A Ruckig brake of ``arms`` from ``state`` to rest, ending ``handle``."""
         seg = plan_brake(
             np.concatenate([state[a][0] for a in arms]),
             np.concatenate([state[a][1] for a in arms]),
@@ -281,4 +310,4 @@ class MotionStreamer:
             self.limits(arms),
         )
         handle.duration = handle.elapsed + seg.duration
-        self._motions.append(_Motion(arms, seg, now, handle, brake=True))
+        return _Motion(arms, seg, now, handle, brake=True)

@@ -58,7 +58,7 @@ class EgmDriver:
         *,
         on_cycle: Callable[[float], None] = lambda t: None,
         on_fault: Callable[[str], None] = lambda reason: None,
-        missing_cycles: int = 10,
+        missing_cycles: int = 15,
         cycle_s: float = 0.004,
         rt_priority: int | None = None,
     ):

@@ -51,7 +51,7 @@ class AbbRobot:
         self,
         ports: Mapping[str, int] = DEFAULT_PORTS,
         *,
-        missing_cycles: int = 10,
+        missing_cycles: int = 15,
         connect_timeout_s: float = 2.0,
         cycle_s: float = 0.004,
         rt_priority: int | None = None,

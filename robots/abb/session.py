@@ -49,7 +49,7 @@ def open_abb(task: Any, options: Any) -> AbbSession:
     ports = {"left": int(extra.get("left_port", 6510)), "right": int(extra.get("right_port", 6511))}
     robot = AbbRobot(
         ports,
-        missing_cycles=int(extra.get("missing_cycles", 10)),
+        missing_cycles=int(extra.get("missing_cycles", 15)),
         connect_timeout_s=float(extra.get("connect_timeout_s", 3.0)),
         rt_priority=int(extra["rt_priority"]) if "rt_priority" in extra else None,
     )

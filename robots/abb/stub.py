@@ -19,6 +19,7 @@ from __future__ import annotations
 import heapq
 import os
 import socket
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -120,6 +121,10 @@ def try_realtime(priority: int | None) -> str:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
     except (AttributeError, OSError) as e:
         return f"SCHED_FIFO {priority} refused ({e}); normal scheduling"
+    # A thread waiting for the GIL gets it within the switch interval (default 5 ms, and the
+    # EGM thread re-acquires it after every socket call): 0.5 ms bounds what planning on the
+    # tick thread can cost the cycle. Process-wide, so only on request.
+    sys.setswitchinterval(5e-4)
     return f"SCHED_FIFO {priority}"
 
 

@@ -31,7 +31,7 @@ def free_ports():
 def cell(request):
     kwargs = dict(getattr(request, "param", {}))
     # 25 cycles (100 ms) keeps a loaded CI machine from faulting healthy links; the dead-link
-    # test asks for the default 10.
+    # test uses the default, 15.
     missing = kwargs.pop("missing_cycles", 25)
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **kwargs)).start()
@@ -92,7 +92,7 @@ def test_tolerates_packet_loss(cell):
     np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
 
 
-@pytest.mark.parametrize("cell", [{"missing_cycles": 10}], indirect=True)
+@pytest.mark.parametrize("cell", [{"missing_cycles": 15}], indirect=True)  # the default
 def test_dead_stub_faults_and_stops_within_100ms(cell):
     robot, stub = cell
     step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
@@ -105,7 +105,7 @@ def test_dead_stub_faults_and_stops_within_100ms(cell):
         assert time.perf_counter() - killed < 0.1, "no fault within 100 ms"
         time.sleep(0.001)
     fault_ms = (robot.driver.fault_at - killed) * 1000
-    assert fault_ms < 100
+    assert 55 < fault_ms < 100  # 15 cycles of 4 ms, then the next pass of the loop
     assert "missing" in robot.faults()[0]
     wait(h, 2.0)
     assert h.error == "cancelled"  # braked, not carried on
