@@ -498,3 +498,22 @@ def test_failed_loads_and_validation_leave_nothing_on_the_blackboard(tmp_path):
         str(write(tmp_path, "ok.yaml", bad.read_text().replace("nope", "t_wave"))), skills=SKILLS
     )
     assert Blackboard.storage["/sleeve"] == "long" and loaded.store.get("sleeve") == "long"
+
+
+def test_a_misspelt_required_field_is_one_error_an_unrelated_key_is_two(tmp_path):
+    typo = write(tmp_path, "typo.yaml", "tree: t\nroot: {sequence: {memroy: true, children: []}}\n")
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(typo), skills=SKILLS)
+    assert [d.message for d in info.value.diagnostics] == [
+        "unknown field 'memroy' of a sequence node"  # not also "needs the field 'memory'"
+    ]
+    assert info.value.diagnostics[0].hint == "did you mean 'memory'?"
+    other = write(
+        tmp_path, "other.yaml", "tree: t\nroot: {sequence: {colour: red, children: []}}\n"
+    )
+    with pytest.raises(TreeLoadError) as info:
+        load_tree(str(other), skills=SKILLS)
+    assert [d.message for d in info.value.diagnostics] == [
+        "unknown field 'colour' of a sequence node",
+        "a sequence node needs the field 'memory'",
+    ]

@@ -28,9 +28,12 @@ def join(path: str, key: object) -> str:
 def describe(value: Any) -> str:
     """A short description of a YAML value for messages: ``str 'abc'``, ``mapping``, ..."""
     if isinstance(value, dict):
-        return "a mapping"
+        keys = [str(k) for k in value]
+        return f"a mapping with keys {keys}" if keys else "an empty mapping"
     if isinstance(value, list):
-        return "a list"
+        text = repr([str(v) if isinstance(v, str) else v for v in value])
+        text = text if len(text) <= 40 else text[:36] + " ...]"
+        return f"a list of {len(value)} item{'s' if len(value) != 1 else ''} {text}"
     if value is None:
         return "null"
     return f"{type(value).__name__} {value!r}"
@@ -87,15 +90,20 @@ def read_fields(
         every field of ``table``: its value, its default, or :data:`MISSING` after an error.
     """
     result: dict[str, Any] = {}
+    suggested: set[str] = set()  # names offered as "did you mean": not reported missing too
     for key in value:
         if key not in table:
-            hint = did_you_mean(str(key), table) or f"valid fields: {', '.join(table)}"
+            close = did_you_mean(str(key), table)
+            suggested |= {name for name in table if f"'{name}'" in close}
+            hint = close or f"valid fields: {', '.join(table)}"
             out.error(
                 value.key_marks[key], join(path, key), f"unknown field {key!r} of {what}", hint
             )
     for name, spec in table.items():
         if name not in value:
-            if spec.required:
+            if spec.required and name in suggested:
+                result[name] = MISSING  # the misspelt key above already says it
+            elif spec.required:
                 out.error(value.mark, path, f"{what} needs the field {name!r}", spec.doc)
                 result[name] = MISSING
             else:
