@@ -92,11 +92,14 @@ def arm_capsules(arm: str, model_xml: Path = CELL_XML) -> tuple[Capsule, ...]:
 
 
 def segment_distances(a0, a1, b0, b1) -> np.ndarray:
-    """Closest distances (N, M) between segments a (N, 3)-(N, 3) and b (M, 3)-(M, 3) [m]."""
+    """Closest distances (..., N, M) between segments a (..., N, 3) and b (..., M, 3) [m].
+
+    Leading dimensions (e.g. time samples) broadcast, so a whole motion is one call.
+    """
     a0, a1, b0, b1 = (np.asarray(x, dtype=float) for x in (a0, a1, b0, b1))
-    d1 = (a1 - a0)[:, None, :]
-    d2 = (b1 - b0)[None, :, :]
-    r = a0[:, None, :] - b0[None, :, :]
+    d1 = (a1 - a0)[..., :, None, :]
+    d2 = (b1 - b0)[..., None, :, :]
+    r = a0[..., :, None, :] - b0[..., None, :, :]
     a = np.sum(d1 * d1, -1)
     e = np.sum(d2 * d2, -1)
     f = np.sum(d2 * r, -1)
@@ -119,8 +122,8 @@ def segment_distances(a0, a1, b0, b1) -> np.ndarray:
     s = np.where(point_a, 0.0, s)
     t = np.where(point_a, np.clip(f / safe_e, 0, 1), t)
     t = np.where(point_a & point_b, 0.0, t)
-    p = a0[:, None, :] + d1 * s[..., None]
-    q = b0[None, :, :] + d2 * t[..., None]
+    p = a0[..., :, None, :] + d1 * s[..., None]
+    q = b0[..., None, :, :] + d2 * t[..., None]
     return np.linalg.norm(p - q, axis=-1)
 
 
@@ -152,47 +155,52 @@ class CollisionChecker:
         self._radii = {a: np.array([c.radius for c in self._caps[a]]) for a in ARMS}
 
     def capsules_in_world(self, arm: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Segment end points (n, 3) and (n, 3) in world for joints ``q`` (6,)."""
+        """Segment end points (..., n, 3) twice in world for joints ``q`` (..., 6)."""
         import pinocchio as pin
 
         k = self._kin[arm]
-        pin.framesForwardKinematics(k.model, k.data, np.asarray(q, dtype=float))
-        frames = np.array([k.data.oMf[f].homogeneous for f in self._frames[arm]])  # (u, 4, 4)
-        world = np.einsum("nij,nkj->nki", frames[self._which[arm]], self._ends[arm])
-        return world[:, 0, :3], world[:, 1, :3]
+        qs = np.atleast_2d(np.asarray(q, dtype=float))
+        frames = np.empty((len(qs), len(self._frames[arm]), 4, 4))
+        for i, qi in enumerate(qs):
+            pin.framesForwardKinematics(k.model, k.data, qi)
+            frames[i] = [k.data.oMf[f].homogeneous for f in self._frames[arm]]
+        world = np.einsum("tnij,nkj->tnki", frames[:, self._which[arm]], self._ends[arm])
+        p0, p1 = world[..., 0, :3], world[..., 1, :3]
+        return (p0[0], p1[0]) if np.ndim(q) == 1 else (p0, p1)
 
     def problem(self, q: Mapping[str, np.ndarray]) -> str:
         """Why a configuration of the named arms collides ("" when clear)."""
-        ends = {a: self.capsules_in_world(a, q[a]) for a in q}
+        return self.problems({a: np.atleast_2d(v) for a, v in q.items()})[0]
+
+    def problems(self, qs: Mapping[str, np.ndarray]) -> list[str]:
+        """Per sample of joint trajectories {arm: (T, 6)}, why it collides ("" when clear)."""
+        ends = {a: self.capsules_in_world(a, v) for a, v in qs.items()}
+        count = len(next(iter(qs.values())))
+        why = [""] * count
         for a, (p0, p1) in ends.items():
-            low = np.minimum(p0[:, 2], p1[:, 2]) - self._radii[a]
-            lowest = np.where(p0[:, 2] < p1[:, 2], 0, 1)
-            xy = np.where(lowest[:, None] == 0, p0[:, :2], p1[:, :2])
-            over = (xy[:, 0] >= _TABLE_X[0]) & (xy[:, 0] <= _TABLE_X[1])
-            over &= (xy[:, 1] >= _TABLE_Y[0]) & (xy[:, 1] <= _TABLE_Y[1])
+            low = np.minimum(p0[..., 2], p1[..., 2]) - self._radii[a]  # (T, n)
+            xy = np.where((p0[..., 2] <= p1[..., 2])[..., None], p0[..., :2], p1[..., :2])
+            over = (xy[..., 0] >= _TABLE_X[0]) & (xy[..., 0] <= _TABLE_X[1])
+            over &= (xy[..., 1] >= _TABLE_Y[0]) & (xy[..., 1] <= _TABLE_Y[1])
             hit = over & (low < self.table_clearance_m - 1e-9)
-            if hit.any():
-                i = int(np.argmax(hit))
-                return f"{self._caps[a][i].name} would go below the table top (z = {low[i]:.3f} m)"
+            for k in np.nonzero(hit.any(axis=1))[0]:
+                i = int(np.argmax(hit[k]))
+                why[k] = why[k] or (
+                    f"{self._caps[a][i].name} would go below the table top (z = {low[k, i]:.3f} m)"
+                )
         if len(ends) == 2:
             (pl0, pl1), (pr0, pr1) = ends["left"], ends["right"]
-            # Bounding spheres first: arms apart (the common case) skip the exact test.
-            cl, cr = (pl0 + pl1) / 2, (pr0 + pr1) / 2
-            bl = np.linalg.norm(pl1 - pl0, axis=1) / 2 + self._radii["left"]
-            br = np.linalg.norm(pr1 - pr0, axis=1) / 2 + self._radii["right"]
-            far = np.linalg.norm(cl[:, None] - cr[None], axis=-1) - bl[:, None] - br[None]
-            if far.min() >= self.clearance_m:
-                return ""
             gap = segment_distances(pl0, pl1, pr0, pr1) - self._radii["left"][:, None]
-            gap -= self._radii["right"][None, :]
-            if gap.min() < self.clearance_m:
-                i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
-                return (
+            gap -= self._radii["right"][None, :]  # (T, n, m)
+            closest = gap.reshape(count, -1).min(axis=1)
+            for k in np.nonzero(closest < self.clearance_m)[0]:
+                i, j = np.unravel_index(int(np.argmin(gap[k])), gap[k].shape)
+                why[k] = why[k] or (
                     f"{self._caps['left'][i].name} and {self._caps['right'][j].name} would come "
-                    f"within {max(gap[i, j], 0.0) * 1000:.0f} mm (clearance "
+                    f"within {max(gap[k, i, j], 0.0) * 1000:.0f} mm (clearance "
                     f"{self.clearance_m * 1000:.0f} mm)"
                 )
-        return ""
+        return why
 
     def motion_problem(
         self, sample: Callable[[float], Mapping[str, np.ndarray]], duration: float, dt: float = 0.02
@@ -201,12 +209,12 @@ class CollisionChecker:
 
         A motion that starts in collision may leave it: samples count only once clear.
         """
+        times = np.append(np.arange(0.0, duration, dt), duration)
+        rows = [sample(float(t)) for t in times]
+        why = self.problems({a: np.array([r[a] for r in rows]) for a in rows[0]})
         clear = False
-        for t in np.append(np.arange(0.0, duration, dt), duration):
-            why = self.problem(sample(float(t)))
-            if why and clear:
-                return f"{why} at t = {t:.2f} s of the motion"
-            clear = clear or not why
-        if not clear:
-            return f"{why} for the whole motion"
-        return ""
+        for t, w in zip(times, why):
+            if w and clear:
+                return f"{w} at t = {t:.2f} s of the motion"
+            clear = clear or not w
+        return "" if clear else f"{why[0]} for the whole motion"

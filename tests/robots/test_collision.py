@@ -89,3 +89,13 @@ def test_robot_refuses_a_motion_into_the_other_arm():
     assert (
         "below the table" in robot.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)}).error
     )
+
+
+def test_batch_and_single_checks_agree(checker):
+    rng = np.random.default_rng(4)
+    lo, hi = arm_kinematics("left").limits.lower, arm_kinematics("left").limits.upper
+    ql = rng.uniform(lo * 0.5, hi * 0.5, (40, 6))
+    qr = rng.uniform(lo * 0.5, hi * 0.5, (40, 6))
+    batch = checker.problems({"left": ql, "right": qr})
+    single = [checker.problem({"left": a, "right": b}) for a, b in zip(ql, qr)]
+    assert batch == single and any(batch) and not all(batch)
