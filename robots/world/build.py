@@ -32,11 +32,12 @@ FLEX_NAME = "cloth"
 GRASP_SLOTS = 3
 ARMS = ("left", "right")
 RADIUS = 0.003  # [m] flex vertex radius: the cloth's half thickness for contacts
-# Collision bit of the cloth and of what it touches (its floor plane, box, rod). The cell's own
-# geoms use bit 1, so the cloth does not collide with the table box (a plane at z = 0 stands in
-# for it: a flex on a plane makes one contact per vertex, on a box about three per triangle,
-# which made grasped cloth 1.6x slower) nor with the fingers (grasps are equalities).
-CLOTH_BIT = 2
+# Collision bit of the cloth and of what it touches (its floor plane, box, rod). The cell uses
+# bits 1 (table, floor) and 2 (fingers, palms), so the cloth collides with neither the table box
+# (a plane at z = 0 stands in for it: a flex on a plane makes one contact per vertex, on a box
+# about three per triangle, which made grasped cloth 1.6x slower) nor the fingers (a grasp is an
+# equality; fingers pressing the cloth into the table dragged and crumpled it).
+CLOTH_BIT = 4
 
 
 @dataclass
