@@ -30,9 +30,9 @@ def free_ports():
 @pytest.fixture
 def cell(request):
     kwargs = dict(getattr(request, "param", {}))
-    # 25 cycles (100 ms) keeps a loaded CI machine from faulting healthy links; the dead-link
-    # test uses the default, 15.
-    missing = kwargs.pop("missing_cycles", 25)
+    # 50 cycles (200 ms) keeps a loaded CI machine (gaps of 100 ms were seen at load 5 on 2
+    # cores) from faulting healthy links; the dead-link test uses the default, 15.
+    missing = kwargs.pop("missing_cycles", 50)
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **kwargs)).start()
     robot = AbbRobot(ports, missing_cycles=missing)
@@ -98,7 +98,7 @@ def test_dead_stub_faults_and_stops_within_100ms(cell):
     step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
     h = robot.move_joints({"left": HOME["left"] + step, "right": HOME["right"] - step})
     assert h.error is None
-    time.sleep(0.3)
+    time.sleep(0.15)
     stub.kill()
     killed = time.perf_counter()
     while not robot.faults():
@@ -228,6 +228,7 @@ def test_stub_cli_runs_and_reports(capsys):
     assert cli.main(parser.parse_args(["--loss", "1.5", "--duration", "0.1"])) == 2
 
 
+@pytest.mark.parametrize("cell", [{"missing_cycles": 15}], indirect=True)
 def test_fault_reset_after_the_link_returns(cell):
     robot, stub = cell
     stub.kill()
