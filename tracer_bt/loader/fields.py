@@ -118,6 +118,11 @@ def read_fields(
                     hint = hint or yaml_bool_hint(entry, item.marks[i])
             if not hint and spec.type == "choice" and isinstance(item, str):
                 hint = did_you_mean(item, spec.choices)
+            if isinstance(item, bool | int | float) and spec.type == "expr" and mark and mark.raw:
+                kind = "a boolean" if isinstance(item, bool) else "a number"
+                hint = f"YAML reads {mark.raw} as {kind}: quote it, '{mark.raw}'"
+            if not hint and spec.type == "nodes" and isinstance(item, dict):
+                hint = "children are a list: start each child's line with '- '"
             out.error(mark, join(path, name), f"{problem}, got {describe(item)}", hint)
             result[name] = MISSING
         else:

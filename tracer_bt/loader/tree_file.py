@@ -10,7 +10,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from tracer_bt.blackboard import KeySpec
+from tracer_bt.blackboard import KEY_TYPES, KeySpec
 from tracer_bt.errors import did_you_mean
 from tracer_bt.expr import MULTI_STEP, SINGLE_STEP
 from tracer_bt.loader.diagnostics import Collector
@@ -55,8 +55,12 @@ def _declarations(
         if not isinstance(name, str) or not _IDENTIFIER.match(name):
             out.error(mark, path, f"{name!r} is not a valid name", "use letters, digits and '_'")
             continue
+        # a declaration with errors still declares its name (type any), so that the uses of
+        # the name do not add "unknown name" errors on top of the one that matters
+        found[name] = (KeySpec(name, "any"), True, mark)
         if not isinstance(decl, YMap):
-            hint = "e.g. {type: str, default: null}"
+            kind = decl if isinstance(decl, str) and decl in KEY_TYPES else "str"
+            hint = f"write {{type: {kind}, default: null}}"
             out.error(
                 section.marks[name],
                 path,
