@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from tracer_bt.journal import JournalError, read_journal
+from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import NodeInfo, TreeView
 from tracer_bt.render.text import render_text
 
@@ -134,22 +135,27 @@ def play(
         The number of frames drawn.
     """
     if at is not None:
-        stream.write(
-            f"{replay.tree} at tick {at}\n{render_text(replay.view_at(at), style=style)}\n"
-        )
+        view = replay.view_at(at)
+        head = f"{replay.tree} at tick {min(at, replay.last_tick)}"
+        if at > replay.last_tick:
+            head += f" (the last: the run has ticks 0..{replay.last_tick})"
+        stream.write(f"{head}\n{render_text(view, style=style)}\n")
         return 1
     if tty is None:
         isatty = getattr(stream, "isatty", None)
         tty = bool(isatty()) if callable(isatty) else False
+    screen = LiveDisplay(stream, style=style, tty=True) if tty else None
     drawn, last_t = 0, None
     for frame in replay.frames():
         if speed > 0 and last_t is not None:
             time.sleep(max(0.0, (frame.time_s - last_t) / speed))
         last_t = frame.time_s
         head = f"{replay.tree}  tick {frame.tick}  t={frame.time_s:.2f}s"
-        text = render_text(frame.view, style=style)
-        stream.write(("\x1b[H\x1b[2J" if tty else "") + head + "\n" + text + "\n")
-        stream.flush()
+        if screen is not None:  # in place, cut to the terminal like the live view
+            screen.frame(frame.view, head)
+        else:
+            stream.write(head + "\n" + render_text(frame.view, style=style) + "\n")
+            stream.flush()
         drawn += 1
     if replay.summary is not None:
         s = replay.summary

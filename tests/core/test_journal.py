@@ -199,3 +199,16 @@ def test_replay_rebuilds_the_tree_from_the_journal_alone(scripted_run):
     assert out.getvalue().rstrip().endswith(f"result: success (ok), {result.ticks} ticks")
     with pytest.raises(JournalError, match="tick must be >= 0"):
         replay.view_at(-1)
+    out = io.StringIO()
+    play(replay, out, at=10**6)
+    last = replay.last_tick
+    assert out.getvalue().startswith(
+        f"scripted_task at tick {last} (the last: the run has ticks 0..{last})\n"
+    )
+    screen = io.StringIO()  # on a terminal: redrawn in place, each line cleared, never scrolled
+    assert play(replay, screen, speed=0, tty=True) == frames
+    drawn = screen.getvalue()
+    assert (
+        drawn.startswith("\x1b[H\x1b[2Jscripted_task  tick 0") and drawn.count("\x1b[H") == frames
+    )
+    assert all(len(line) < 80 for line in drawn.split("\x1b[K\n"))

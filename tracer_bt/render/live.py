@@ -87,16 +87,8 @@ class LiveDisplay:
             now = time.monotonic()
             due = changes.messages_changed and now - self._last_draw >= self.min_interval_s
             if changes.structural or due or self.draws == 0:
-                columns, rows = self._size()
-                tree = render_text(view, style=self.style).splitlines()
-                # the header stays; one row is left free so that the last newline cannot scroll
-                tree = fit_to_height(tree, rows - 2, running_marker(self.style))
-                lines = [f"tick {tick}  t={time_s:.2f}s", *tree]
-                frame = "".join(f"{line[: columns - 1]}{_CLEAR_LINE}\n" for line in lines)
-                start = _HOME_CLEAR if self.draws == 0 else _HOME  # start on a clean screen
-                self._write(start + frame + _CLEAR_BELOW)
+                self.frame(view, f"tick {tick}  t={time_s:.2f}s")
                 self._last_draw = now
-                self.draws += 1
             return
         for record in changes.status + changes.labels:
             if record["type"] == "status":
@@ -111,6 +103,17 @@ class LiveDisplay:
             self.draws += 1
         if changes.structural:
             self._write("")
+
+    def frame(self, view: TreeView, head: str) -> None:
+        """Redraw the screen in place: ``head``, then the tree cut to the terminal's size."""
+        columns, rows = self._size()
+        tree = render_text(view, style=self.style).splitlines()
+        # the header stays; one row is left free so that the last newline cannot scroll
+        tree = fit_to_height(tree, rows - 2, running_marker(self.style))
+        text = "".join(f"{line[: columns - 1]}{_CLEAR_LINE}\n" for line in [head, *tree])
+        start = _HOME_CLEAR if self.draws == 0 else _HOME  # start on a clean screen
+        self._write(start + text + _CLEAR_BELOW)
+        self.draws += 1
 
     def _size(self) -> tuple[int, int]:
         """``(columns, lines)`` of the terminal, asked each frame (the user may resize it)."""
