@@ -238,6 +238,14 @@ class MotionStreamer:
                 handle.finish()
                 self._stop_waits.remove((handle, braking))
 
+    def refusal_for(self, arm: str) -> str:
+        """Why a command for ``arm`` (a gripper's, say) must be refused now ("" when none)."""
+        try:
+            self._check({arm: None})
+        except RobotError as e:
+            return str(e)
+        return ""
+
     # ------------------------------------------------------------------ internals
     def _check(self, targets: Mapping[str, object]) -> tuple[str, ...]:
         if not targets:

@@ -21,7 +21,7 @@ from robots.abb.stub import DEFAULT_PORTS
 from robots.collision import CollisionChecker
 from robots.handles import Handle, failed
 from robots.kinematics import arm_kinematics
-from robots.models import ARMS, GRIPPER_MAX_OPENING, check_arm
+from robots.models import ARMS, GRIPPER_MAX_OPENING
 from robots.motion import MotionStreamer
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
@@ -142,12 +142,9 @@ class AbbRobot:
         return self.motion.move_poses(targets, linear=linear)
 
     def set_gripper(self, arm: str, close: bool) -> Handle:
-        try:
-            check_arm(arm)
-        except RobotError as e:
-            return failed("set_gripper", str(e))
-        if self._faults:
-            return failed("set_gripper", f"robot is in fault: {self._faults[-1]}")
+        why = self.motion.refusal_for(arm)
+        if why:
+            return failed("set_gripper", why)
         with self._lock:
             old = self._grippers.pop(arm, None)
             if old is not None:

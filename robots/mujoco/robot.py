@@ -30,14 +30,12 @@ from robots.models import (
     ARMS,
     GRIPPER_MAX_OPENING,
     arm_joint_names,
-    check_arm,
     finger_joint_names,
     gripper_actuator,
     tcp_site,
 )
 from robots.motion import MotionStreamer
 from robots.mujoco.camera import MujocoCamera, camera_in_world
-from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 
@@ -185,10 +183,9 @@ class MujocoRobot:
 
     def set_gripper(self, arm: str, close: bool) -> Handle:
         """Close (opening 0) or open (0.08 m) a gripper; done once the fingers stop."""
-        try:
-            check_arm(arm)
-        except RobotError as e:
-            return failed("set_gripper", str(e))
+        why = self.motion.refusal_for(arm)
+        if why:
+            return failed("set_gripper", why)
         old = self._grippers.pop(arm, None)
         if old is not None:
             old.handle.finish("superseded by a new gripper command")
