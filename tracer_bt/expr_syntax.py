@@ -17,6 +17,7 @@ Python habit is the likely cause, a hint (``True`` -> ``true``, ``=`` -> ``==``)
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from tracer_bt.errors import TracerError
@@ -127,17 +128,17 @@ class _Parser:
         return node
 
     def or_(self) -> tuple:
-        node = self.and_()
-        while self.peek("or", "name"):
-            self.take()
-            node = ("or", node, self.and_())
-        return node
+        return self._chain("or", self.and_)
 
     def and_(self) -> tuple:
-        node = self.not_()
-        while self.peek("and", "name"):
+        return self._chain("and", self.not_)
+
+    def _chain(self, word: str, operand: Callable[[], tuple]) -> tuple:
+        """``operand (word operand)*``, left-associative: ``(word, left, right)`` nodes."""
+        node = operand()
+        while self.peek(word, "name"):
             self.take()
-            node = ("and", node, self.not_())
+            node = (word, node, operand())
         return node
 
     def not_(self) -> tuple:
