@@ -17,7 +17,7 @@ from tracer_bt.blackboard import TypedBlackboard
 from tracer_bt.errors import did_you_mean
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.expressions import compile_check
-from tracer_bt.loader.fields import MISSING, describe, read_fields
+from tracer_bt.loader.fields import MISSING, describe, quote_hint, read_fields
 from tracer_bt.loader.resolve import resolve_subtree
 from tracer_bt.loader.schema import NODE_KINDS
 from tracer_bt.loader.scope import Scope
@@ -69,15 +69,8 @@ class NodeBuilder:
             hint = "kinds: " + ", ".join(NODE_KINDS)
             if kinds and len(value) > 1:
                 hint = f"indent the other keys under '{kinds[0]}:' (they are its fields)"
-            got = (
-                f"a mapping with keys {list(value)}" if isinstance(value, YMap) else describe(value)
-            )
-            self.out.error(
-                mark,
-                path,
-                f"expected a node (a mapping with one key, the node kind), got {got}",
-                hint,
-            )
+            message = "expected a node (a mapping with one key, the node kind)"
+            self.out.error(mark, path, f"{message}, got {describe(value)}", hint)
             return None
         kind = next(iter(value))
         where = f"{path}.{kind}" if path else str(kind)
@@ -158,6 +151,7 @@ class NodeBuilder:
             body.marks[field],
             f"{path}.{field}",
             f"expected an expression string or a node, got {describe(value)}",
+            quote_hint(value, body.marks[field]),
         )
         return None
 

@@ -14,7 +14,7 @@ from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.schema import Field
 from tracer_bt.loader.yamlpos import Mark, YList, YMap
 
-__all__ = ["MISSING", "read_fields", "type_problem"]
+__all__ = ["MISSING", "describe", "quote_hint", "read_fields", "type_problem"]
 
 MISSING: Any = object()  # a field that was absent or invalid (already reported)
 _YAML_BOOLS = {"yes", "no", "on", "off", "y", "n"}
@@ -43,6 +43,14 @@ def yaml_bool_hint(value: Any, mark: Mark | None) -> str:
     """The hint for an unquoted yes/no/on/off that YAML turned into a boolean."""
     if isinstance(value, bool) and mark is not None and (mark.raw or "").lower() in _YAML_BOOLS:
         return f"YAML reads unquoted {mark.raw} as a boolean: quote it, '{mark.raw}'"
+    return ""
+
+
+def quote_hint(value: Any, mark: Mark | None) -> str:
+    """The hint for an expression YAML read as a boolean or a number (``expr: true``)."""
+    if isinstance(value, bool | int | float) and mark is not None and mark.raw:
+        kind = "a boolean" if isinstance(value, bool) else "a number"
+        return f"YAML reads {mark.raw} as {kind}: quote it, '{mark.raw}'"
     return ""
 
 
@@ -118,9 +126,8 @@ def read_fields(
                     hint = hint or yaml_bool_hint(entry, item.marks[i])
             if not hint and spec.type == "choice" and isinstance(item, str):
                 hint = did_you_mean(item, spec.choices)
-            if isinstance(item, bool | int | float) and spec.type == "expr" and mark and mark.raw:
-                kind = "a boolean" if isinstance(item, bool) else "a number"
-                hint = f"YAML reads {mark.raw} as {kind}: quote it, '{mark.raw}'"
+            if spec.type == "expr":
+                hint = quote_hint(item, mark)
             if not hint and spec.type == "nodes" and isinstance(item, dict):
                 hint = "children are a list: start each child's line with '- '"
             out.error(mark, join(path, name), f"{problem}, got {describe(item)}", hint)
