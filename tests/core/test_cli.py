@@ -88,6 +88,12 @@ def test_validate_names_missing_files_without_a_fake_position(tmp_path, monkeypa
     assert lines[2].endswith("(did you mean 'fold_hoodie'?)")
     assert lines[3] == "3 error(s) in 3 of 3 file(s)"
     assert ":0:0" not in "\n".join(lines)
+    assert main(["validate", "fold_towl"]) == 1  # a name, with the file right here
+    assert capsys.readouterr().out.splitlines()[0] == (
+        "fold_towl: unknown tree 'fold_towl': installed trees are found by name, files by path"
+        " (did you mean 'fold_towl.yaml'?)"
+    )
+    assert ":0:0" not in "\n".join(lines)
 
 
 def test_show_writes_formats_to_files(tmp_path, capsys):

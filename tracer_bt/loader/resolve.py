@@ -59,6 +59,14 @@ def find_tree(name_or_path: str) -> pathlib.Path:
         if not hint and not folder.is_dir():
             hint = f"there is no folder {str(folder)!r} (relative to {pathlib.Path.cwd()})"
         raise TreeLoadError([Diagnostic(name_or_path, 0, 0, "", message, hint)])
+    local = next(
+        (name_or_path + s for s in _SUFFIXES if pathlib.Path(name_or_path + s).is_file()), None
+    )
+    if local is not None:  # `tracer-bt run my_task` next to my_task.yaml: names are installed trees
+        message = f"unknown tree {name_or_path!r}: installed trees are found by name, files by path"
+        raise TreeLoadError(
+            [Diagnostic(name_or_path, 0, 0, "", message, f"did you mean '{local}'?")]
+        )
     message = _unknown(name_or_path, list(trees), "tree")
     raise TreeLoadError([Diagnostic(name_or_path, 0, 0, "", message)])
 
