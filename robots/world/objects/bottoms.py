@@ -33,8 +33,8 @@ def _bottoms(
         "waist": box(-w2, w2, length - 0.04, length + 0.01),
         "left_waist": disc(w2 - 0.03, length - 0.02, 0.045),
         "right_waist": disc(-w2 + 0.03, length - 0.02, 0.045),
-        "left_leg_end": box(gap / 2, outer + 0.01, -0.01, 0.035),
-        "right_leg_end": box(-outer - 0.01, -gap / 2, -0.01, 0.035),
+        "left_leg_end": box(gap / 2, outer + 0.01, -0.01, 0.055),
+        "right_leg_end": box(-outer - 0.01, -gap / 2, -0.01, 0.055),
         "crotch": disc(0.0, length - crotch + 0.02, 0.04),
         "waist_band": box(-w2, w2, length - 0.07, length + 0.01),
     }
