@@ -243,6 +243,24 @@ def test_live_display_redraws_only_on_change_on_a_tty_and_logs_lines_otherwise()
     log.update(view, status_change, 5, 0.1)
     log.update(view, TickChanges(messages_changed=True), 6, 0.12)
     assert lines.getvalue() == "t=   0.10s  TA-CoT: RUNNING -> SUCCESS\n"
+    # a CI log gets the decisions, not a dormant line for every node of a 100-node tree
+    gate = "TA-CoT/Structure/hood?"
+    log.update(
+        TreeView(view.nodes, view.status, view.labels, {gate: "reject"}),
+        TickChanges(
+            status=[{"node": gate, "type": "status", "old": "INVALID", "new": "FAILURE",
+                     "label": "reject"}],
+            labels=[{"node": gate, "type": "label", "old": "dormant", "new": "reject"},
+                    {"node": "TA-CoT/Attribute", "type": "label", "old": "", "new": "dormant"},
+                    {"node": "TA-CoT/Attribute", "type": "label", "old": "", "new": "halted"}],
+        ),
+        7,
+        0.14,
+    )  # fmt: skip
+    assert lines.getvalue().splitlines()[1:] == [
+        "t=   0.14s  TA-CoT/Structure/hood?: INVALID -> FAILURE [reject]",  # not "-- reject" too
+        "t=   0.14s  TA-CoT/Attribute: label - -> halted",
+    ]
 
 
 def test_a_tree_taller_than_the_terminal_is_cut_around_the_running_leaf():

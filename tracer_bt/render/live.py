@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, TextIO
 
 from tracer_bt.render.model import TreeView
 from tracer_bt.render.text import render_text, running_marker
+from tracer_bt.tacot.states import DORMANT
 
 if TYPE_CHECKING:  # watch imports render.model; a runtime import here would be circular
     from tracer_bt.watch import TickChanges
@@ -95,8 +96,11 @@ class LiveDisplay:
                 text = f"{record['old']} -> {record['new']}"
                 if record.get("label"):
                     text += f" [{record['label']}]"
-                if record["new"] == "FAILURE" and view.messages.get(record["node"]):
-                    text += f" -- {view.messages[record['node']]}"
+                message = view.messages.get(record["node"], "")
+                if record["new"] == "FAILURE" and message and message != record.get("label"):
+                    text += f" -- {message}"
+            elif DORMANT in (record["old"], record["new"]):
+                continue  # implied by the status lines; the journal keeps them (fold_hoodie: 100+)
             else:
                 text = f"label {record['old'] or '-'} -> {record['new'] or '-'}"
             self._write(f"t={time_s:7.2f}s  {record['node']}: {text}\n", flush=False)
