@@ -96,6 +96,21 @@ def test_validate_names_missing_files_without_a_fake_position(tmp_path, monkeypa
     assert ":0:0" not in "\n".join(lines)
 
 
+def test_show_takes_the_format_from_the_output_suffix(tmp_path, capsys):
+    for suffix, start in (
+        (".xml", "<?xml"),
+        (".dot", "digraph"),
+        (".gv", "digraph"),
+        (".txt", "[ ]"),
+    ):
+        out = tmp_path / f"tree{suffix}"
+        assert main(["show", SCRIPTED, "-o", str(out)]) == 0
+        assert out.read_text().startswith(start), suffix
+    explicit = tmp_path / "tree.svg"  # --format wins over the suffix
+    assert main(["show", SCRIPTED, "--format", "unicode", "-o", str(explicit)]) == 0
+    assert explicit.read_text().startswith("○ TA-CoT")
+
+
 def test_show_writes_formats_to_files(tmp_path, capsys):
     out = tmp_path / "tree.xml"
     assert main(["show", SCRIPTED, "--format", "xml", "-o", str(out)]) == 0

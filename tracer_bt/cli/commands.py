@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -50,7 +51,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     from tracer_bt.render import render
 
     loaded = _load(args)
-    text = render(loaded.root, args.format, name=loaded.name)
+    text = render(loaded.root, _show_format(args.format, args.output), name=loaded.name)
     if args.output:
         with open(args.output, "w", encoding="utf-8") as f:
             f.write(text if text.endswith("\n") else text + "\n")
@@ -58,6 +59,17 @@ def _cmd_show(args: argparse.Namespace) -> int:
     else:
         print(text)
     return EXIT_OK
+
+
+_SUFFIX_FORMATS = {".svg": "svg", ".dot": "dot", ".gv": "dot", ".xml": "xml"}
+
+
+def _show_format(given: str | None, output: str | None) -> str:
+    """``--format`` when given, else what ``-o``'s suffix says (``hoodie.svg``), else ascii."""
+    if given is not None:
+        return given
+    suffix = os.path.splitext(output or "")[1].lower()
+    return _SUFFIX_FORMATS.get(suffix, "ascii")
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:

@@ -34,7 +34,7 @@ exit codes: 0 success, 1 failure (tree failed or the success measure failed, tim
 _SHOW_EPILOG = """examples:
   tracer-bt show fold_hoodie                      ASCII tree with TA-CoT layer kinds
   tracer-bt show fold_hoodie --format unicode
-  tracer-bt show fold_hoodie --format svg -o hoodie.svg     (needs Graphviz's dot)
+  tracer-bt show fold_hoodie -o hoodie.svg        SVG (the suffix picks it; needs Graphviz's dot)
   tracer-bt show fold_hoodie --format xml -o hoodie.xml     (open in Groot2)"""
 
 _VALIDATE_EPILOG = """examples:
@@ -130,9 +130,9 @@ def _add_show(sub: Any) -> None:
     p.add_argument("tree", help="installed tree name or YAML path")
     p.add_argument(
         "--format",
-        default="ascii",
         choices=("ascii", "unicode", "dot", "svg", "xml"),
-        help="ascii (default), unicode, dot (Graphviz source), svg (needs Graphviz's dot), "
+        help="ascii (default; or what -o's suffix says: .svg, .dot, .gv, .xml), unicode, "
+        "dot (Graphviz source), svg (needs Graphviz's dot), "
         "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back)",
     )
     p.add_argument("-o", "--output", help="write to this file instead of stdout")
