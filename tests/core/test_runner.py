@@ -223,21 +223,22 @@ class Blocking(py_trees.behaviour.Behaviour):
     """The mistake the runner must catch: waiting inside the tick."""
 
     def update(self):
-        time.sleep(0.03)
+        time.sleep(0.15)
         return Status.SUCCESS
 
 
 def test_a_leaf_that_blocks_the_tick_is_named_in_the_journal(tmp_path):
     journal = Journal(tmp_path / "journal.jsonl")
     root = seq("root", scripted("quick", ticks=3), Blocking("blocks"), scripted("after"))
-    result = Runner(root, RunContext(journal=journal), RunOptions(rate_hz=50)).run()
+    # a 100 ms period: a loaded CI machine does not stretch a plain tick that far
+    result = Runner(root, RunContext(journal=journal), RunOptions(rate_hz=10)).run()
     journal.close()
-    assert result.outcome == "success" and result.slow_ticks == 1  # 30 ms > the 20 ms period
+    assert result.outcome == "success" and result.slow_ticks == 1  # 150 ms > the 100 ms period
     slow = [r for r in read_journal(tmp_path / "journal.jsonl") if r.get("event") == "slow_tick"]
-    assert len(slow) == 1 and slow[0]["tick"] == 2 and slow[0]["budget_ms"] == 20.0
-    assert slow[0]["wall_ms"] >= 30.0 and slow[0]["ticked"] == ["quick", "blocks", "after"]
+    assert len(slow) == 1 and slow[0]["tick"] == 2 and slow[0]["budget_ms"] == 100.0
+    assert slow[0]["wall_ms"] >= 150.0 and slow[0]["ticked"] == ["quick", "blocks", "after"]
     assert "1 tick(s) took longer than the tick period" in result.summary()
-    quick = Runner(scripted("quick", ticks=3), RunContext(), RunOptions(rate_hz=50)).run()
+    quick = Runner(scripted("quick", ticks=3), RunContext(), RunOptions(rate_hz=10)).run()
     assert quick.slow_ticks == 0 and "tick period" not in quick.summary()
 
 
