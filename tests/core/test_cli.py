@@ -258,3 +258,21 @@ def test_sigterm_outside_the_tick_loop_is_an_interrupt_too(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert "result:" not in out  # it stopped before the end
+
+
+def test_validate_without_files_checks_every_installed_tree_and_counts_folder_files(
+    tmp_path, capsys
+):
+    from tracer_bt.loader import list_trees
+
+    assert main(["validate"]) == (0 if list_trees() else 2)
+    if list_trees():
+        assert capsys.readouterr().out == f"ok: {len(list_trees())} file(s) valid\n"
+    folder = tmp_path / "mine"
+    (folder / "deeper").mkdir(parents=True)
+    (folder / "a.yaml").write_text("tree: a\nroot: {check: {expr: 'true'}}\n")
+    (folder / "deeper" / "b.yml").write_text("tree: b\nroot: {chek: {expr: 'true'}}\n")
+    assert main(["validate", str(folder)]) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith(f"{folder / 'deeper' / 'b.yml'}:2:8: root.chek: unknown node kind")
+    assert out[-1] == "1 error(s) in 1 of 2 file(s)"  # the folder's files, not "of 1"

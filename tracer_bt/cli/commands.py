@@ -73,16 +73,21 @@ def _show_format(given: str | None, output: str | None) -> str:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from tracer_bt.loader import validate_files
+    from tracer_bt.loader import list_trees, validate_files
+    from tracer_bt.loader.load import expand_paths
 
-    diagnostics = validate_files(args.files)
+    names = expand_paths(args.files) or [str(path) for path in list_trees().values()]
+    if not names:
+        print("no trees installed and no file given")
+        return EXIT_BAD_INPUT
+    diagnostics = validate_files(names)
     for d in diagnostics:
         print(d)
     files = {d.file for d in diagnostics}
     if diagnostics:
-        print(f"{len(diagnostics)} error(s) in {len(files)} of {len(args.files)} file(s)")
+        print(f"{len(diagnostics)} error(s) in {len(files)} of {len(names)} file(s)")
         return EXIT_FAILURE
-    print(f"ok: {len(args.files)} file(s) valid")
+    print(f"ok: {len(names)} file(s) valid")
     return EXIT_OK
 
 

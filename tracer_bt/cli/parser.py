@@ -38,7 +38,9 @@ _SHOW_EPILOG = """examples:
   tracer-bt show fold_hoodie --format xml -o hoodie.xml     (open in Groot2)"""
 
 _VALIDATE_EPILOG = """examples:
+  tracer-bt validate                              every installed tree
   tracer-bt validate trees/*.yaml                 every error of every file, file:line:col
+  tracer-bt validate my_trees/                    every *.yaml below a folder
 exit codes: 0 all files valid, 1 any error."""
 
 _REPLAY_EPILOG = """examples:
@@ -148,7 +150,12 @@ def _add_simple(sub: Any) -> None:
         "types, blackboard keys, expressions, subtrees) and print every problem found.",
         _VALIDATE_EPILOG,
     )
-    p.add_argument("files", nargs="+", help="YAML tree files (or installed tree names)")
+    p.add_argument(
+        "files",
+        nargs="*",
+        help="YAML tree files, folders (every *.yaml below) or installed tree names; "
+        "none: every installed tree",
+    )
     _verb(
         sub,
         "trees",

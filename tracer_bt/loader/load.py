@@ -28,7 +28,14 @@ from tracer_bt.loader.tree_file import TreeFile, read_tree_file
 from tracer_bt.loader.yamlpos import Mark, compose
 from tracer_bt.skill import Skill
 
-__all__ = ["LoadedTree", "TaskInfo", "default_skills", "load_tree", "validate_files"]
+__all__ = [
+    "LoadedTree",
+    "TaskInfo",
+    "default_skills",
+    "expand_paths",
+    "load_tree",
+    "validate_files",
+]
 
 
 @dataclass(frozen=True)
@@ -244,6 +251,19 @@ def load_tree(
     )
 
 
+def expand_paths(paths: Sequence[str]) -> list[str]:
+    """``paths`` with each folder replaced by the ``*.yaml`` / ``*.yml`` files below it."""
+    expanded: list[str] = []
+    for name in paths:
+        folder = pathlib.Path(name)
+        if folder.is_dir():
+            files = sorted(p for p in folder.rglob("*") if p.suffix in (".yaml", ".yml"))
+            expanded.extend(str(p) for p in files)
+        else:
+            expanded.append(name)
+    return expanded
+
+
 def validate_files(
     paths: Sequence[str], *, skills: Mapping[str, type[Skill]] | None = None
 ) -> list[Diagnostic]:
@@ -254,15 +274,7 @@ def validate_files(
         skills: skill classes by name (default: the registered ones).
     """
     found: list[Diagnostic] = []
-    expanded: list[str] = []
-    for name in paths:
-        folder = pathlib.Path(name)
-        if folder.is_dir():
-            files = sorted(p for p in folder.rglob("*") if p.suffix in (".yaml", ".yml"))
-            expanded.extend(str(p) for p in files)
-        else:
-            expanded.append(name)
-    for name in expanded:
+    for name in expand_paths(paths):
         try:
             path = find_tree(name)
         except TreeLoadError as exc:
