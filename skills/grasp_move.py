@@ -9,8 +9,9 @@ holding (``hang``: the object hangs from the gripper).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import py_trees
@@ -70,27 +71,32 @@ class GraspMove(Skill):
     def __init__(self, name: str, params: Params | None = None):
         super().__init__(name, params)
         self.sequence: MotionSequence | None = None
+        self._planner: Iterator[str] | None = None
 
     def start(self) -> None:
         self.sequence = None
+        self._planner = None
         reason = missing_context(self)
         if reason:
             self.fail(reason)
             return
+        self._planner = self._planning()  # poll() runs it, one piece per tick
+
+    def _planning(self) -> Iterator[str]:
+        """Generator: camera, heatmap (one per tick), then the target and the motions."""
         p = self.params
         home = home_joints(self)
-        frame, heats = perceive(self, (p.affordance,))
-        heat = heats[p.affordance]
+        seen: dict[str, Any] = {}
+        yield from perceive(self, (p.affordance,), seen)
+        frame, heat = seen["frame"], seen["heats"][p.affordance]
         side = left_arm_image_side(frame.camera_in_world)
         probe = pixels_per_arm(heat, ("left",), left_side=side, threshold=p.threshold)
         record = {"node": self.name, "affordance": p.affordance, "heat_peak": float(heat.max())}
         image = plan_image_path(self.context, self.name, 1)
         if image is not None:
-            from skills.overlay import save_pick_place_overlay
+            from skills.overlay import save_in_background
 
-            save_pick_place_overlay(
-                image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, "")
-            )
+            save_in_background(image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, ""))
             record["overlay"] = run_relative(self.context, image)
         if not probe.ok:
             self.context.record("grasp_move_plan", reason=probe.reason, **record)
@@ -153,6 +159,11 @@ class GraspMove(Skill):
         self.context.record("motion_step", node=self.name, step=step)
 
     def poll(self) -> Status:
+        if self._planner is not None:  # perceiving, one piece per tick
+            if next(self._planner, None) is not None:
+                return Status.RUNNING
+            self._planner = None
+            return Status.FAILURE if self.reason else Status.RUNNING
         seq = self.sequence
         if seq is None:
             return self.fail(self.reason or "no motion planned")
@@ -165,6 +176,7 @@ class GraspMove(Skill):
         return self.fail(seq.reason)
 
     def halt(self) -> None:
+        self._planner = None
         if self.sequence is not None:
             self.sequence.cancel()
 

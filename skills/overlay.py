@@ -7,12 +7,15 @@ circle, place: cross, an arrow from each arm's pick to its place; ``L`` / ``R`` 
 
 from __future__ import annotations
 
+import concurrent.futures
+import threading
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["heat_overlay", "save_pick_place_overlay"]
+__all__ = ["flush_overlays", "heat_overlay", "save_in_background", "save_pick_place_overlay"]
 
 _ARM_COLOURS = {"left": (255, 80, 40), "right": (40, 160, 255)}  # RGB
 
@@ -86,3 +89,30 @@ def save_pick_place_overlay(
     if not cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR)):
         raise OSError(f"could not write overlay image {path}")
     return path
+
+
+_POOL: concurrent.futures.ThreadPoolExecutor | None = None
+_PENDING: list[concurrent.futures.Future] = []
+_LOCK = threading.Lock()
+
+
+def save_in_background(path: Path, *args: Any, **kwargs: Any) -> concurrent.futures.Future:
+    """:func:`save_pick_place_overlay` on a worker thread (drawing + PNG ~20 ms, off the tick).
+
+    The arrays passed must not be changed afterwards (a skill passes a fresh frame's image and
+    fresh heatmaps).
+    """
+    global _POOL
+    with _LOCK:
+        if _POOL is None:
+            _POOL = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="tracer-overlay")
+        future = _POOL.submit(save_pick_place_overlay, path, *args, **kwargs)
+        _PENDING[:] = [f for f in _PENDING if not f.done()] + [future]
+    return future
+
+
+def flush_overlays(timeout_s: float = 10.0) -> None:
+    """Wait until every overlay submitted so far is written (end of a run, tests)."""
+    with _LOCK:
+        pending = list(_PENDING)
+    concurrent.futures.wait(pending, timeout=timeout_s)

@@ -15,8 +15,9 @@ summaries, the overlay PNG) is written to the journal and to the blackboard key
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import py_trees
@@ -51,18 +52,21 @@ def home_joints(skill: Skill) -> dict[str, list[float]]:
     return settings["home_q"]
 
 
-def perceive(skill: Skill, affordances: tuple[str, ...]):
-    """One camera frame and a heatmap per affordance (from the run's perception provider).
+def perceive(skill: Skill, affordances: tuple[str, ...], out: dict[str, Any]) -> Iterator[str]:
+    """Generator: one camera frame, then one heatmap per affordance, one piece per ``next``.
 
-    Returns:
-        ``(frame, {affordance: heatmap})``.
+    A render or a heatmap costs tens of milliseconds; doing one per tick keeps every tick
+    short. Fills ``out["frame"]`` and ``out["heats"][affordance]``; yields what it just did.
     """
     ctx = skill.context
-    frame = ctx.robot.camera()
+    out["frame"] = frame = ctx.robot.camera()
+    out["heats"] = {}
+    yield "camera"
     storage = py_trees.blackboard.Blackboard.storage
     object_name = storage.get("/category") or getattr(ctx.world, "object_name", None)
-    heats = {a: np.asarray(ctx.perception.predict(frame, a, object_name)) for a in affordances}
-    return frame, heats
+    for a in affordances:
+        out["heats"][a] = np.asarray(ctx.perception.predict(frame, a, object_name))
+        yield a
 
 
 def check_affordance(what: str, value: str) -> None:
@@ -131,6 +135,7 @@ class PickPlace(Skill):
         self.plan: PickPlacePlan | None = None
         self.attempt = 0
         self._recovering = False
+        self._planner: Iterator[str] | None = None
 
     # -- contract ----------------------------------------------------------------------------
     def start(self) -> None:
@@ -145,6 +150,14 @@ class PickPlace(Skill):
         self._begin_attempt()
 
     def poll(self) -> Status:
+        if self._planner is not None:  # perceiving and planning, one piece per tick
+            if next(self._planner, None) is not None:
+                self.feedback_message = f"attempt {self.attempt}: perceiving"
+                return Status.RUNNING
+            self._planner = None
+            if self.reason:
+                return Status.FAILURE
+            return Status.RUNNING
         seq = self.sequence
         if seq is None:
             return self.fail(self.reason or "no motion planned")
@@ -157,7 +170,7 @@ class PickPlace(Skill):
                 return self.fail(f"recovery failed: {seq.reason}")
             self._recovering = False
             self._begin_attempt()
-            return Status.RUNNING if not self.reason else Status.FAILURE
+            return Status.RUNNING
         if state is SequenceState.DONE:
             self.context.record("pick_place_done", node=self.name, attempts=self.attempt)
             return Status.SUCCESS
@@ -171,14 +184,23 @@ class PickPlace(Skill):
         return self.fail(f"attempt {self.attempt}: {seq.reason}")
 
     def halt(self) -> None:
+        self._planner = None
         if self.sequence is not None:
             self.sequence.cancel()
 
     # -- pipeline ----------------------------------------------------------------------------
     def _begin_attempt(self) -> None:
+        """Start perceiving for the next attempt (``poll`` runs one piece per tick)."""
         self.attempt += 1
+        self.sequence = None
+        self._planner = self._planning()  # poll() runs it, one piece per tick
+
+    def _planning(self) -> Iterator[str]:
+        """Generator: camera, pick heatmap, place heatmap, then the plan and its motions."""
         p = self.params
-        frame, heats = perceive(self, (p.pick, p.place))
+        seen: dict[str, Any] = {}
+        yield from perceive(self, (p.pick, p.place), seen)
+        frame, heats = seen["frame"], seen["heats"]
         plan = plan_pick_place(frame, heats[p.pick], heats[p.place], p.arm, p.threshold)
         self.plan = plan
         record = {"node": self.name, "attempt": self.attempt, "pick": p.pick, "place": p.place}
@@ -188,9 +210,9 @@ class PickPlace(Skill):
         record["heatmaps"] = {a: np.round(h * 255).astype(np.uint8) for a, h in heats.items()}
         image = plan_image_path(self.context, self.name, self.attempt)
         if image is not None:
-            from skills.overlay import save_pick_place_overlay
+            from skills.overlay import save_in_background
 
-            save_pick_place_overlay(
+            save_in_background(
                 image,
                 frame.rgb,
                 heats[p.pick],

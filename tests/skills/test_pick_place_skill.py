@@ -4,6 +4,7 @@ import numpy as np
 import py_trees
 import pytest
 
+from skills.overlay import flush_overlays
 from skills.pick_place import PickPlace
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
@@ -86,7 +87,8 @@ def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, maps, 
     assert names.count("pick_place_plan") == 1 and names[-1] == "pick_place_done"
     plan = next(d for e, d in ctx.journal.events if e == "pick_place_plan")
     assert plan["pick_px"] == {"left": [40, 60], "right": [120, 60]}
-    assert (tmp_path / "heatmaps").is_dir() and plan["overlay"].endswith("_a1.png")
+    flush_overlays()
+    assert (tmp_path / plan["overlay"]).is_file() and plan["overlay"].endswith("_a1.png")
     assert py_trees.blackboard.Blackboard.get("/skills/last_plan")["node"] == "fold sleeves"
 
 
@@ -94,7 +96,7 @@ def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_fram
     robot = fake_robot(frame=down_frame())
     maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": maps["put_hem"]}
     skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
-    skill.tick_once()
+    tick_until_done(skill, robot)
     assert skill.status == Status.FAILURE
     assert skill.reason.startswith("pick: no region found")
     assert robot.log == []
@@ -155,8 +157,9 @@ def test_unreachable_target_fails_naming_the_step(fake_robot, down_frame, maps):
 def test_halt_cancels_the_running_motion(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame(), spins_per_motion=10)
     skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
-    skill.tick_once()
-    assert skill.status == Status.RUNNING
+    for _ in range(5):  # camera, pick heatmap, place heatmap, plan: the approach is running
+        skill.tick_once()
+    assert skill.status == Status.RUNNING and skill.sequence.step == "approach"
     skill.stop(Status.INVALID)
     assert robot.handles[-1].cancelled
 
@@ -164,3 +167,15 @@ def test_halt_cancels_the_running_motion(fake_robot, down_frame, maps):
 def test_params_are_checked_when_built():
     with pytest.raises(SkillError, match="did you mean 'grasp_sleeve'"):
         PickPlace.Params(pick="grasp_sleve", place="put_hem")
+
+
+def test_perception_is_spread_over_ticks(fake_robot, down_frame, maps):
+    robot = fake_robot(frame=down_frame())
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
+    seen = []
+    for _ in range(4):
+        skill.tick_once()
+        seen.append((list(ctx.perception.calls), len(robot.log)))
+    # tick 1: the camera frame; 2: one heatmap; 3: the other; 4: the plan and the approach
+    both = ["grasp_sleeve", "put_hem"]
+    assert seen == [([], 0), (["grasp_sleeve"], 0), (both, 0), (both, 1)]
