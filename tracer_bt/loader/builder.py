@@ -21,6 +21,7 @@ from tracer_bt.loader.fields import MISSING, describe, quote_hint, read_fields
 from tracer_bt.loader.resolve import resolve_subtree
 from tracer_bt.loader.schema import NODE_KINDS
 from tracer_bt.loader.scope import Scope
+from tracer_bt.loader.siblings import check_explicit_names, number_derived_names
 from tracer_bt.loader.skills import build_skill
 from tracer_bt.loader.yamlpos import Mark, YMap
 from tracer_bt.skill import Skill
@@ -98,42 +99,15 @@ class NodeBuilder:
         items = fields["children"]
         if items is MISSING:
             return None
-        built: list[Behaviour | None] = []
-        explicit: dict[str, Mark] = {}
-        for i, item in enumerate(items):
-            child = self.node(item, items.marks[i], f"{path}.children[{i}]", scope)
-            built.append(child)
-            name_mark = self._explicit_name_mark(item)
-            if child is None or name_mark is None:
-                continue
-            if child.name in explicit:
-                first = explicit[child.name]
-                self.out.error(
-                    name_mark,
-                    f"{path}.children[{i}]",
-                    f"duplicate sibling name {child.name!r} (first at line {first.line})",
-                    "sibling names must be unique: rename one",
-                )
-            explicit[child.name] = name_mark
+        built = [
+            self.node(item, items.marks[i], f"{path}.children[{i}]", scope)
+            for i, item in enumerate(items)
+        ]
+        explicit = check_explicit_names(items, built, path, self.out)
         if any(child is None for child in built):
             return None
-        seen = set(explicit)
-        for i, child in enumerate(built):
-            if self._explicit_name_mark(items[i]) is None and child.name in seen:
-                k = 2
-                while f"{child.name} ({k})" in seen:
-                    k += 1
-                child.name = f"{child.name} ({k})"
-            seen.add(child.name)
+        number_derived_names(items, built, explicit)  # type: ignore[arg-type]
         return built  # type: ignore[return-value]
-
-    @staticmethod
-    def _explicit_name_mark(item: Any) -> Mark | None:
-        if isinstance(item, YMap) and len(item) == 1:
-            body = next(iter(item.values()))
-            if isinstance(body, YMap) and isinstance(body.get("name"), str):
-                return body.marks["name"]
-        return None
 
     def _condition(
         self, value: Any, body: YMap, field: str, path: str, scope: Scope
