@@ -131,7 +131,7 @@ def run_task(
         )
         journal.flush()
         _snapshot(session, run_dir / "before.png", journal)
-        display = LiveDisplay(stream, style=style) if live else None
+        display = LiveDisplay(stream, style=style, title=loaded.name) if live else None
         success = getattr(loaded.task, "success", None)
         world = session.world
 

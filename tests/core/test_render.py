@@ -238,6 +238,9 @@ def test_live_display_redraws_only_on_change_on_a_tty_and_logs_lines_otherwise()
     live.update(view, TickChanges(), 1, 0.02)  # nothing changed: no redraw
     live.update(view, TickChanges(messages_changed=True), 2, 0.04)  # progress only, too soon
     assert live.draws == 1 and tty.getvalue().count("\x1b[H") == 1
+    titled = io.StringIO()
+    LiveDisplay(titled, tty=True, title="fold_towel").update(view, status_change, 3, 0.06)
+    assert titled.getvalue().startswith("\x1b[H\x1b[2Jfold_towel  tick 3  t=0.06s\x1b[K\n")
     lines = io.StringIO()
     log = LiveDisplay(lines, tty=False)
     log.update(view, status_change, 5, 0.1)

@@ -61,6 +61,7 @@ class LiveDisplay:
         min_interval_s: least wall time [s] between redraws caused only by progress messages.
         size: the terminal's ``(columns, lines)``; default: asked of the terminal (80 x 24 if
             it cannot say).
+        title: shown before the tick in each frame's header (the tree's name).
     """
 
     def __init__(
@@ -71,6 +72,7 @@ class LiveDisplay:
         tty: bool | None = None,
         min_interval_s: float = 0.1,
         size: tuple[int, int] | None = None,
+        title: str = "",
     ):
         self.stream = stream if stream is not None else sys.stdout
         self.style = style
@@ -78,6 +80,7 @@ class LiveDisplay:
         self.tty = bool(isatty()) if tty is None and callable(isatty) else bool(tty)
         self.min_interval_s = min_interval_s
         self.size = size
+        self.title = title
         self._last_draw = -float("inf")
         self.draws = 0
         self.closed = False  # the reader went away (a closed pipe): draw nothing more
@@ -88,7 +91,8 @@ class LiveDisplay:
             now = time.monotonic()
             due = changes.messages_changed and now - self._last_draw >= self.min_interval_s
             if changes.structural or due or self.draws == 0:
-                self.frame(view, f"tick {tick}  t={time_s:.2f}s")
+                head = f"tick {tick}  t={time_s:.2f}s"
+                self.frame(view, f"{self.title}  {head}" if self.title else head)
                 self._last_draw = now
             return
         for record in changes.status + changes.labels:
