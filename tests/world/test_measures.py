@@ -157,3 +157,15 @@ def test_pants_leg_ends_to_the_waist_passes_legs_folded():
     carry(world, moves, speed=0.3)
     after = world.measure("legs_folded")
     assert after.value < 0.5 * before.value and after.passed, after
+
+
+def test_straps_to_centre_one_at_a_time_passes_for_a_tank_top():
+    world, _, _ = build("cloth_sleeveless")
+    world.settle(None, 0.2)
+    before = world.measure("sleeves_at_center")
+    assert before.threshold == 0.15 and 0.2 < before.value < 0.35 and not before.passed
+    for arm, side in (("left", 1.0), ("right", -1.0)):
+        centre = _centre(world, "body_center")
+        carry(world, {arm: (_centre(world, f"{arm}_strap"), centre + [0.06, side * 0.01, 0])})
+    after = world.measure("sleeves_at_center")
+    assert after.passed, after
