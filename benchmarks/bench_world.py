@@ -42,7 +42,8 @@ def _fresh_heatmap(world, frame) -> None:
 
 
 def bench_render(name: str, n: int) -> dict:
-    out = {}
+    """224x224 RGB-D + segmentation with and without the cloth, timed alternately."""
+    scenes = {}
     for label, with_cloth in (("render_224_empty_ms", False), ("render_224_ms", True)):
         spec = fixture_spec()
         world = make_world(spec, name, seed=0) if with_cloth else None
@@ -50,12 +51,19 @@ def bench_render(name: str, n: int) -> dict:
         data = mujoco.MjData(model)
         if world:
             world.bind(model, data)
-        cam = MujocoCamera(model, width=224, height=224)
         mujoco.mj_forward(model, data)
-        out[label] = _median_ms(lambda cam=cam, data=data: cam.render(data), n)
-        if world:
-            frame = render_frame(cam, data)
-            out["gt_heatmap_224_ms"] = _median_ms(partial(_fresh_heatmap, world, frame), n)
+        scenes[label] = (MujocoCamera(model, width=224, height=224), data, world)
+    times = {label: [] for label in scenes}
+    for _ in range(n + 1):  # the first round warms up
+        for label, (cam, data, _) in scenes.items():
+            t = time.perf_counter()
+            cam.render(data)
+            times[label].append(time.perf_counter() - t)
+    out = {label: 1e3 * statistics.median(ts[1:]) for label, ts in times.items()}
+    cam, data, world = scenes["render_224_ms"]
+    frame = render_frame(cam, data)
+    out["gt_heatmap_224_ms"] = _median_ms(partial(_fresh_heatmap, world, frame), n)
+    for cam, _, _ in scenes.values():
         cam.close()
     return out
 
