@@ -109,6 +109,8 @@ class PickPlace(Skill):
             place_height: TCP height above the place point when the gripper opens.
             settle_s: simulated / robot time to let the cloth settle after the release.
             attempts: grasp attempts (a lost grasp re-perceives and tries again).
+            min_arm_gap: two arms whose TCPs would pass closer than this [m] while carrying
+                (e.g. both cuffs to one centre line) act one after the other instead.
         """
 
         pick: str = "pick"
@@ -122,6 +124,7 @@ class PickPlace(Skill):
         place_height: float = 0.02
         settle_s: float = 0.4
         attempts: int = 2
+        min_arm_gap: float = 0.12
 
         def __post_init__(self) -> None:
             check_affordance("pick_place pick", self.pick)
@@ -135,12 +138,14 @@ class PickPlace(Skill):
         self.plan: PickPlacePlan | None = None
         self.attempt = 0
         self._recovering = False
+        self._sequential = False  # set when the robot refused a two-arm motion
         self._planner: Iterator[str] | None = None
 
     # -- contract ----------------------------------------------------------------------------
     def start(self) -> None:
         self.attempt = 0
         self._recovering = False
+        self._sequential = False
         self.sequence = None
         reason = missing_context(self)
         if reason:
@@ -175,13 +180,26 @@ class PickPlace(Skill):
             self.context.record("pick_place_done", node=self.name, attempts=self.attempt)
             return Status.SUCCESS
         if "grasp lost" in seq.reason and self.attempt < self.params.attempts:
-            self.context.record(
-                "grasp_retry", node=self.name, attempt=self.attempt, reason=seq.reason
-            )
-            self._recovering = True
-            self.sequence = MotionSequence(self._recovery_steps(), on_step=self._on_step)
-            return Status.RUNNING
+            return self._recover("grasp_retry", seq.reason)
+        if self._dual_refused(seq.reason):
+            # the robot refused a two-arm motion (the arms would touch): redo it one arm at a
+            # time; this switch is not a grasp attempt, so it does not use one up
+            self._sequential = True
+            self.attempt -= 1
+            return self._recover("sequential_retry", seq.reason)
         return self.fail(f"attempt {self.attempt}: {seq.reason}")
+
+    def _dual_refused(self, reason: str) -> bool:
+        """A two-arm motion the robot refused for clearance (first time only)."""
+        dual = self.plan is not None and len(self.plan.arms) == 2
+        return dual and not self._sequential and "refused" in reason and "would come" in reason
+
+    def _recover(self, event: str, reason: str) -> Status:
+        """Journal ``event``, then open, back off, go home and settle before planning again."""
+        self.context.record(event, node=self.name, attempt=self.attempt, reason=reason)
+        self._recovering = True
+        self.sequence = MotionSequence(self._recovery_steps(), on_step=self._on_step)
+        return Status.RUNNING
 
     def halt(self) -> None:
         self._planner = None
@@ -227,7 +245,17 @@ class PickPlace(Skill):
             self.context.record("pick_place_plan", **record)
             self.fail(plan.reason)
             return
-        steps, poses = self._steps(plan)
+        if self._sequential or plan.arm_gap_m < p.min_arm_gap:  # one arm, then the other
+            parts = [self._steps(plan, (arm,)) for arm in plan.arms]
+            steps = [
+                Step(f"{arm} {step.name}", step.begin, step.check)
+                for arm, (part, _) in zip(plan.arms, parts)
+                for step in part
+            ]
+            poses = {k: {a: v for _, ps in parts for a, v in ps[k].items()} for k in parts[0][1]}
+            record["sequential"] = True
+        else:
+            steps, poses = self._steps(plan, plan.arms)
         record["poses"] = {k: {a: v.to_dict() for a, v in d.items()} for k, d in poses.items()}
         self.context.record("pick_place_plan", **record)
         py_trees.blackboard.Blackboard.set("/skills/last_plan", {**record, "heatmaps": heats})
@@ -246,11 +274,12 @@ class PickPlace(Skill):
 
         return check
 
-    def _steps(self, plan: PickPlacePlan) -> tuple[list[Step], dict[str, dict[str, Pose]]]:
-        """The eight motions (plus home and settle) and the poses they go to."""
+    def _steps(
+        self, plan: PickPlacePlan, arms: tuple[str, ...]
+    ) -> tuple[list[Step], dict[str, dict[str, Pose]]]:
+        """The eight motions (plus home and settle) of ``arms`` and the poses they go to."""
         p = self.params
         robot = self.context.robot
-        arms = plan.arms
         carry_z = max(p.lift_height, p.lift_ratio * plan.carry_distance_m)
 
         def above(points: dict[str, np.ndarray], height: float) -> dict[str, Pose]:

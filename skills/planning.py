@@ -57,6 +57,21 @@ class PickPlacePlan:
             default=0.0,
         )
 
+    @property
+    def arm_gap_m(self) -> float:
+        """Least horizontal distance [m] between two arms' TCPs carried in step (inf for one).
+
+        Both arms move synchronised from pick to place, so at each fraction t of the carry
+        they are at ``pick + t * (place - pick)``; the gap is the smallest distance over t.
+        """
+        if len(self.arms) != 2:
+            return float("inf")
+        a, b = self.arms
+        t = np.linspace(0.0, 1.0, 41)[:, None]
+        pa = self.pick_world[a][:2] + t * (self.place_world[a][:2] - self.pick_world[a][:2])
+        pb = self.pick_world[b][:2] + t * (self.place_world[b][:2] - self.pick_world[b][:2])
+        return float(np.linalg.norm(pa - pb, axis=1).min())
+
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly summary for the journal."""
 
@@ -75,6 +90,7 @@ class PickPlacePlan:
             "place_regions": [r.to_dict() for r in self.place_choice.regions]
             if self.place_choice
             else [],
+            "arm_gap_m": round(self.arm_gap_m, 4) if self.ok and len(self.arms) == 2 else None,
             "reason": self.reason,
         }
 

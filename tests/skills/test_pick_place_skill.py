@@ -179,3 +179,35 @@ def test_perception_is_spread_over_ticks(fake_robot, down_frame, maps):
     # tick 1: the camera frame; 2: one heatmap; 3: the other; 4: the plan and the approach
     both = ["grasp_sleeve", "put_hem"]
     assert seen == [([], 0), (["grasp_sleeve"], 0), (both, 0), (both, 1)]
+
+
+def test_arms_that_would_meet_act_one_after_the_other(fake_robot, down_frame, blobs):
+    robot = fake_robot(frame=down_frame(f=400.0))  # 2.5 mm per pixel on the table
+    # cuffs 0.2 m apart, to spots 0.1 m apart each side of the centre line: grippers would touch
+    maps = {
+        "grasp_sleeve": blobs([(40, 60), (120, 60)]),
+        "put_center": blobs([(60, 60), (100, 60)]),
+    }
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_center", "arm": "both"}, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    plan = next(d for e, d in ctx.journal.events if e == "pick_place_plan")
+    assert plan["sequential"] and plan["arm_gap_m"] == pytest.approx(0.1)
+    movers = [tuple(e[1]) for e in robot.log if e[0] == "move_poses"]
+    assert movers == [("left",)] * 6 + [("right",)] * 6
+    steps = [d["step"] for e, d in ctx.journal.events if e == "motion_step"]
+    assert steps[0] == "left approach" and steps[10] == "right approach"
+
+
+def test_a_refused_two_arm_motion_is_redone_one_arm_at_a_time(fake_robot, down_frame, maps):
+    reason = "motion of ['left', 'right'] refused: left_palm and right_palm would come within 0 mm"
+    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": reason})
+    skill, ctx = make(
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both", "attempts": 1}, maps
+    )
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    names = [e for e, _ in ctx.journal.events]
+    assert names.count("sequential_retry") == 1 and names.count("pick_place_plan") == 2
+    plans = [d for e, d in ctx.journal.events if e == "pick_place_plan"]
+    assert "sequential" not in plans[0] and plans[1]["sequential"] and plans[1]["attempt"] == 1
