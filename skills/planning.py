@@ -8,6 +8,7 @@ deprojection of every pixel into the ``world`` frame.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -31,6 +32,7 @@ class PickPlacePlan:
         pick_world / place_world: arm -> (3,) world point [m] (on the cloth or table surface).
         pick_choice / place_choice: the region search results (for the journal and overlays).
         reason: empty when the plan is usable.
+        note: a change of plan worth journalling (two picks merged into one arm's).
     """
 
     arms: tuple[str, ...] = ()
@@ -41,6 +43,7 @@ class PickPlacePlan:
     pick_choice: PixelChoice | None = None
     place_choice: PixelChoice | None = None
     reason: str = ""
+    note: str = ""
 
     @property
     def ok(self) -> bool:
@@ -92,6 +95,7 @@ class PickPlacePlan:
             else [],
             "arm_gap_m": round(self.arm_gap_m, 4) if self.ok and len(self.arms) == 2 else None,
             "reason": self.reason,
+            "note": self.note,
         }
 
 
@@ -123,7 +127,7 @@ def plan_pick_place(
             side of the pick region).
         threshold: heat threshold of a region.
         min_area_px: smallest region kept [px].
-        min_separation_px: least distance between two arms' pixels [px].
+        min_separation_px: least distance between two arms' pick pixels [px].
     """
     options = ("left", "right", "both", "auto")
     if arm not in options:
@@ -141,9 +145,16 @@ def plan_pick_place(
             return PickPlacePlan(pick_choice=probe, reason=f"pick: {exc}")
     arms = tuple(arms)
     picks = pixels_per_arm(pick_heat, arms, min_separation_px=min_separation_px, **search)
+    if len(arms) == 2 and "apart" in picks.reason:
+        # the two grasp points have come together (both straps folded onto the centre line):
+        # they are one grasp now, for the arm on its side
+        single = plan_pick_place(frame, pick_heat, place_heat, "auto", threshold, min_area_px)
+        return dataclasses.replace(single, note=f"one arm: {picks.reason}")
     if not picks.ok:
         return PickPlacePlan(arms=arms, pick_choice=picks, reason=f"pick: {picks.reason}")
-    places = pixels_per_arm(place_heat, arms, min_separation_px=min_separation_px, **search)
+    # release points may lie close together (both legs onto the crotch): two arms that would
+    # meet act one after the other (PickPlace's min_arm_gap), so only the picks must be apart
+    places = pixels_per_arm(place_heat, arms, min_separation_px=0.0, **search)
     if not places.ok:
         return PickPlacePlan(
             arms=arms, pick_choice=picks, place_choice=places, reason=f"place: {places.reason}"

@@ -76,3 +76,11 @@ def test_plan_failures_name_the_stage(down_frame, blobs):
     assert plan.reason.startswith("pick: no region found")
     with pytest.raises(ValueError, match="'middle'"):
         plan_pick_place(frame, pick, pick, "middle")
+
+
+def test_two_picks_that_came_together_become_one_arms(down_frame, blobs):
+    frame = down_frame()
+    pick = blobs([(120, 60), (134, 60)], radius=5)  # 14 px apart (< 30): one grasp now
+    plan = plan_pick_place(frame, pick, blobs([(120, 100), (60, 100)]), "both")
+    assert plan.ok and plan.arms == ("right",)  # both at y < 0: the right arm's side
+    assert plan.note.startswith("one arm: the two arms' pixels are 14 px apart")
