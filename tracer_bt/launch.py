@@ -62,6 +62,24 @@ def _snapshot(session: Any, path: Path, journal: Journal) -> None:
         journal.event("snapshot_failed", path=path.name, reason=f"{type(exc).__name__}: {exc}")
 
 
+def _print_repeat_hint(
+    tree: str, scene: Mapping[str, Any], options: RunOptions, out: TextIO
+) -> None:
+    """Say what was drawn (seed, texture, object) and the command line that repeats the run."""
+    seed = scene.get("seed", options.seed)
+    texture = scene.get("texture", options.texture)
+    texture_name = texture.get("name") if isinstance(texture, Mapping) else texture
+    parts = [f"{tree}: seed {seed}"]
+    if scene.get("object"):
+        parts.append(f"object {scene['object']}")
+    if texture_name:
+        parts.append(f"texture {texture_name}")
+    repeat = f"tracer-bt run {tree} --seed {seed}"
+    if texture_name:
+        repeat += f" --texture {texture_name}"
+    print(", ".join(parts) + f"  (repeat: {repeat})", file=out, flush=True)
+
+
 def run_task(
     tree: str,
     options: RunOptions | None = None,
@@ -104,6 +122,7 @@ def run_task(
     run_dir.mkdir(parents=True, exist_ok=True)
 
     session = open_backend(loaded.task, options)
+    _print_repeat_hint(loaded.name, session.describe(), options, stream)
     journal = Journal(run_dir / "journal.jsonl")
     try:
         context = RunContext(
@@ -113,7 +132,7 @@ def run_task(
             world=session.world,
             journal=journal,
             rng=np.random.default_rng(options.seed),
-            settings=dict(options.extra),
+            settings={**options.extra, "run_dir": run_dir},
         )
         nodes, _ = structure(loaded.root)
         journal.header(

@@ -221,7 +221,10 @@ class Runner:
         measure = self.measure() if self.measure is not None else None
         if outcome == "success" and measure is not None and not measure.passed:
             outcome = "failure"
-            reason = f"measure {measure.name} = {measure.value:.4g} below {measure.threshold:.4g}"
+            reason = (
+                f"measure {measure.name} = {measure.value:.4g} fails"
+                f" (threshold {measure.threshold:.4g})"
+            )
         codes = {"success": EXIT_OK, "interrupted": EXIT_INTERRUPTED}
         return RunResult(
             tree=self.name,
@@ -259,10 +262,26 @@ def _wait_for_background(
 
 
 def _failure_reason(watch: TreeWatch) -> str:
-    """The deepest failed leaf's reason, e.g. ``grasp_hat: no grasp point in the heatmap``."""
+    """Why the tree failed, e.g. ``cuffs to hem: attempt 2: lift: grasp lost (left)``.
+
+    A failed skill, an exhausted feedback or a failed VLM query explains a run; a gate's
+    condition that failed is routing (the selector moved on), so it is named only when nothing
+    else failed.
+    """
     view = watch.view()
-    for node in reversed(view.nodes):
-        if not node.children and view.status.get(node.path) == "FAILURE":
-            message = view.messages.get(node.path, "")
-            return f"{node.name}: {message}" if message else f"{node.name} failed"
+    failed = [n for n in view.nodes if view.status.get(n.path) == "FAILURE"]
+
+    def describe(node) -> str:
+        message = view.messages.get(node.path, "")
+        return f"{node.name}: {message}" if message else f"{node.name} failed"
+
+    for node in reversed(failed):
+        if node.kind == "skill" or node.cls == "Ask":
+            return describe(node)
+    for node in reversed(failed):
+        if node.kind == "feedback":
+            return describe(node)
+    for node in reversed(failed):
+        if not node.children:
+            return describe(node)
     return "the tree failed"

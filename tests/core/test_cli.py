@@ -143,7 +143,10 @@ def test_run_exit_codes_success_and_failure(tmp_path, capsys):
     assert (
         main([*args, "--run-dir", str(tmp_path / "ok"), "--set", "vlm_answers.category=towel"]) == 0
     )
-    assert "scripted_task: SUCCESS" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "scripted_task: SUCCESS" in out
+    # what was drawn is printed before the run, with the command that repeats it
+    assert "(repeat: tracer-bt run scripted_task --seed " in out.splitlines()[0]
     # a tissue is routed to "pull out", which never moves the arm: the measure fails -> 1
     code = main([*args, "--run-dir", str(tmp_path / "no"), "--set", "vlm_answers.category=tissue"])
     out = capsys.readouterr().out

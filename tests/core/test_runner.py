@@ -53,6 +53,23 @@ def test_failure_reports_the_failed_leaf_reason():
     assert result.actions == 1
 
 
+def test_failure_reason_names_the_failed_skill_not_a_rejected_gate():
+    # a selector whose gates reject (routing) and whose last branch's skill fails: the reason
+    # a user needs is the skill's, although the rejected gates' conditions failed later in order
+    failing = scripted("cuffs to hem", outcome="failure", reason="attempt 2: grasp lost (left)")
+    root = py_trees.composites.Selector(
+        "route",
+        memory=True,
+        children=[
+            seq("fold", failing),
+            Gate("hood?", Check("hood", "hood == 'yes'", lambda: False), scripted("never")),
+        ],
+    )
+    result = Runner(root, RunContext(), RunOptions()).run()
+    assert result.outcome == "failure"
+    assert result.reason == "cuffs to hem: attempt 2: grasp lost (left)"
+
+
 def test_success_measure_decides_the_exit_code():
     root = scripted("done")
 
