@@ -16,6 +16,7 @@ while the tick thread plans; ``advance`` skips a cycle rather than wait for the 
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -24,9 +25,10 @@ import numpy as np
 from robots.cartesian import plan_linear
 from robots.collision import CollisionChecker
 from robots.handles import Handle, failed
-from robots.kinematics import IKError, arm_kinematics
+from robots.kinematics import arm_kinematics
 from robots.limits import JointLimits, arm_limits, cell_limits
 from robots.models import ARMS, check_arm
+from robots.plans import Plan, PlanQueue, plan_error
 from robots.trajectory import Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
@@ -34,6 +36,7 @@ from tracer_bt.geometry import Pose
 __all__ = ["MotionStreamer"]
 
 State = tuple[np.ndarray, np.ndarray, np.ndarray]
+_PLAN_TRIES = 4  # plans of a command for moving arms redone when late, with a longer lead
 
 
 @dataclass
@@ -56,6 +59,9 @@ class MotionStreamer:
         clock: the backend's time [s] (simulated or monotonic wall time).
         collisions: checker of arm-arm and arm-table clearance of every planned motion
             (None: no check).
+        plan_lead_s: how far ahead [s] a command for moving arms is planned from, so that it
+            can blend in exactly then; 0 suits a clock that stands still while planning
+            (the simulator waits, see ``wait_planned``), ~0.1 a wall clock.
     """
 
     def __init__(
@@ -64,11 +70,14 @@ class MotionStreamer:
         cycle_s: float,
         clock: Callable[[], float],
         collisions: CollisionChecker | None = None,
+        plan_lead_s: float = 0.0,
     ):
         self.cycle_s = float(cycle_s)
         self.collisions = collisions
         self.clock = clock
         self.lock = threading.RLock()
+        self.plan_lead_s = float(plan_lead_s)
+        self._plans = PlanQueue(self.lock)
         self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
         self._limits = {a: arm_limits(a) for a in ARMS}
         self._motions: tuple[_Motion, ...] = ()  # replaced whole, never mutated: see sample()
@@ -97,65 +106,135 @@ class MotionStreamer:
 
     # ------------------------------------------------------------------ commands
     def move_joints(self, targets: Mapping[str, Sequence[float]]) -> Handle:
-        """Time-synchronised Ruckig motion of the named arms to joint targets [rad]."""
-        with self.lock:
-            return self._move_joints(targets, self.clock())
+        """Time-synchronised Ruckig motion of the named arms to joint targets [rad].
 
-    def _move_joints(self, targets: Mapping[str, Sequence[float]], now: float) -> Handle:
-        try:
-            arms = self._check(targets)
-            start = [self.sample(a, now) for a in arms]
-            q0, dq0, ddq0 = (np.concatenate([s[k] for s in start]) for k in range(3))
-            goal = np.concatenate([np.asarray(targets[a], dtype=float) for a in arms])
-            # A blend that would pass a joint limit raises OvershootError: braking first would
-            # not help (it decelerates no harder), so the command is refused and the running
-            # motion, planned within the limits, carries on.
-            seg = plan_joint_motion(q0, goal, self.limits(arms), start_dq=dq0, start_ddq=ddq0)
-            self._check_collisions(arms, seg, now)
-        except RobotError as e:
-            return failed("move_joints", str(e))
-        return self._start(arms, seg, "move_joints", now)
+        Returns at once; the motion is planned on the planning thread (see ``_run_plan``).
+        """
+        goals = {a: np.asarray(q, dtype=float).copy() for a, q in targets.items()}
+        return self._submit(
+            "move_joints", targets, lambda arms, t: self._plan_joints(arms, goals, t)
+        )
+
+    def _plan_joints(self, arms: tuple[str, ...], goals: Mapping[str, np.ndarray], t: float):
+        start = [self.sample(a, t) for a in arms]
+        q0, dq0, ddq0 = (np.concatenate([s[k] for s in start]) for k in range(3))
+        goal = np.concatenate([goals[a] for a in arms])
+        # A blend that would pass a joint limit raises OvershootError: braking first would
+        # not help (it decelerates no harder), so the command is refused and the running
+        # motion, planned within the limits, carries on.
+        return plan_joint_motion(q0, goal, self.limits(arms), start_dq=dq0, start_ddq=ddq0)
 
     def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
         """TCP targets in world: IK seeded from the current setpoint, then a joint motion; or a
         straight TCP line sampled at the cycle when ``linear`` (the arms must be at rest).
+
+        Returns at once; IK, the line and the collision check run on the planning thread.
         """
+        poses = dict(targets)
         if linear:
-            return self._move_linear(targets)
+            return self._submit("move_poses(linear)", targets, lambda a, t: self._line(a, poses, t))
+
+        def compute(arms: tuple[str, ...], t: float):
+            goals = {a: arm_kinematics(a).solve(poses[a], self.sample(a, t)[0]).q for a in arms}
+            return self._plan_joints(arms, goals, t)
+
+        return self._submit("move_poses", targets, compute)
+
+    def _line(self, arms: tuple[str, ...], poses: Mapping[str, Pose], t: float):
+        moving = [a for a in arms if self.moving(a)]
+        if moving:
+            raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
+        start = {a: self.sample(a, t)[0] for a in arms}
+        return plan_linear(start, {a: poses[a] for a in arms}, self.cycle_s)
+
+    def _submit(self, what: str, targets: Mapping[str, object], compute) -> Handle:
+        """Check the command now (arm names, faults), queue its planning, return its handle."""
         with self.lock:
-            now = self.clock()
             try:
                 arms = self._check(targets)
-                goals = {
-                    a: arm_kinematics(a).solve(targets[a], self.sample(a, now)[0]).q for a in arms
-                }
-            except IKError as e:
-                return failed("move_poses", f"{e} [{e.reason}]")
             except RobotError as e:
-                return failed("move_poses", str(e))
-            return self._move_joints(goals, now)
+                return failed(what, str(e))
+            plan = Plan(arms, compute, Handle(what, 0.0))
+            plan.handle._on_cancel = lambda _h, p=plan: self._cancel_plan(p)
+            self._plans.submit(plan, self._run_plan)
+        return plan.handle
 
-    def _move_linear(self, targets: Mapping[str, Pose]) -> Handle:
-        # IK every cycle takes ~0.1 s: plan outside the lock so that a streaming thread keeps
-        # sampling the standing arms meanwhile; install only if they are still standing there.
-        try:
+    def wait_planned(self, timeout_s: float | None = None) -> bool:
+        """Block until every queued command is planned (started or failed); False on timeout."""
+        return self._plans.wait_idle(timeout_s)
+
+    def planning(self) -> bool:
+        """Whether a command is queued or being planned (its arms hold still meanwhile)."""
+        return bool(self._plans.pending())
+
+    def _run_plan(self, plan: Plan) -> None:
+        """Planning thread: plan, check clearance, start the motion (in queue order).
+
+        Arms standing still (the usual case: skills command when the last move is done)
+        start from where they stand when the plan is ready. If any arm is moving, the plan
+        starts from the setpoints at ``now + plan_lead_s`` and begins exactly then; a plan
+        ready too late (the clock ran on) or whose arms were braked meanwhile is redone.
+        """
+        lead = self.plan_lead_s
+        for _ in range(_PLAN_TRIES):
+            began = self.clock()
+            basis = {id(m) for m in self._motions}
+            timed = bool(self._motions)
+            t0 = began + (lead if timed else 0.0)
+            try:
+                seg = plan.compute(plan.arms, t0)
+                self._check_collisions(plan.arms, seg, t0)
+                error = None
+            except Exception as e:  # noqa: BLE001 - every failure must reach the handle
+                seg, error = None, plan_error(e)
+            while timed and not plan.cancelled and self.clock() < t0 - 1e-9:
+                time.sleep(min(self.cycle_s, 0.002))
             with self.lock:
-                arms = self._check(targets)
+                if plan.cancelled or self._plans.closed:
+                    return
                 now = self.clock()
-                moving = [a for a in arms if self.moving(a)]
-                if moving:
-                    raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
-                start = {a: self.sample(a, now)[0] for a in arms}
-            seg = plan_linear(start, {a: targets[a] for a in arms}, self.cycle_s)
-            self._check_collisions(arms, seg, now)
-            with self.lock:
-                if any(self.moving(a) for a in arms):
-                    raise RobotError("another command moved the arms while the line was planned")
-                return self._start(arms, seg, "move_poses(linear)", self.clock())
-        except IKError as e:
-            return failed("move_poses", f"{e} [{e.reason}]")
-        except RobotError as e:
-            return failed("move_poses", str(e))
+                if error is None and timed:
+                    late = now - t0 > 2 * self.cycle_s + 1e-9
+                    braked = any(id(m) not in basis for m in self._motions)
+                    if late or braked:
+                        lead = max(2 * lead, 2 * (now - began), self.cycle_s)
+                        continue
+                self._plans.drop(plan)
+                if error is not None:
+                    plan.handle.finish(error)
+                else:
+                    self._start(plan.arms, seg, plan.handle, t0 if timed else now)
+                return
+        with self.lock:
+            self._plans.drop(plan)
+            plan.handle.finish(
+                f"planning did not keep up with the moving arms ({_PLAN_TRIES} tries)"
+            )
+
+    def _cancel_plan(self, plan: Plan) -> None:
+        """Cancel a command still planning: the arms it names brake (if moving) and rest."""
+        with self.lock:
+            plan.cancelled = True
+            self._plans.drop(plan)
+            for m in [m for m in self._motions if set(m.arms) & set(plan.arms) and not m.brake]:
+                m.handle.cancel()
+            braking = [m for m in self._motions if set(m.arms) & set(plan.arms)]
+            if braking:
+                self._stop_waits.append((plan.handle, braking))
+            else:
+                plan.handle.finish()
+
+    def _drop_plans(self, reason: str) -> None:
+        for plan in self._plans.pending():
+            plan.cancelled = True
+            self._plans.drop(plan)
+            plan.handle.finish(reason)
+
+    def close(self) -> None:
+        """Cancel queued commands and stop the planning thread."""
+        with self.lock:
+            self._drop_plans("cancelled")
+        self._plans.close()
 
     def stop(self) -> Handle:
         """Brake every moving arm to rest; the handle ends when all stand still."""
@@ -163,6 +242,7 @@ class MotionStreamer:
             return self._stop(self.clock())
 
     def _stop(self, now: float) -> Handle:
+        self._drop_plans("cancelled")
         for m in [m for m in self._motions if not m.brake]:
             m.handle.cancel()  # -> _cancel: brake from the current setpoint
         braking = list(self._motions)
@@ -180,6 +260,7 @@ class MotionStreamer:
             self._abort(reason, self.clock())
 
     def _abort(self, reason: str, now: float) -> None:
+        self._drop_plans(reason)
         ended = self._motions
         for m in ended:
             for a in m.arms:
@@ -273,7 +354,7 @@ class MotionStreamer:
         if why:
             raise RobotError(f"motion of {list(arms)} refused: {why}")
 
-    def _start(self, arms: tuple[str, ...], seg: Segment, what: str, now: float) -> Handle:
+    def _start(self, arms: tuple[str, ...], seg: Segment, handle: Handle, now: float) -> Handle:
         old = [m for m in self._motions if set(m.arms) & set(arms)]
         added = []
         for m in old:
@@ -282,7 +363,8 @@ class MotionStreamer:
                 added.append(
                     self._brake_motion(rest, self._states(m, now), Handle("brake", 0.0), now)
                 )
-        motion = _Motion(arms, seg, now, Handle(what, seg.duration))
+        handle.duration = seg.duration
+        motion = _Motion(arms, seg, now, handle)
         motion.handle._on_cancel = lambda _h, m=motion: self._cancel(m)
         added.append(motion)
         self._motions = tuple(m for m in self._motions if m not in old) + tuple(added)

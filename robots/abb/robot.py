@@ -30,6 +30,7 @@ from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 __all__ = ["AbbRobot"]
 
 _GRIPPER_TIMEOUT_S = 2.0
+_PLAN_LEAD_S = 0.1  # [s] a command for moving arms blends in this far ahead (planning time)
 
 
 class AbbRobot:
@@ -86,7 +87,9 @@ class AbbRobot:
             self.driver.close()
             raise
         hold = {a: feedback[a].q for a in ARMS}
-        self.motion = MotionStreamer(hold, cycle_s, clock=self.driver.now, collisions=checker)
+        self.motion = MotionStreamer(
+            hold, cycle_s, clock=self.driver.now, collisions=checker, plan_lead_s=_PLAN_LEAD_S
+        )
 
     # -- driver callbacks (EGM thread) -------------------------------------------------
     def _setpoint(self, arm: str, t: float) -> tuple[np.ndarray, bool]:
@@ -180,4 +183,6 @@ class AbbRobot:
         """Nothing to do: the EGM thread streams on the wall clock (the runner paces ticks)."""
 
     def close(self) -> None:
+        if self.motion is not None:
+            self.motion.close()
         self.driver.close()

@@ -9,7 +9,8 @@ ABB backend streams the very same samples, so a skill behaves the same on both. 
 are dynamic: a position actuator per gripper closes the two coupled fingers.
 
 Time is simulated: ``spin(dt)`` steps physics by ``dt`` (rounded to whole timesteps), so runs
-are deterministic; ``realtime=True`` paces ``spin`` to the wall clock.
+are deterministic; ``realtime=True`` paces ``spin`` to the wall clock. Moves are planned on the
+streamer's planning thread; ``spin`` waits for them unless ``realtime``.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ if TYPE_CHECKING:
 
 __all__ = ["MujocoRobot"]
 
+_REALTIME_PLAN_LEAD_S = 0.1  # [s] a command for moving arms blends in this far ahead
 _GRIPPER_TIMEOUT_S = 1.0  # a gripper that has not settled by then is blocked by something
 _GRIPPER_SETTLE_SPEED = 2e-3  # [m/s] finger opening speed under which it counts as stopped
 # MuJoCo warnings on which it resets mjData: the run cannot go on.
@@ -123,6 +125,7 @@ class MujocoRobot:
             self.dt,
             clock=lambda: float(self.data.time),
             collisions=CollisionChecker() if check_collisions else None,
+            plan_lead_s=_REALTIME_PLAN_LEAD_S if realtime else 0.0,
         )
         self._grippers: dict[str, _GripperCommand] = {}
         self._closed = {
@@ -217,8 +220,15 @@ class MujocoRobot:
                 time.sleep(ahead)
 
     def step(self) -> None:
-        """One physics step: write the arms' samples, ``mj_step``, advance commands, hooks."""
+        """One physics step: write the arms' samples, ``mj_step``, advance commands, hooks.
+
+        Simulated time waits for commands still being planned (unless ``realtime``), so a
+        motion starts at the simulated time it was commanded and a seeded run repeats exactly.
+        In realtime mode time runs on and the arms hold still until the plan is ready.
+        """
         mj, d = self._mj, self.data
+        if not self.realtime and self.motion.planning():
+            self.motion.wait_planned()
         for a in ARMS:
             q, dq, _ = self.motion.sample(a)
             d.qpos[self._qadr[a]] = q
@@ -299,6 +309,7 @@ class MujocoRobot:
         return viewer
 
     def close(self) -> None:
+        self.motion.close()
         for r in self._observers:
             r.close()
         self._observers.clear()

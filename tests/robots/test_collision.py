@@ -83,12 +83,15 @@ def test_robot_refuses_a_motion_into_the_other_arm():
         robot.spin(0.05)
     assert h.error is None
     h = robot.move_poses({"left": top_down_pose([0.5, 0.03, 0.1], 0.0)})
+    robot.motion.wait_planned()  # planned off the caller's thread
     assert h.done and "refused" in h.error and "right_" in h.error
     unchecked = MujocoRobot(cell_spec().compile(), check_collisions=False)
-    assert unchecked.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)}).error is None
-    assert (
-        "below the table" in robot.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)}).error
-    )
+    h = unchecked.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)})
+    unchecked.motion.wait_planned()
+    assert h.error is None
+    h = robot.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)})
+    robot.motion.wait_planned()
+    assert "below the table" in h.error
 
 
 def test_batch_and_single_checks_agree(checker):

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from robots.handles import Handle
 from robots.limits import arm_limits
 from robots.models import home_joints
 from robots.motion import MotionStreamer
@@ -37,13 +38,14 @@ def test_blend_that_would_pass_a_limit_is_refused_and_the_motion_carries_on():
     q0 = home_joints()["left"]
     up = q0.copy()
     up[2] = lim.upper[2]
-    first = streamer._start(("left",), plan_joint_motion(q0, up, fast), "fast", clock.t)
+    first = streamer._start(("left",), plan_joint_motion(q0, up, fast), Handle("fast", 0), clock.t)
     while streamer.sample("left")[0][2] < lim.upper[2] - 0.15:
         clock.t += 0.004
         streamer.advance(0.004)
     near = streamer.sample("left")[0].copy()
     near[2] += 0.01
     h = streamer.move_joints({"left": near})
+    streamer.wait_planned()
     assert h.done and "overshoot left_joint_3" in h.error
     qs = run(streamer, clock, first)
     assert first.error is None and qs[:, 2].max() <= lim.upper[2] + 1e-9
@@ -55,6 +57,7 @@ def test_cancel_and_stop_end_handles_at_rest():
     streamer = MotionStreamer(home_joints(), 0.004, clock)
     q0 = home_joints()["left"]
     h = streamer.move_joints({"left": q0 + np.array([1.0, 0.3, -0.5, 0.8, -0.6, 1.0])})
+    streamer.wait_planned()
     for _ in range(100):
         clock.t += 0.004
         streamer.advance(0.004)

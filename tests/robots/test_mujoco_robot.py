@@ -133,6 +133,7 @@ def test_new_command_supersedes(robot):
     robot.spin(0.2)
     target = robot.state().arms["left"].q - 0.2
     h2 = robot.move_joints({"left": target})
+    robot.spin(robot.dt)  # waits for the plan, which then takes over
     assert h1.done and "superseded" in h1.error
     run(robot, h2)
     np.testing.assert_allclose(robot.state().arms["left"].q, target, atol=1e-9)
@@ -140,6 +141,7 @@ def test_new_command_supersedes(robot):
 
 def test_unreachable_pose_fails_with_reason(robot):
     h = robot.move_poses({"left": top_down_pose([1.6, 0.0, 0.1], 0.0)})
+    robot.motion.wait_planned()
     assert h.done and "unreachable" in h.error
 
 
