@@ -15,7 +15,9 @@ sizes. Thresholds (stated once, here):
 - ``legs_folded``: the same for leg-end centroids to the waist band, / flat length, < 0.25.
 - ``final_fold``: coverage (table-projected area now / flat area) inside the object's band
   (UniGarmentManip: final over initial coverage 0.25 .. 0.5-0.7) AND mean distance of the fold's
-  keypoint pairs (e.g. shoulder to hem corner) / flat length < 0.3. Value = coverage.
+  keypoint pairs (e.g. shoulder to hem corner) / flat length < 0.3. Value = coverage. A pair's
+  second name may be a region: the distance is then to its nearest vertex (a strap folded onto
+  the centre line lands anywhere on the hem, not on a hem corner).
 - ``tissue_pulled``: fraction of tissue vertices out of the box volume >= 0.95.
 - ``curtains_pulled``: fraction of the window (the hung curtain's y span) no longer covered
   >= 0.35.
@@ -138,17 +140,21 @@ def coverage(positions: np.ndarray, triangles: np.ndarray, cell: float = 0.004) 
     return float(grid.sum() * cell * cell)
 
 
+def _pair_distance(m: MeasureInput, keypoint: str, target: str) -> float:
+    """Table-plane distance [m] from ``keypoint`` to keypoint or region ``target``."""
+    kp = m.built.keypoints
+    here = m.positions[kp[keypoint], :2]
+    goal = m.positions[[kp[target]], :2] if target in kp else _pts(m, target)[:, :2]
+    return float(np.linalg.norm(goal - here, axis=1).min())
+
+
 def final_fold(m: MeasureInput) -> Measure:
     flat = coverage(
         np.column_stack([m.built.flat_uv, np.zeros(len(m.built.flat_uv))]), m.built.mesh.triangles
     )
     ratio = coverage(m.positions, m.built.mesh.triangles) / flat
     lo, hi = m.built.odef.coverage_band
-    kp = m.built.keypoints
-    dists = [
-        float(np.linalg.norm(m.positions[kp[a], :2] - m.positions[kp[b], :2]))
-        for a, b in m.built.odef.fold_pairs
-    ]
+    dists = [_pair_distance(m, a, b) for a, b in m.built.odef.fold_pairs]
     keypoint = float(np.mean(dists) / _length(m)) if dists else 0.0
     ok = lo <= ratio <= hi and keypoint < 0.3
     return Measure(

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from robots.world.measures import coverage
+from robots.world.measures import MeasureInput, coverage, final_fold
 from robots.world.scripted import carry
 
 from .conftest import build
@@ -147,7 +147,7 @@ def test_pants_leg_ends_to_the_waist_passes_legs_folded():
     world, _, _ = build("pants")
     world.settle(None, 0.2)
     before = world.measure("legs_folded")
-    assert not before.passed
+    assert not before.passed and not world.measure("final_fold").passed
     waist = world.region_points("waist_band")
     moves = {}
     for arm in ("left", "right"):
@@ -157,6 +157,9 @@ def test_pants_leg_ends_to_the_waist_passes_legs_folded():
     carry(world, moves, speed=0.3)
     after = world.measure("legs_folded")
     assert after.value < 0.5 * before.value and after.passed, after
+    # legs onto the waist is the pants' canonical fold: in half, leg ends at the waist corners
+    final = world.measure("final_fold")
+    assert final.passed and 0.35 < final.value < 0.65, final
 
 
 def test_straps_to_centre_one_at_a_time_passes_for_a_tank_top():
@@ -169,3 +172,49 @@ def test_straps_to_centre_one_at_a_time_passes_for_a_tank_top():
         carry(world, {arm: (_centre(world, f"{arm}_strap"), centre + [0.06, side * 0.01, 0])})
     after = world.measure("sleeves_at_center")
     assert after.passed, after
+
+
+def test_final_fold_pair_to_a_region_is_the_distance_to_its_nearest_vertex():
+    world, _, _ = build("cloth_sleeveless")
+    built = world.built
+    rest = built.rest.copy()
+    m = MeasureInput(rest, built, 1.0)
+    hem = built.regions["hem"]
+    expected = np.mean(
+        [
+            np.linalg.norm(rest[hem, :2] - rest[built.keypoints[k], :2], axis=1).min()
+            for k in ("shoulder_left", "shoulder_right")
+        ]
+    )
+    length = built.odef.extent[1]
+    assert final_fold(m).detail["keypoint"] == pytest.approx(expected / length, rel=1e-6)
+    # flat: the straps are a body length from the hem and the whole garment covers the table
+    assert final_fold(m).detail["keypoint"] > 0.8 and not final_fold(m).passed
+    moved = rest.copy()
+    for side in ("left", "right"):  # a strap laid exactly on a hem vertex: distance 0
+        k = built.keypoints[f"shoulder_{side}"]
+        moved[k] = rest[hem[0]]
+    assert final_fold(MeasureInput(moved, built, 1.0)).detail["keypoint"] == pytest.approx(0.0)
+
+
+@pytest.mark.slow
+def test_tank_top_straps_in_then_shoulders_to_hem_passes_final_fold():
+    world, _, _ = build("cloth_sleeveless")
+    world.settle(None, 0.2)
+    before = world.measure("final_fold")
+    assert not before.passed and before.value > 0.9
+    top = _centre(world, "strap_center")
+    for arm, side in (("left", 1.0), ("right", -1.0)):  # straps in, one arm at a time
+        carry(world, {arm: (_centre(world, f"{arm}_strap"), top + [0.0, side * 0.035, 0])})
+    straps_in = world.measure("final_fold")
+    assert world.measure("sleeves_at_center").passed and not straps_in.passed, straps_in
+    hem = world.region_points("hem")
+    moves = {}
+    for arm in ("left", "right"):
+        strap = _centre(world, f"{arm}_strap")
+        goal = hem[np.argmin(np.abs(hem[:, 1] - strap[1]))] + [0.02, 0, 0]
+        moves[arm] = (strap, goal)
+    carry(world, moves, speed=0.3)
+    after = world.measure("final_fold")
+    assert after.passed, after
+    assert 0.35 < after.value < 0.62 and after.detail["keypoint"] < 0.15

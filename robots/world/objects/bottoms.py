@@ -2,6 +2,10 @@
 
 ``put_pantslegs`` is the waist end, where the secondary leg fold of long pants lands the leg
 ends (legs folded up to the waist); ``grasp_pantswaist`` is the waist band's corners.
+
+The canonical fold of either is legs onto waist, in half (``final_fold``: coverage band and leg
+end to waist corner pairs). Long pants reach it with their leg fold, so their finalization
+feedback ends ``met``; shorts reach it with the finalization's waist-to-legs fold.
 """
 
 from __future__ import annotations
@@ -44,7 +48,9 @@ def _bottoms(
         "grasp_pantswaist": ("left_waist", "right_waist"),
         "pick": legs,
         "put_pantslegs": ("waist_band",),
-        "place": ("crotch",) if long else legs,
+        # flattening is a tug in place (leg ends lifted and laid back down): placing them at the
+        # crotch folded the legs already, so the leg fold was skipped and the final fold crumpled
+        "place": legs,
         "put_hem": legs,
     }
     keypoints = {

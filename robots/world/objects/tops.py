@@ -110,13 +110,18 @@ def _top(
         regions["left_shoulder"] = regions["left_strap"]
         regions["right_shoulder"] = regions["right_strap"]
         keypoints.update(shoulder_left=(su, length - 0.01), shoulder_right=(-su, length - 0.01))
+        # Straps go in to the top of the centre line (below the neck dip), so the top edge stays
+        # together for the shoulder-to-hem fold; the whole centre line put them mid-body
+        # (a diagonal drag that left the neckline unfolded). Wider than tall: two arms split it
+        # left / right.
+        regions["strap_center"] = box(-0.07, 0.07, length - 0.14, length - 0.07)
         facts["sleeve"] = "sleeveless"
     facts["leg"] = "none"
     shoulders = ("left_shoulder", "right_shoulder")
     affordances = {
         "grasp_shoulder": shoulders,
         "put_hem": ("hem",),
-        "put_center": ("body_center",),
+        "put_center": ("body_center",) if strap is None else ("strap_center",),
         "pick": shoulders,
         "place": ("hem",),
     }
@@ -145,7 +150,12 @@ def _top(
         keypoints=keypoints,
         facts=facts,
         measures=tuple(measures),
-        fold_pairs=(("shoulder_left", "hem_left"), ("shoulder_right", "hem_right")),
+        # Straps folded onto the centre line land on the hem's middle, not its corners.
+        fold_pairs=(
+            (("shoulder_left", "hem_left"), ("shoulder_right", "hem_right"))
+            if strap is None
+            else (("shoulder_left", "hem"), ("shoulder_right", "hem"))
+        ),
         coverage_band=(0.12, 0.62),
         mass=0.12,
     )
