@@ -16,7 +16,6 @@ while the tick thread plans; ``advance`` skips a cycle rather than wait for the 
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -29,7 +28,7 @@ from robots.kinematics import arm_kinematics
 from robots.limits import JointLimits, arm_limits, cell_limits
 from robots.models import ARMS, check_arm
 from robots.plans import Plan, PlanQueue, plan_error
-from robots.trajectory import Segment, plan_brake, plan_joint_motion
+from robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 
@@ -46,6 +45,37 @@ class _Motion:
     start: float  # backend time [s]
     handle: Handle
     brake: bool = False
+
+
+def _sample_in(motions, hold: Mapping[str, np.ndarray], arm: str, now: float) -> State:
+    for m in motions:
+        if arm in m.arms:
+            q, dq, ddq = m.segment.at(now - m.start)
+            i = m.arms.index(arm) * 6
+            return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
+    return hold[arm].copy(), np.zeros(6), np.zeros(6)
+
+
+@dataclass
+class _Replay:
+    """The arms' motions of a snapshot from ``since`` [s] for ``duration`` [s], stacked: what
+    they do before a plan made for their state at ``since + duration`` takes over.
+    """
+
+    motions: tuple[_Motion, ...]
+    hold: dict[str, np.ndarray]
+    arms: tuple[str, ...]
+    since: float
+    duration: float
+
+    @property
+    def dof(self) -> int:
+        return 6 * len(self.arms)
+
+    def at(self, t: float) -> State:
+        t = self.since + min(max(t, 0.0), self.duration)
+        states = [_sample_in(self.motions, self.hold, a, t) for a in self.arms]
+        return tuple(np.concatenate([s[k] for s in states]) for k in range(3))
 
 
 class MotionStreamer:
@@ -93,12 +123,7 @@ class MotionStreamer:
         so a reader sees either the motion or the hold it ended at, never a gap.
         """
         now = self.clock() if now is None else now
-        for m in self._motions:
-            if arm in m.arms:
-                q, dq, ddq = m.segment.at(now - m.start)
-                i = m.arms.index(arm) * 6
-                return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
-        return self._hold[arm].copy(), np.zeros(6), np.zeros(6)
+        return _sample_in(self._motions, self._hold, arm, now)
 
     def moving(self, arm: str) -> bool:
         """Whether a motion (or brake) of ``arm`` is in flight."""
@@ -172,8 +197,9 @@ class MotionStreamer:
 
         Arms standing still (the usual case: skills command when the last move is done)
         start from where they stand when the plan is ready. If any arm is moving, the plan
-        starts from the setpoints at ``now + plan_lead_s`` and begins exactly then; a plan
-        ready too late (the clock ran on) or whose arms were braked meanwhile is redone.
+        starts from the setpoints at ``t0 = now + plan_lead_s``: installed before t0, it
+        replays the current motions up to t0 and then takes over, so the stream stays smooth;
+        a plan ready after t0, or whose arms were braked meanwhile, is redone with more lead.
         """
         lead = self.plan_lead_s
         for _ in range(_PLAN_TRIES):
@@ -187,23 +213,23 @@ class MotionStreamer:
                 error = None
             except Exception as e:  # noqa: BLE001 - every failure must reach the handle
                 seg, error = None, plan_error(e)
-            while timed and not plan.cancelled and self.clock() < t0 - 1e-9:
-                time.sleep(min(self.cycle_s, 0.002))
             with self.lock:
                 if plan.cancelled or self._plans.closed:
                     return
                 now = self.clock()
                 if error is None and timed:
-                    late = now - t0 > 2 * self.cycle_s + 1e-9
                     braked = any(id(m) not in basis for m in self._motions)
-                    if late or braked:
+                    if now > t0 + 1e-12 or braked:  # late: the arms have gone past t0
                         lead = max(2 * lead, 2 * (now - began), self.cycle_s)
                         continue
+                    if t0 - now > 1e-12:  # early: the current motions lead up to t0
+                        replay = _Replay(self._motions, dict(self._hold), plan.arms, now, t0 - now)
+                        seg = Chain([replay, seg])
                 self._plans.drop(plan)
                 if error is not None:
                     plan.handle.finish(error)
                 else:
-                    self._start(plan.arms, seg, plan.handle, t0 if timed else now)
+                    self._start(plan.arms, seg, plan.handle, now)
                 return
         with self.lock:
             self._plans.drop(plan)
