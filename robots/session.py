@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from tracer_bt.errors import RobotError, did_you_mean
+from tracer_bt.protocols import camera_rgb
 
 __all__ = ["SimSession", "open_sim"]
 
@@ -58,7 +59,7 @@ class SimSession:
 
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        rgb = np.ascontiguousarray(self.robot.camera().rgb)
+        rgb = np.ascontiguousarray(camera_rgb(self.robot))
         if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
             raise OSError(f"could not write snapshot {path}")
         return path

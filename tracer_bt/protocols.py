@@ -10,6 +10,7 @@ float32 depth in metres (0 where invalid).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -31,6 +32,7 @@ __all__ = [
     "VLMAnswer",
     "VLMQuery",
     "World",
+    "camera_rgb",
 ]
 
 ARMS = ("left", "right")
@@ -84,7 +86,7 @@ class CameraFrame:
     """
 
     rgb: np.ndarray  # (H, W, 3) uint8
-    depth: np.ndarray  # (H, W) float32 [m]
+    depth: np.ndarray | None  # (H, W) float32 [m]; None only if the caller asked for none
     intrinsics: CameraIntrinsics
     camera_in_world: Pose
     time: float = 0.0
@@ -141,8 +143,14 @@ class Robot(Protocol):
         """Jerk-limited brake of both arms to rest; cancels whatever is running."""
         ...
 
-    def camera(self) -> CameraFrame:
-        """The latest RGB-D frame of the egocentric camera, with intrinsics and its pose."""
+    def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
+        """The latest RGB-D frame of the egocentric camera, with intrinsics and its pose.
+
+        ``depth=False`` / ``segmentation=False`` let a backend skip rendering what the caller
+        does not need (``depth`` and ``segmentation`` are then None); a backend may ignore them.
+        Callers that need only RGB go through :func:`camera_rgb`, which also serves backends
+        written before these keywords existed.
+        """
         ...
 
     def faults(self) -> tuple[str, ...]:
@@ -251,3 +259,18 @@ class World(Protocol):
     def measures(self) -> tuple[str, ...]:
         """Names of the measures this world computes (what ``task.success`` may name)."""
         ...
+
+
+def camera_rgb(robot: Robot) -> np.ndarray:
+    """The camera's RGB image (H, W, 3) uint8, asking the backend for RGB only where it can.
+
+    A MuJoCo frame at 640x480 costs ~33 ms with depth and segmentation and ~9 ms without,
+    which decides whether a VLM question's first tick keeps the tick rate.
+    """
+    try:
+        params = inspect.signature(robot.camera).parameters.values()
+    except (TypeError, ValueError):  # a builtin or C-implemented camera(): no keywords known
+        params = ()
+    if any(p.name == "depth" or p.kind is p.VAR_KEYWORD for p in params):
+        return robot.camera(depth=False, segmentation=False).rgb
+    return robot.camera().rgb  # a backend whose camera() takes no keywords

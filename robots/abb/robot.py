@@ -160,7 +160,7 @@ class AbbRobot:
     def stop(self) -> Handle:
         return self.motion.stop()
 
-    def camera(self) -> CameraFrame:
+    def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
         raise RobotError(
             "the abb backend has no camera driver yet; use --backend mujoco for camera frames"
         )

@@ -276,8 +276,12 @@ class MujocoRobot:
                 self.motion.abort(fault)
 
     # ------------------------------------------------------------------ camera
-    def camera(self) -> CameraFrame:
-        """RGB-D (+ segmentation) from ``ego_camera``; the pose is the hand-eye calibration's."""
+    def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
+        """RGB-D (+ segmentation) from ``ego_camera``; the pose is the hand-eye calibration's.
+
+        ``depth`` / ``segmentation`` False skip those renders (None in the frame): at 640x480
+        RGB alone takes ~9 ms of the ~33 ms of a full frame.
+        """
         if self._camera is None:
             self._camera = MujocoCamera(
                 self.model, width=self._camera_size[0], height=self._camera_size[1]
@@ -286,8 +290,8 @@ class MujocoRobot:
                 self._camera_pose = camera_in_world(self.model, self.data)
             else:
                 self._camera_pose = load_hand_eye(self._hand_eye)
-        rgb, depth, seg = self._camera.render(self.data)
-        return CameraFrame(rgb, depth, self._camera.intrinsics, self._camera_pose, self.time, seg)
+        rgb, z, seg = self._camera.render(self.data, depth=depth, segmentation=segmentation)
+        return CameraFrame(rgb, z, self._camera.intrinsics, self._camera_pose, self.time, seg)
 
     # ------------------------------------------------------------------ recording
     def record(

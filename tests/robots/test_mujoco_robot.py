@@ -191,6 +191,26 @@ def test_camera_frame(model):
     robot.close()
 
 
+def test_camera_renders_only_what_is_asked(model):
+    from tracer_bt.protocols import camera_rgb
+
+    robot = MujocoRobot(model, camera_size=(160, 120))
+    full = robot.camera()
+    rgb_only = robot.camera(depth=False, segmentation=False)
+    assert rgb_only.depth is None and rgb_only.segmentation is None
+    np.testing.assert_array_equal(rgb_only.rgb, full.rgb)
+    np.testing.assert_array_equal(camera_rgb(robot), full.rgb)
+    no_seg = robot.camera(segmentation=False)
+    np.testing.assert_array_equal(no_seg.depth, full.depth)
+    robot.close()
+
+    class OldRobot:  # a backend written before camera() took keywords
+        def camera(self):
+            return full
+
+    np.testing.assert_array_equal(camera_rgb(OldRobot()), full.rgb)
+
+
 def test_spin_advances_simulated_time(robot):
     t0 = robot.time
     robot.spin(0.1)

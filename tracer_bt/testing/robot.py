@@ -102,14 +102,16 @@ class FakeRobot:
             motion.cancel()
         return FakeMotion(self, {arm: self.q[arm] for arm in self.arms})
 
-    def camera(self) -> CameraFrame:
-        """A 48x64 frame whose red channel encodes the left arm's first joint (for snapshots)."""
+    def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
+        """A 48x64 frame whose red channel encodes the left arm's first joint (for snapshots);
+        no segmentation, depth 0.8 m everywhere (None when ``depth=False``).
+        """
         rgb = np.zeros((48, 64, 3), dtype=np.uint8)
         rgb[..., 0] = int(np.clip(abs(self.q["left"][0]) * 100, 0, 255))
         rgb[..., 2] = 80
         return CameraFrame(
             rgb=rgb,
-            depth=np.full((48, 64), 0.8, dtype=np.float32),
+            depth=np.full((48, 64), 0.8, dtype=np.float32) if depth else None,
             intrinsics=CameraIntrinsics(50.0, 50.0, 32.0, 24.0, 64, 48),
             camera_in_world=Pose(np.array([-0.2, 0.0, 0.9])),
             time=self.time,
