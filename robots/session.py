@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from tracer_bt.errors import RobotError, did_you_mean
-from tracer_bt.protocols import camera_rgb
+from tracer_bt.protocols import camera_frame
 
 __all__ = ["SimSession", "open_sim"]
 
@@ -59,7 +59,7 @@ class SimSession:
 
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        rgb = np.ascontiguousarray(camera_rgb(self.robot))
+        rgb = np.ascontiguousarray(camera_frame(self.robot, depth=False, segmentation=False).rgb)
         if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
             raise OSError(f"could not write snapshot {path}")
         return path

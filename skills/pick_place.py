@@ -29,6 +29,7 @@ from skills.run_files import plan_image_path, run_relative
 from skills.targets import tcp_pose_above
 from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
+from tracer_bt.protocols import camera_frame
 from tracer_bt.skill import Skill, register_skill
 
 __all__ = [
@@ -59,7 +60,7 @@ def perceive(skill: Skill, affordances: tuple[str, ...], out: dict[str, Any]) ->
     short. Fills ``out["frame"]`` and ``out["heats"][affordance]``; yields what it just did.
     """
     ctx = skill.context
-    out["frame"] = frame = ctx.robot.camera()
+    out["frame"] = frame = camera_frame(ctx.robot, segmentation=False)  # RGB-D is used
     out["heats"] = {}
     yield "camera"
     storage = py_trees.blackboard.Blackboard.storage

@@ -32,7 +32,7 @@ __all__ = [
     "VLMAnswer",
     "VLMQuery",
     "World",
-    "camera_rgb",
+    "camera_frame",
 ]
 
 ARMS = ("left", "right")
@@ -148,8 +148,8 @@ class Robot(Protocol):
 
         ``depth=False`` / ``segmentation=False`` let a backend skip rendering what the caller
         does not need (``depth`` and ``segmentation`` are then None); a backend may ignore them.
-        Callers that need only RGB go through :func:`camera_rgb`, which also serves backends
-        written before these keywords existed.
+        Callers go through :func:`camera_frame`, which also serves backends written before
+        these keywords existed.
         """
         ...
 
@@ -261,16 +261,17 @@ class World(Protocol):
         ...
 
 
-def camera_rgb(robot: Robot) -> np.ndarray:
-    """The camera's RGB image (H, W, 3) uint8, asking the backend for RGB only where it can.
+def camera_frame(robot: Robot, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
+    """``robot.camera(depth=..., segmentation=...)``, or ``robot.camera()`` for a backend
+    written before those keywords existed (it then returns everything).
 
-    A MuJoCo frame at 640x480 costs ~33 ms with depth and segmentation and ~9 ms without,
-    which decides whether a VLM question's first tick keeps the tick rate.
+    Asking only for what is used matters: a MuJoCo frame at 640x480 costs ~33 ms in full,
+    ~24 ms without segmentation and ~9 ms as RGB alone, against a 20 ms tick.
     """
     try:
         params = inspect.signature(robot.camera).parameters.values()
     except (TypeError, ValueError):  # a builtin or C-implemented camera(): no keywords known
         params = ()
     if any(p.name == "depth" or p.kind is p.VAR_KEYWORD for p in params):
-        return robot.camera(depth=False, segmentation=False).rgb
-    return robot.camera().rgb  # a backend whose camera() takes no keywords
+        return robot.camera(depth=depth, segmentation=segmentation)
+    return robot.camera()

@@ -192,14 +192,14 @@ def test_camera_frame(model):
 
 
 def test_camera_renders_only_what_is_asked(model):
-    from tracer_bt.protocols import camera_rgb
+    from tracer_bt.protocols import camera_frame
 
     robot = MujocoRobot(model, camera_size=(160, 120))
     full = robot.camera()
     rgb_only = robot.camera(depth=False, segmentation=False)
     assert rgb_only.depth is None and rgb_only.segmentation is None
     np.testing.assert_array_equal(rgb_only.rgb, full.rgb)
-    np.testing.assert_array_equal(camera_rgb(robot), full.rgb)
+    np.testing.assert_array_equal(camera_frame(robot, depth=False).rgb, full.rgb)
     no_seg = robot.camera(segmentation=False)
     np.testing.assert_array_equal(no_seg.depth, full.depth)
     robot.close()
@@ -208,7 +208,7 @@ def test_camera_renders_only_what_is_asked(model):
         def camera(self):
             return full
 
-    np.testing.assert_array_equal(camera_rgb(OldRobot()), full.rgb)
+    assert camera_frame(OldRobot(), depth=False, segmentation=False) is full
 
 
 def test_spin_advances_simulated_time(robot):

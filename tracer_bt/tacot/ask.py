@@ -17,7 +17,7 @@ from typing import Any
 import py_trees
 
 from tracer_bt.blackboard import TypedBlackboard
-from tracer_bt.protocols import VLMQuery, camera_rgb
+from tracer_bt.protocols import VLMQuery, camera_frame
 from tracer_bt.tacot._context import ContextMixin
 
 __all__ = ["Ask"]
@@ -79,7 +79,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
             return
         image = None
         if self.context.robot is not None:
-            image = camera_rgb(self.context.robot)  # RGB only: a third of a full frame
+            image = camera_frame(self.context.robot, depth=False, segmentation=False).rgb
         query = VLMQuery(self.question, self.answers, topic=self.key, image=image)
         self._future = _submit(vlm.ask, query)
         self._fresh = True
