@@ -45,6 +45,7 @@ def bench_ik(n):
 
 
 def bench_collision(n):
+    from robots import kinematics
     from robots.collision import CollisionChecker
     from robots.models import home_joints
     from robots.motion import MotionStreamer
@@ -57,16 +58,33 @@ def bench_collision(n):
     step = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
     sign = [1.0]
 
-    def plan_checked():
-        sign[0] = -sign[0]
-        h = streamer.move_joints({"left": home["left"] + sign[0] * step})
+    def command(move):
+        """(call returns [s], plan ready [s]) of one command; the arms then stay at home."""
+        t = time.perf_counter()
+        h = move()
+        returned = time.perf_counter() - t
+        streamer.wait_planned()
+        ready = time.perf_counter() - t
+        assert h.error is None, h.error
         streamer.abort("benchmark")  # the clock stands still: the arms stay at home
-        return h
+        return returned, ready
 
-    checked = _median_us(plan_checked, 20)
+    def joints():
+        sign[0] = -sign[0]
+        return streamer.move_joints({"left": home["left"] + sign[0] * step})
+
+    p = kinematics.arm_kinematics("left").fk(home["left"]).position
+    down = kinematics.top_down_pose([p[0], p[1], p[2] - 0.15], 0.0)
+    checked = np.array([command(joints) for _ in range(20)])
+    line = np.array(
+        [command(lambda: streamer.move_poses({"left": down}, linear=True)) for _ in range(5)]
+    )
     return {
         "collision_config_median_us": one[0],
-        "move_joints_checked_median_ms": checked[0] / 1000,
+        "move_joints_checked_median_ms": float(np.median(checked[:, 1])) * 1e3,
+        "move_joints_return_median_us": float(np.median(checked[:, 0])) * 1e6,
+        "linear_plan_median_ms": float(np.median(line[:, 1])) * 1e3,
+        "linear_return_median_us": float(np.median(line[:, 0])) * 1e6,
     }
 
 
@@ -227,6 +245,9 @@ def main():
         ("our stream cycle (sample 2 arms + advance)", f"{r['stream_cycle_median_us']:.1f} us", "< 20 us", "MotionStreamer"),
         ("collision check, one configuration", f"{r['collision_config_median_us']:.0f} us", "", "2 arms, 20 capsules"),
         ("move_joints incl. collision check", f"{r['move_joints_checked_median_ms']:.1f} ms", "", "every 20 ms of the motion"),
+        ("move_joints call returns (plans on a thread)", f"{r['move_joints_return_median_us']:.0f} us", "< 1000 us", f"{r['move_joints_return_median_us'] / 1e3 / r['move_joints_checked_median_ms']:.3f}x its plan"),
+        ("linear 0.15 m descent planned + checked", f"{r['linear_plan_median_ms']:.1f} ms", "", "IK every 4 ms cycle"),
+        ("linear move call returns", f"{r['linear_return_median_us']:.0f} us", "< 1000 us", f"{r['linear_return_median_us'] / 1e3 / r['linear_plan_median_ms']:.4f}x its plan"),
         ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
         ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),

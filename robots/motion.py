@@ -8,16 +8,17 @@ their motion (its handle ends with an error; arms of that motion not in the new 
 ``cancel`` and ``stop`` brake with Ruckig to rest; a handle ends when its arms stand still.
 MujocoRobot drives it with simulated time, AbbRobot with the EGM cycle on the wall clock.
 
-Threads: commands plan under ``lock`` (a collision check takes ~20 ms); ``sample`` never takes
-it, reading an immutable snapshot of the motions, so a streaming thread keeps its 4 ms cycle
-while the tick thread plans; ``advance`` skips a cycle rather than wait for the lock.
+Threads: a command returns its handle at once; IK, lines, Ruckig and the collision check (20-400
+ms together) run on one planning thread (robots.plans), in command order, outside ``lock``;
+until a plan is ready its arms hold their setpoint. ``lock`` guards only installing a motion,
+cancelling and braking. ``sample`` never takes it, reading an immutable snapshot of the
+motions, so a streaming thread keeps its 4 ms cycle; ``advance`` skips a cycle rather than wait.
 """
 
 from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,55 +28,14 @@ from robots.handles import Handle, failed
 from robots.kinematics import arm_kinematics
 from robots.limits import JointLimits, arm_limits, cell_limits
 from robots.models import ARMS, check_arm
-from robots.plans import Plan, PlanQueue, plan_error
+from robots.plans import Motion, Plan, PlanQueue, Replay, State, plan_error, sample_in
 from robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 
 __all__ = ["MotionStreamer"]
 
-State = tuple[np.ndarray, np.ndarray, np.ndarray]
 _PLAN_TRIES = 4  # plans of a command for moving arms redone when late, with a longer lead
-
-
-@dataclass
-class _Motion:
-    arms: tuple[str, ...]
-    segment: Segment
-    start: float  # backend time [s]
-    handle: Handle
-    brake: bool = False
-
-
-def _sample_in(motions, hold: Mapping[str, np.ndarray], arm: str, now: float) -> State:
-    for m in motions:
-        if arm in m.arms:
-            q, dq, ddq = m.segment.at(now - m.start)
-            i = m.arms.index(arm) * 6
-            return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
-    return hold[arm].copy(), np.zeros(6), np.zeros(6)
-
-
-@dataclass
-class _Replay:
-    """The arms' motions of a snapshot from ``since`` [s] for ``duration`` [s], stacked: what
-    they do before a plan made for their state at ``since + duration`` takes over.
-    """
-
-    motions: tuple[_Motion, ...]
-    hold: dict[str, np.ndarray]
-    arms: tuple[str, ...]
-    since: float
-    duration: float
-
-    @property
-    def dof(self) -> int:
-        return 6 * len(self.arms)
-
-    def at(self, t: float) -> State:
-        t = self.since + min(max(t, 0.0), self.duration)
-        states = [_sample_in(self.motions, self.hold, a, t) for a in self.arms]
-        return tuple(np.concatenate([s[k] for s in states]) for k in range(3))
 
 
 class MotionStreamer:
@@ -110,8 +70,8 @@ class MotionStreamer:
         self._plans = PlanQueue(self.lock)
         self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
         self._limits = {a: arm_limits(a) for a in ARMS}
-        self._motions: tuple[_Motion, ...] = ()  # replaced whole, never mutated: see sample()
-        self._stop_waits: list[tuple[Handle, list[_Motion]]] = []
+        self._motions: tuple[Motion, ...] = ()  # replaced whole, never mutated: see sample()
+        self._stop_waits: list[tuple[Handle, list[Motion]]] = []
         self._unaccounted_dt = 0.0
         self.refusal: str | None = None  # when set, every new command fails with it (a fault)
 
@@ -123,7 +83,7 @@ class MotionStreamer:
         so a reader sees either the motion or the hold it ended at, never a gap.
         """
         now = self.clock() if now is None else now
-        return _sample_in(self._motions, self._hold, arm, now)
+        return sample_in(self._motions, self._hold, arm, now)
 
     def moving(self, arm: str) -> bool:
         """Whether a motion (or brake) of ``arm`` is in flight."""
@@ -223,7 +183,7 @@ class MotionStreamer:
                         lead = max(2 * lead, 2 * (now - began), self.cycle_s)
                         continue
                     if t0 - now > 1e-12:  # early: the current motions lead up to t0
-                        replay = _Replay(self._motions, dict(self._hold), plan.arms, now, t0 - now)
+                        replay = Replay(self._motions, dict(self._hold), plan.arms, now, t0 - now)
                         seg = Chain([replay, seg])
                 self._plans.drop(plan)
                 if error is not None:
@@ -390,7 +350,7 @@ class MotionStreamer:
                     self._brake_motion(rest, self._states(m, now), Handle("brake", 0.0), now)
                 )
         handle.duration = seg.duration
-        motion = _Motion(arms, seg, now, handle)
+        motion = Motion(arms, seg, now, handle)
         motion.handle._on_cancel = lambda _h, m=motion: self._cancel(m)
         added.append(motion)
         self._motions = tuple(m for m in self._motions if m not in old) + tuple(added)
@@ -399,14 +359,14 @@ class MotionStreamer:
                 m.handle.finish("superseded by a new motion command")
         return motion.handle
 
-    def _states(self, m: _Motion, now: float) -> dict[str, State]:
+    def _states(self, m: Motion, now: float) -> dict[str, State]:
         q, dq, ddq = m.segment.at(now - m.start)
         return {
             a: (q[6 * k : 6 * k + 6], dq[6 * k : 6 * k + 6], ddq[6 * k : 6 * k + 6])
             for k, a in enumerate(m.arms)
         }
 
-    def _cancel(self, m: _Motion) -> None:
+    def _cancel(self, m: Motion) -> None:
         with self.lock:
             if m not in self._motions:
                 m.handle.finish()
@@ -417,7 +377,7 @@ class MotionStreamer:
 
     def _brake_motion(
         self, arms: tuple[str, ...], state: Mapping[str, State], handle: Handle, now: float
-    ) -> _Motion:
+    ) -> Motion:
         """A Ruckig brake of ``arms`` from ``state`` to rest, ending ``handle``."""
         seg = plan_brake(
             np.concatenate([state[a][0] for a in arms]),
@@ -426,4 +386,4 @@ class MotionStreamer:
             self.limits(arms),
         )
         handle.duration = handle.elapsed + seg.duration
-        return _Motion(arms, seg, now, handle, brake=True)
+        return Motion(arms, seg, now, handle, brake=True)

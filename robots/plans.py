@@ -1,4 +1,4 @@
-"""Motion plans waiting for (or on) the planning thread, and that one thread.
+"""Motions in flight, plans waiting for (or on) the planning thread, and that one thread.
 
 Why a thread: planning a straight TCP line (IK every cycle) and checking a motion's clearance
 take 20-400 ms, far more than a 20 ms tick or a 4 ms EGM cycle. ``MotionStreamer`` turns each
@@ -10,18 +10,68 @@ the motions of the ones before it. ``wait_idle`` lets a simulator keep time stil
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+import numpy as np
+
 from robots.handles import Handle
 from robots.kinematics import IKError
+from robots.trajectory import Segment
 from tracer_bt.errors import RobotError
 
-__all__ = ["Plan", "PlanQueue", "plan_error"]
+__all__ = ["Motion", "Plan", "PlanQueue", "Replay", "State", "plan_error", "sample_in"]
+
+State = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 # arms, start time [s] on the backend's clock -> the motion's segment (robots.trajectory)
 Compute = Callable[[tuple[str, ...], float], object]
+
+
+@dataclass
+class Motion:
+    """One motion (or brake) in flight: ``segment`` of ``arms`` from backend time ``start``."""
+
+    arms: tuple[str, ...]
+    segment: Segment
+    start: float  # backend time [s]
+    handle: Handle
+    brake: bool = False
+
+
+def sample_in(
+    motions: Sequence[Motion], hold: Mapping[str, np.ndarray], arm: str, now: float
+) -> State:
+    """Setpoint (q, dq, ddq) of ``arm`` at ``now`` [s]: its motion's, else its hold."""
+    for m in motions:
+        if arm in m.arms:
+            q, dq, ddq = m.segment.at(now - m.start)
+            i = m.arms.index(arm) * 6
+            return q[i : i + 6], dq[i : i + 6], ddq[i : i + 6]
+    return hold[arm].copy(), np.zeros(6), np.zeros(6)
+
+
+@dataclass
+class Replay:
+    """The arms' motions of a snapshot from ``since`` [s] for ``duration`` [s], stacked: what
+    they do before a plan made for their state at ``since + duration`` takes over.
+    """
+
+    motions: tuple[Motion, ...]
+    hold: dict[str, np.ndarray]
+    arms: tuple[str, ...]
+    since: float
+    duration: float
+
+    @property
+    def dof(self) -> int:
+        return 6 * len(self.arms)
+
+    def at(self, t: float) -> State:
+        t = self.since + min(max(t, 0.0), self.duration)
+        states = [sample_in(self.motions, self.hold, a, t) for a in self.arms]
+        return tuple(np.concatenate([s[k] for s in states]) for k in range(3))
 
 
 @dataclass(eq=False)

@@ -261,3 +261,39 @@ def test_linear_descent_over_egm_stays_on_the_line(cell):
     assert h.error is None and not robot.faults()
     assert worst < 0.002  # the stub's lag trails along the line, it does not leave it
     assert robot.state().arms["left"].tcp.position[2] == pytest.approx(0.01, abs=5e-4)
+
+
+def test_egm_streams_on_while_a_move_is_planned(cell):
+    """The planning thread holds no lock the EGM thread needs: setpoints keep flowing (the arm
+    standing still) while a plan is held at a gate, and the motion follows once it is ready.
+    """
+    import threading
+
+    from robots.collision import CollisionChecker
+
+    robot, stub = cell
+    entered, gate, real = threading.Event(), threading.Event(), CollisionChecker()
+
+    class Gated:
+        def motion_problem(self, at, duration):
+            entered.set()
+            assert gate.wait(10.0)
+            return real.motion_problem(at, duration)
+
+    robot.motion.collisions = Gated()
+    q0 = robot.state().arms["left"].q
+    goal = HOME["left"] + np.array([0.2, 0.1, -0.1, 0.2, 0.1, -0.2])
+    h = robot.move_joints({"left": goal})
+    assert entered.wait(5.0) and not h.done
+    sent = dict(robot.driver.sent)
+    time.sleep(0.3)  # 75 EGM cycles with the plan unfinished
+    try:
+        assert all(robot.driver.sent[a] - sent[a] > 30 for a in sent) and not robot.faults()
+        np.testing.assert_allclose(robot.state().arms["left"].q, q0, atol=np.radians(0.01))
+        assert not h.done and h.progress == 0.0
+    finally:
+        gate.set()
+    wait(h)
+    time.sleep(0.15)
+    assert h.error is None and not robot.faults()
+    np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
