@@ -72,6 +72,7 @@ def _top(
     strap: float | None = None,
     hem: float | None = None,
     spacing: float = 0.026,
+    strap_target: str = "strap_center",
 ) -> ObjectDef:
     outline = _top_outline(width, length, neck, sleeve, armhole, angle, hood, strap, hem)
     d = np.array([np.cos(np.radians(angle)), -np.sin(np.radians(angle))])
@@ -121,7 +122,7 @@ def _top(
     affordances = {
         "grasp_shoulder": shoulders,
         "put_hem": ("hem",),
-        "put_center": ("body_center",) if strap is None else ("strap_center",),
+        "put_center": ("body_center",) if strap is None else (strap_target,),
         "pick": shoulders,
         "place": ("hem",),
     }
@@ -230,4 +231,8 @@ def dress() -> ObjectDef:
         strap=0.035,
         hem=0.40,
         spacing=0.03,
+        # its straps are 14.5 cm apart: two palms on their own sides of strap_center stop
+        # 3 cm short of the centre line (sleeves_at_center 0.20, measured); the whole centre
+        # line, split top / bottom, brings one strap across it
+        strap_target="body_center",
     )
