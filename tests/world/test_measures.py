@@ -218,3 +218,25 @@ def test_tank_top_straps_in_then_shoulders_to_hem_passes_final_fold():
     after = world.measure("final_fold")
     assert after.passed, after
     assert 0.35 < after.value < 0.62 and after.detail["keypoint"] < 0.15
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "towel",
+        "cloth_hat",
+        "long_T-shirt",
+        "short_T-shirt",
+        "cloth_sleeveless",
+        "dress",
+        "pants",
+        "shorts",
+    ],
+)
+def test_flat_garment_fails_final_fold_on_both_criteria(name):
+    world, _, _ = build(name)
+    m = MeasureInput(world.built.rest, world.built, world.placement.scale)
+    got = final_fold(m)
+    assert not got.passed
+    assert got.value > got.detail["band_high"], got  # covers its whole flat area
+    assert got.detail["keypoint"] > 0.5, got  # the pairs lie more than half a length apart
