@@ -183,17 +183,20 @@ def test_final_fold_pair_to_a_region_is_the_distance_to_its_nearest_vertex():
     expected = np.mean(
         [
             np.linalg.norm(rest[hem, :2] - rest[built.keypoints[k], :2], axis=1).min()
-            for k in ("shoulder_left", "shoulder_right")
+            for k in ("shoulder_left", "shoulder_right", "neck")
         ]
     )
     length = built.odef.extent[1]
     assert final_fold(m).detail["keypoint"] == pytest.approx(expected / length, rel=1e-6)
     # flat: the straps are a body length from the hem and the whole garment covers the table
-    assert final_fold(m).detail["keypoint"] > 0.8 and not final_fold(m).passed
+    assert final_fold(m).detail["keypoint"] > 0.7 and not final_fold(m).passed
     moved = rest.copy()
-    for side in ("left", "right"):  # a strap laid exactly on a hem vertex: distance 0
-        k = built.keypoints[f"shoulder_{side}"]
-        moved[k] = rest[hem[0]]
+    for k in ("shoulder_left", "shoulder_right"):  # straps on a hem vertex, the neck still up
+        moved[built.keypoints[k]] = rest[hem[0]]
+    neck_up = final_fold(MeasureInput(moved, built, 1.0)).detail["keypoint"]
+    neck = np.linalg.norm(rest[hem, :2] - rest[built.keypoints["neck"], :2], axis=1).min()
+    assert neck_up == pytest.approx(neck / length / 3, rel=1e-6) and neck_up > 0.25
+    moved[built.keypoints["neck"]] = rest[hem[1]]
     assert final_fold(MeasureInput(moved, built, 1.0)).detail["keypoint"] == pytest.approx(0.0)
 
 

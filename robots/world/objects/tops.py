@@ -110,7 +110,11 @@ def _top(
         regions["right_strap"] = disc(-su, length - 0.01, 0.035)
         regions["left_shoulder"] = regions["left_strap"]
         regions["right_shoulder"] = regions["right_strap"]
-        keypoints.update(shoulder_left=(su, length - 0.01), shoulder_right=(-su, length - 0.01))
+        keypoints.update(
+            shoulder_left=(su, length - 0.01),
+            shoulder_right=(-su, length - 0.01),
+            neck=(0.0, length - 0.07),  # bottom of the neck dip (0.06 deep)
+        )
         # Straps go in to the top of the centre line (below the neck dip), so the top edge stays
         # together for the shoulder-to-hem fold; the whole centre line put them mid-body
         # (a diagonal drag that left the neckline unfolded). Wider than tall: two arms split it
@@ -151,11 +155,12 @@ def _top(
         keypoints=keypoints,
         facts=facts,
         measures=tuple(measures),
-        # Straps folded onto the centre line land on the hem's middle, not its corners.
+        # Straps folded onto the centre line land on the hem's middle, not its corners; the neck
+        # must come down with them (straps dragged down the centre line alone leave it on top).
         fold_pairs=(
             (("shoulder_left", "hem_left"), ("shoulder_right", "hem_right"))
             if strap is None
-            else (("shoulder_left", "hem"), ("shoulder_right", "hem"))
+            else (("shoulder_left", "hem"), ("shoulder_right", "hem"), ("neck", "hem"))
         ),
         coverage_band=(0.12, 0.62),
         mass=0.12,
