@@ -17,7 +17,9 @@ sizes. Thresholds (stated once, here):
   (UniGarmentManip: final over initial coverage 0.25 .. 0.5-0.7) AND mean distance of the fold's
   keypoint pairs (e.g. shoulder to hem corner) / flat length < 0.3. Value = coverage. A pair's
   second name may be a region: the distance is then to its nearest vertex (a strap folded onto
-  the centre line lands anywhere on the hem, not on a hem corner).
+  the centre line lands anywhere on the hem, not on a hem corner). Objects with
+  ``fold_pairs_each`` take the worst pair instead of the mean (strap tops: both straps and the
+  neck must reach the hem).
 - ``tissue_pulled``: fraction of tissue vertices out of the box volume >= 0.95.
 - ``curtains_pulled``: fraction of the window (the hung curtain's y span) no longer covered
   >= 0.35.
@@ -155,7 +157,8 @@ def final_fold(m: MeasureInput) -> Measure:
     ratio = coverage(m.positions, m.built.mesh.triangles) / flat
     lo, hi = m.built.odef.coverage_band
     dists = [_pair_distance(m, a, b) for a, b in m.built.odef.fold_pairs]
-    keypoint = float(np.mean(dists) / _length(m)) if dists else 0.0
+    reduce = np.max if m.built.odef.fold_pairs_each else np.mean
+    keypoint = float(reduce(dists) / _length(m)) if dists else 0.0
     ok = lo <= ratio <= hi and keypoint < 0.3
     return Measure(
         "final_fold",

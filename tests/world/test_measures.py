@@ -180,7 +180,7 @@ def test_final_fold_pair_to_a_region_is_the_distance_to_its_nearest_vertex():
     rest = built.rest.copy()
     m = MeasureInput(rest, built, 1.0)
     hem = built.regions["hem"]
-    expected = np.mean(
+    expected = np.max(
         [
             np.linalg.norm(rest[hem, :2] - rest[built.keypoints[k], :2], axis=1).min()
             for k in ("shoulder_left", "shoulder_right", "neck")
@@ -195,7 +195,7 @@ def test_final_fold_pair_to_a_region_is_the_distance_to_its_nearest_vertex():
         moved[built.keypoints[k]] = rest[hem[0]]
     neck_up = final_fold(MeasureInput(moved, built, 1.0)).detail["keypoint"]
     neck = np.linalg.norm(rest[hem, :2] - rest[built.keypoints["neck"], :2], axis=1).min()
-    assert neck_up == pytest.approx(neck / length / 3, rel=1e-6) and neck_up > 0.25
+    assert neck_up == pytest.approx(neck / length, rel=1e-6) and neck_up > 0.5  # the worst pair
     moved[built.keypoints["neck"]] = rest[hem[1]]
     assert final_fold(MeasureInput(moved, built, 1.0)).detail["keypoint"] == pytest.approx(0.0)
 

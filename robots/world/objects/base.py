@@ -33,7 +33,9 @@ class ObjectDef:
         keypoints: name -> flat (u, v) [m]; the nearest vertex stands for it.
         facts: oracle answers by topic ("category", "hood", "sleeve", "leg").
         measures: the state measures that apply (names from ``robots.world.measures``).
-        fold_pairs: keypoint pairs that must meet in the final fold.
+        fold_pairs: keypoint pairs that must meet in the final fold (mean distance).
+        fold_pairs_each: every pair must meet (the worst pair counts, as UniGarmentManip's
+            per-keypoint thresholds) instead of their mean: for pairs of different kinds.
         coverage_band: (low, high) final/flat coverage accepted for ``final_fold``.
         scale_range: uniform scale sampled per scene.
         mass: total mass [kg].
@@ -49,6 +51,7 @@ class ObjectDef:
     facts: Mapping[str, str] = field(default_factory=dict)
     measures: tuple[str, ...] = ()
     fold_pairs: tuple[tuple[str, str], ...] = ()
+    fold_pairs_each: bool = False
     coverage_band: tuple[float, float] = (0.25, 0.7)
     scale_range: tuple[float, float] = (0.9, 1.1)
     mass: float = 0.15

@@ -162,6 +162,7 @@ def _top(
             if strap is None
             else (("shoulder_left", "hem"), ("shoulder_right", "hem"), ("neck", "hem"))
         ),
+        fold_pairs_each=strap is not None,
         coverage_band=(0.12, 0.62),
         mass=0.12,
     )
