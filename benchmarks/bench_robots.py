@@ -147,12 +147,19 @@ def bench_ruckig(n):
             "online_cycle_median_us": online[0], "online_cycle_p99_us": online[1]}  # fmt: skip
 
 
-def bench_egm(seconds, rt_priority=None):
-    """The driver in this process, the stub in its own (as two controllers would be)."""
+def bench_egm(seconds, rt_priority=None, planning=False):
+    """The driver in this process, the stub in its own (as two controllers would be).
+
+    ``planning``: a thread plans straight lines back to back meanwhile (the GIL contention a
+    planning thread brings; the driver sets a 1 ms GIL switch interval against it).
+    """
     import subprocess
     import sys
+    import threading
 
     from robots.abb.robot import AbbRobot
+    from robots.cartesian import plan_linear
+    from robots.kinematics import arm_kinematics, top_down_pose
 
     socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
     for s in socks:
@@ -169,6 +176,18 @@ def bench_egm(seconds, rt_priority=None):
     robot = AbbRobot(
         {"left": ports[0], "right": ports[1]}, connect_timeout_s=10.0, rt_priority=rt_priority
     )
+    busy = threading.Event()
+
+    def plan_lines():
+        q = robot.state().arms["left"].q
+        p = arm_kinematics("left").fk(q).position
+        down = top_down_pose([p[0], p[1], p[2] - 0.15], 0.0)
+        while busy.is_set():
+            plan_linear({"left": q}, {"left": down}, 0.004)
+
+    if planning:
+        busy.set()
+        threading.Thread(target=plan_lines, daemon=True).start()
     try:
         home = {a: s.q for a, s in robot.state().arms.items()}
         step = np.array([0.4, 0.2, -0.3, 0.4, -0.3, 0.5])
@@ -181,7 +200,7 @@ def bench_egm(seconds, rt_priority=None):
             while not h.done and time.monotonic() < t_end:
                 time.sleep(0.01)
             sign = -sign
-        tag = "egm_rt" if rt_priority else "egm"
+        tag = "egm_plan" if planning else "egm_rt" if rt_priority else "egm"
         stats = {
             f"{tag}_{a}_{k}": v
             for a in ("left", "right")
@@ -191,6 +210,7 @@ def bench_egm(seconds, rt_priority=None):
         stats[f"{tag}_driver_scheduling"] = robot.driver.scheduling
         return stats
     finally:
+        busy.clear()
         robot.close()
         stub.terminate()
         stub.wait(5)
@@ -237,6 +257,7 @@ def main():
     r.update(bench_collision(min(n, 300)))
     r.update(bench_egm(1.5 if a.quick else 4.0))
     r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
+    r.update(bench_egm(1.5 if a.quick else 4.0, planning=True))
     r.update(bench_mujoco(2.0 if a.quick else 5.0))
     rows = [
         ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
@@ -251,6 +272,7 @@ def main():
         ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
         ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
+        ("EGM p99 jitter, left, lines planned meanwhile", f"{r.get('egm_plan_left_p99_jitter_ms', 0):.3f} ms", "< 4 ms", f"{r.get('egm_plan_left_p99_jitter_ms', 0) / max(r.get('egm_left_p99_jitter_ms', 0), 1e-9):.2f}x idle; max gap {r.get('egm_plan_left_max_interval_ms', 0):.1f} ms"),
         ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
     ]  # fmt: skip
     w = max(len(x[0]) for x in rows)

@@ -12,6 +12,7 @@ the driver calls ``on_fault(reason)`` once (the robot then brakes the arms that 
 from __future__ import annotations
 
 import select
+import sys
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -24,6 +25,8 @@ from robots.models import ARMS
 from tracer_bt.errors import RobotError
 
 __all__ = ["ArmFeedback", "EgmDriver"]
+
+_GIL_SWITCH_S = 0.001  # [s] see EgmDriver.start
 
 
 @dataclass
@@ -83,6 +86,7 @@ class EgmDriver:
         self.rt_priority = rt_priority
         self.scheduling = "not started"
         self._stop = threading.Event()
+        self._switch_interval: float | None = None  # the GIL switch interval before start()
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, name="egm-driver", daemon=True)
 
@@ -92,6 +96,15 @@ class EgmDriver:
         return time.perf_counter() - self._t0
 
     def start(self) -> EgmDriver:
+        """Start the loop thread, and make other Python threads hand over the GIL every 1 ms.
+
+        A thread busy in Python (the motion planner computing a line) otherwise keeps the GIL
+        for the default 5 ms switch interval at a time: measured on 2 cores while lines were
+        planned back to back, the EGM cycle's p99 jitter was 24.5 ms (max gap 39 ms, a missed
+        deadline every few cycles) at 5 ms and 2.4 ms (max 6.6 ms) at 1 ms.
+        """
+        self._switch_interval = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._switch_interval, _GIL_SWITCH_S))
         self._thread.start()
         return self
 
@@ -118,6 +131,9 @@ class EgmDriver:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=1.0)
+        if self._switch_interval is not None:
+            sys.setswitchinterval(self._switch_interval)
+            self._switch_interval = None
         for e in self._egm.values():
             e.socket.close()
 

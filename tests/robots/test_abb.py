@@ -1,6 +1,7 @@
 """EGM on loopback: the driver streams Ruckig setpoints to the stub and guards the link."""
 
 import socket
+import sys
 import time
 
 import numpy as np
@@ -52,6 +53,7 @@ def wait(handle, limit_s=8.0):
 def test_connects_and_reports_the_stub_state(cell):
     robot, stub = cell
     assert isinstance(robot, Robot)
+    assert sys.getswitchinterval() <= 0.001  # other threads yield the GIL to EGM every 1 ms
     s = robot.state()
     np.testing.assert_allclose(s.arms["left"].q, HOME["left"], atol=1e-6)  # degrees on the wire
     assert s.arms["left"].gripper_opening == pytest.approx(0.08)
@@ -297,3 +299,16 @@ def test_egm_streams_on_while_a_move_is_planned(cell):
     time.sleep(0.15)
     assert h.error is None and not robot.faults()
     np.testing.assert_allclose(robot.state().arms["left"].q, goal, atol=np.radians(0.05))
+
+
+def test_gil_switch_interval_is_restored_on_close():
+    before = sys.getswitchinterval()
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    robot = AbbRobot(ports)
+    try:
+        assert sys.getswitchinterval() == pytest.approx(min(before, 0.001))
+    finally:
+        robot.close()
+        stub.close()
+    assert sys.getswitchinterval() == pytest.approx(before)
