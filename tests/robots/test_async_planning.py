@@ -201,3 +201,46 @@ def test_fast_mode_runs_repeat_exactly():
     a, b = run(), run()
     assert a.shape == b.shape and len(a) > 20
     np.testing.assert_array_equal(a, b)
+
+
+def _gated_robot(realtime):
+    from robots.mujoco import MujocoRobot
+
+    robot = MujocoRobot(cell_spec().compile(), realtime=realtime)
+    checker = GatedChecker()
+    robot.motion.collisions = checker
+    return robot, checker
+
+
+def test_realtime_spin_runs_on_while_the_arms_hold_for_the_plan():
+    robot, checker = _gated_robot(realtime=True)
+    q0 = robot.state().arms["left"].q
+    h = robot.move_joints({"left": q0 + STEP})
+    assert checker.entered.wait(10.0)
+    t0 = robot.time
+    for _ in range(5):
+        robot.spin(0.02)  # does not wait: simulated (and wall) time goes on
+    assert robot.time == pytest.approx(t0 + 0.1, abs=1e-9)
+    np.testing.assert_array_equal(robot.state().arms["left"].q, q0)
+    assert not h.done and h.progress == 0.0
+    checker.gate.set()
+    while not h.done:
+        robot.spin(0.02)
+    assert h.error is None
+    np.testing.assert_allclose(robot.state().arms["left"].q, q0 + STEP, atol=1e-9)
+    robot.close()
+
+
+def test_fast_spin_waits_for_the_plan_so_the_motion_starts_when_commanded():
+    robot, checker = _gated_robot(realtime=False)
+    q0 = robot.state().arms["left"].q
+    h = robot.move_joints({"left": q0 + STEP})
+    t_cmd = robot.time
+    opener = threading.Thread(target=lambda: checker.entered.wait(10.0) and checker.gate.set())
+    opener.start()
+    robot.spin(0.1)  # blocks until the plan is ready, then steps with the motion running
+    opener.join()
+    assert not robot.motion.planning() and h.error is None
+    assert h.elapsed == pytest.approx(robot.time - t_cmd, abs=1e-9)  # started at t_cmd
+    assert np.abs(robot.state().arms["left"].q - q0).max() > 1e-3
+    robot.close()
