@@ -104,7 +104,8 @@ root:
                                           - ask: {question: "Is it lifted off the table, hanging?", answers: ["yes", "no"], key: lifted}
                                           - check: {expr: lifted == "yes"}
                                     act:
-                                      skill: {name: lift by the hang region, skill: hang, params: {affordance: hang}}
+                                      # 0.32 m: the longest hung by one end (mask 0.27 m by an ear strap) clears the table
+                                      skill: {name: lift by the hang region, skill: hang, params: {affordance: hang, dz: 0.32}}
                             - gate:
                                 name: tie
                                 condition: category == "tie"
