@@ -45,6 +45,7 @@ def fixture_spec(timestep: float = 0.002) -> mujoco.MjSpec:
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.visual.quality.shadowsize = 0
+    spec.visual.quality.offsamples = 0  # no multisampling: most of a software render's cost
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
     spec.worldbody.add_light(
