@@ -88,12 +88,18 @@ class ArmSim:
             self.limit_events += 1
         self.planned = clamped
 
-    def step(self) -> None:
-        """Advance one cycle."""
+    def step(self, elapsed_s: float | None = None) -> None:
+        """Advance one cycle that took ``elapsed_s`` of wall time (default: the nominal cycle).
+
+        The speed limit applies over the time that really passed: on a host without real-time
+        scheduling a late cycle receives a command that advanced by more than one nominal cycle
+        (the driver samples its stream by the clock), which is not a speed violation.
+        """
+        dt = self._cycle if elapsed_s is None else min(max(elapsed_s, self._cycle), 4 * self._cycle)
         self._pipeline.append(self.planned.copy())
         target = self._pipeline.pop(0)
         dq = self._alpha * (target - self.q)
-        vmax = self.limits.hard_velocity * self._cycle
+        vmax = self.limits.hard_velocity * dt
         if np.any(np.abs(dq) > vmax + 1e-12):
             self.limit_events += 1
         self.q = np.clip(self.q + np.clip(dq, -vmax, vmax), self.limits.lower, self.limits.upper)
@@ -196,12 +202,14 @@ class EgmControllerStub:
     def _run(self) -> None:
         self.scheduling = try_realtime(self.config.rt_priority)
         cycle = self.config.cycle_s
-        next_t = time.perf_counter()
+        next_t = last_step = time.perf_counter()
         while not self._stop.is_set():
+            now = time.perf_counter()
+            elapsed, last_step = now - last_step, now
             if self._alive.is_set():
                 for a in ARMS:
                     self._receive(a)
-                    self.arms[a].step()
+                    self.arms[a].step(elapsed)
                     self._queue(a, self._message(a))
             self._flush()
             next_t += cycle

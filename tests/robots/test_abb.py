@@ -312,3 +312,25 @@ def test_gil_switch_interval_is_restored_on_close():
         robot.close()
         stub.close()
     assert sys.getswitchinterval() == pytest.approx(before)
+
+
+def test_stub_counts_a_too_fast_command_but_not_a_late_cycle():
+    from robots.abb.stub import ArmSim
+
+    config = StubConfig(lag_s=0.0, delay_cycles=0)
+    arm = ArmSim("left", np.zeros(6), config)
+    vmax = arm.limits.hard_velocity[0]  # [rad/s]
+    # half the joint's top speed over one nominal cycle: within the limit
+    arm.command(np.r_[0.5 * vmax * config.cycle_s, np.zeros(5)])
+    arm.step()
+    assert arm.limit_events == 0
+    # a command that advanced by two cycles' worth arrives in a cycle that was two cycles late
+    arm.command(arm.q + np.r_[1.8 * vmax * config.cycle_s, np.zeros(5)])
+    arm.step(elapsed_s=2 * config.cycle_s)
+    assert arm.limit_events == 0
+    # the same jump in a punctual cycle is faster than the joint can go: clamped and counted
+    arm.command(arm.q + np.r_[1.8 * vmax * config.cycle_s, np.zeros(5)])
+    before = arm.q.copy()
+    arm.step()
+    assert arm.limit_events == 1
+    assert arm.q[0] - before[0] == pytest.approx(vmax * config.cycle_s)
