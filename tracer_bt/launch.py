@@ -67,8 +67,7 @@ def _print_repeat_hint(
 ) -> None:
     """Say what was drawn (seed, texture, object) and the command line that repeats the run."""
     seed = scene.get("seed", options.seed)
-    texture = scene.get("texture", options.texture)
-    texture_name = texture.get("name") if isinstance(texture, Mapping) else texture
+    texture_name = scene.get("texture", options.texture)
     parts = [f"{tree}: seed {seed}"]
     if scene.get("object"):
         parts.append(f"object {scene['object']}")

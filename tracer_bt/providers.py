@@ -178,7 +178,6 @@ PERCEPTION = ProviderRegistry(
     "tracer_bt.perception",
     {
         "oracle": "perception.oracle:OracleAffordance",
-        "learned": "perception.model:LearnedAffordance",
         "none": "tracer_bt.providers:no_provider",
     },
     _SIM_HINT,

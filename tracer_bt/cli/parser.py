@@ -103,7 +103,7 @@ def _add_run(sub: Any) -> None:
     p.add_argument("tree", help="installed tree name (see `tracer-bt trees`) or YAML path")
     p.add_argument("--backend", default="mujoco", help="robot backend (default: mujoco; abb, fake)")
     p.add_argument(
-        "--perception", default="oracle", help="affordance model (oracle, learned, none)"
+        "--perception", default="oracle", help="affordance model (oracle, none; plug-ins)"
     )
     p.add_argument("--vlm", default="oracle", help="VLM for ask nodes (oracle, scripted, none)")
     p.add_argument("--seed", type=int, help="scene and run seed (default: drawn and journalled)")
