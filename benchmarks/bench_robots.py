@@ -28,7 +28,7 @@ def _median_us(fn, n):
 
 
 def bench_ik(n):
-    from robots.kinematics import arm_kinematics, top_down_pose
+    from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
 
     k = arm_kinematics("left")
     rng = np.random.default_rng(0)
@@ -45,10 +45,10 @@ def bench_ik(n):
 
 
 def bench_collision(n):
-    from robots import kinematics
-    from robots.collision import CollisionChecker
-    from robots.models import home_joints
-    from robots.motion import MotionStreamer
+    from tracer_bt.robots import kinematics
+    from tracer_bt.robots.collision import CollisionChecker
+    from tracer_bt.robots.models import home_joints
+    from tracer_bt.robots.motion import MotionStreamer
 
     checker = CollisionChecker()
     home = home_joints()
@@ -90,9 +90,8 @@ def bench_collision(n):
 
 def bench_ruckig(n):
     import ruckig
-
-    from robots.limits import cell_limits
-    from robots.trajectory import plan_joint_motion
+    from tracer_bt.robots.limits import cell_limits
+    from tracer_bt.robots.trajectory import plan_joint_motion
 
     lim = cell_limits()
     rng = np.random.default_rng(1)
@@ -128,8 +127,8 @@ def bench_ruckig(n):
 
     online = _median_us(cycle, n)
     # what our backends do every cycle: sample both arms' setpoints from the running motion
-    from robots.models import home_joints
-    from robots.motion import MotionStreamer
+    from tracer_bt.robots.models import home_joints
+    from tracer_bt.robots.motion import MotionStreamer
 
     clock = [0.0]
     streamer = MotionStreamer(home_joints(), 0.004, lambda: clock[0])
@@ -157,9 +156,9 @@ def bench_egm(seconds, rt_priority=None, planning=False):
     import sys
     import threading
 
-    from robots.abb.robot import AbbRobot
-    from robots.cartesian import plan_linear
-    from robots.kinematics import arm_kinematics, top_down_pose
+    from tracer_bt.robots.abb.robot import AbbRobot
+    from tracer_bt.robots.cartesian import plan_linear
+    from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
 
     socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
     for s in socks:
@@ -218,9 +217,8 @@ def bench_egm(seconds, rt_priority=None, planning=False):
 
 def bench_mujoco(sim_seconds):
     import mujoco
-
-    from robots.models import cell_spec
-    from robots.mujoco import MujocoRobot
+    from tracer_bt.robots.models import cell_spec
+    from tracer_bt.robots.mujoco import MujocoRobot
 
     model = cell_spec().compile()
     data = mujoco.MjData(model)

@@ -13,7 +13,7 @@ import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from skills.bench_cli import add_arguments, main  # noqa: E402
+from tracer_bt.skills.bench_cli import add_arguments, main  # noqa: E402
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -20,10 +20,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-
-from robots.models import cell_spec  # noqa: E402
-from robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
-from robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
+from tracer_bt.robots.models import cell_spec  # noqa: E402
+from tracer_bt.robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
+from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
 
 
 def _median_ms(fn, n: int) -> float:

@@ -3,7 +3,7 @@
 Importing ``robots`` is cheap: each name below is imported on first use (MuJoCo, Pinocchio,
 Ruckig and OpenCV load only when a name that needs them is touched).
 
-    from robots import MujocoRobot, cell_spec, top_down_pose
+    from tracer_bt.robots import MujocoRobot, cell_spec, top_down_pose
     robot = MujocoRobot(cell_spec().compile())
     handle = robot.move_poses({"left": top_down_pose([0.5, 0.2, 0.05], 0.0)})
 """
@@ -41,30 +41,30 @@ __all__ = [
 ]
 
 _WHERE = {
-    "ARMS": "robots.models",
-    "CELL_XML": "robots.models",
-    "cell_spec": "robots.models",
-    "AbbRobot": "robots.abb.robot",
-    "ArmKinematics": "robots.kinematics",
-    "CollisionChecker": "robots.collision",
-    "IKError": "robots.kinematics",
-    "arm_kinematics": "robots.kinematics",
-    "top_down_pose": "robots.kinematics",
-    "Handle": "robots.handles",
-    "JointLimits": "robots.limits",
-    "arm_limits": "robots.limits",
-    "cell_limits": "robots.limits",
-    "MotionStreamer": "robots.motion",
-    "MujocoRobot": "robots.mujoco.robot",
-    "TrajectoryError": "robots.trajectory",
-    "check_limits": "robots.trajectory",
-    "plan_brake": "robots.trajectory",
-    "plan_joint_motion": "robots.trajectory",
-    "sample": "robots.trajectory",
-    "plan_linear": "robots.cartesian",
-    "deproject": "robots.camera",
-    "project": "robots.camera",
-    "load_hand_eye": "robots.camera",
+    "ARMS": "tracer_bt.robots.models",
+    "CELL_XML": "tracer_bt.robots.models",
+    "cell_spec": "tracer_bt.robots.models",
+    "AbbRobot": "tracer_bt.robots.abb.robot",
+    "ArmKinematics": "tracer_bt.robots.kinematics",
+    "CollisionChecker": "tracer_bt.robots.collision",
+    "IKError": "tracer_bt.robots.kinematics",
+    "arm_kinematics": "tracer_bt.robots.kinematics",
+    "top_down_pose": "tracer_bt.robots.kinematics",
+    "Handle": "tracer_bt.robots.handles",
+    "JointLimits": "tracer_bt.robots.limits",
+    "arm_limits": "tracer_bt.robots.limits",
+    "cell_limits": "tracer_bt.robots.limits",
+    "MotionStreamer": "tracer_bt.robots.motion",
+    "MujocoRobot": "tracer_bt.robots.mujoco.robot",
+    "TrajectoryError": "tracer_bt.robots.trajectory",
+    "check_limits": "tracer_bt.robots.trajectory",
+    "plan_brake": "tracer_bt.robots.trajectory",
+    "plan_joint_motion": "tracer_bt.robots.trajectory",
+    "sample": "tracer_bt.robots.trajectory",
+    "plan_linear": "tracer_bt.robots.cartesian",
+    "deproject": "tracer_bt.robots.camera",
+    "project": "tracer_bt.robots.camera",
+    "load_hand_eye": "tracer_bt.robots.camera",
 }
 
 

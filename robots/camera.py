@@ -91,7 +91,7 @@ def load_hand_eye(path: Path | str = HAND_EYE_YAML) -> Pose:
         return Pose(np.array(c["position"], dtype=float), np.array(c["quaternion"], dtype=float))
     except FileNotFoundError as e:
         raise RobotError(
-            f"hand-eye file {path} not found; run `python -m robots.calibration`"
+            f"hand-eye file {path} not found; run `python -m tracer_bt.robots.calibration`"
         ) from e
     except (KeyError, TypeError, ValueError) as e:
         raise RobotError(

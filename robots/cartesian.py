@@ -12,10 +12,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
+from tracer_bt.robots.kinematics import ArmKinematics, IKError, arm_kinematics
+from tracer_bt.robots.limits import CartesianLimits, JointLimits, arm_limits, cartesian_limits
+from tracer_bt.robots.trajectory import SampledSegment, TrajectoryError, check_limits, limit_ratios
 
-from robots.kinematics import ArmKinematics, IKError, arm_kinematics
-from robots.limits import CartesianLimits, JointLimits, arm_limits, cartesian_limits
-from robots.trajectory import SampledSegment, TrajectoryError, check_limits, limit_ratios
 from tracer_bt.geometry import Pose
 
 __all__ = ["plan_linear", "slerp"]

@@ -17,9 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from robots.kinematics import arm_kinematics
-from robots.models import ARMS, CELL_XML, check_arm
+from tracer_bt.robots.kinematics import arm_kinematics
+from tracer_bt.robots.models import ARMS, CELL_XML, check_arm
 
 __all__ = ["Capsule", "CollisionChecker", "arm_capsules", "segment_distances"]
 

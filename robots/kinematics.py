@@ -13,9 +13,9 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.limits import JointLimits, arm_limits
+from tracer_bt.robots.models import ARMS, CELL_XML, arm_joint_names, check_arm, tcp_site
 
-from robots.limits import JointLimits, arm_limits
-from robots.models import ARMS, CELL_XML, arm_joint_names, check_arm, tcp_site
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 

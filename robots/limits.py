@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from tracer_bt.robots.models import ARMS, CELL_XML, arm_joint_names, check_arm
 
-from robots.models import ARMS, CELL_XML, arm_joint_names, check_arm
 from tracer_bt.errors import RobotError
 
 __all__ = [

@@ -21,15 +21,15 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
+from tracer_bt.robots.cartesian import plan_linear
+from tracer_bt.robots.collision import CollisionChecker
+from tracer_bt.robots.handles import Handle, failed
+from tracer_bt.robots.kinematics import arm_kinematics
+from tracer_bt.robots.limits import JointLimits, arm_limits, cell_limits
+from tracer_bt.robots.models import ARMS, check_arm
+from tracer_bt.robots.plans import Motion, Plan, PlanQueue, Replay, State, plan_error, sample_in
+from tracer_bt.robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
 
-from robots.cartesian import plan_linear
-from robots.collision import CollisionChecker
-from robots.handles import Handle, failed
-from robots.kinematics import arm_kinematics
-from robots.limits import JointLimits, arm_limits, cell_limits
-from robots.models import ARMS, check_arm
-from robots.plans import Motion, Plan, PlanQueue, Replay, State, plan_error, sample_in
-from robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 

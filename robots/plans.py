@@ -15,10 +15,10 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.handles import Handle
+from tracer_bt.robots.kinematics import IKError
+from tracer_bt.robots.trajectory import Segment
 
-from robots.handles import Handle
-from robots.kinematics import IKError
-from robots.trajectory import Segment
 from tracer_bt.errors import RobotError
 
 __all__ = ["Motion", "Plan", "PlanQueue", "Replay", "State", "plan_error", "sample_in"]

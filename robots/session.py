@@ -1,14 +1,15 @@
 """``--backend mujoco``: a simulated session (the cell, one object, the MuJoCo robot).
 
 ``open_sim(task, options)`` is the backend factory of ``tracer_bt.providers``: it edits a fresh
-cell spec, adds the task's object with ``robots.world.make_world`` (placement, deformation,
+cell spec, adds the task's object with ``tracer_bt.robots.world.make_world`` (placement,
+deformation,
 texture and lights all drawn from the seed), compiles it, binds a :class:`MujocoRobot` with the
 world as its hook and lets the cloth settle. A run is repeatable from what ``describe()`` prints:
 the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the
 task's), ``settle_s`` (initial settle time, simulated seconds) and ``world.*`` fields of
-``robots.world.WorldOptions``, ``world.grasp.*`` those of ``GraspOptions``
+``tracer_bt.robots.world.WorldOptions``, ``world.grasp.*`` those of ``GraspOptions``
 (``--set world.grasp.slip_probability=0.3`` makes grasps slip, to exercise the retries).
 """
 
@@ -70,7 +71,7 @@ class SimSession:
 
 
 def _object_name(task: Any, extra: dict[str, Any]) -> str:
-    from robots.world import OBJECTS
+    from tracer_bt.robots.world import OBJECTS
 
     name = extra.get("object") or getattr(task, "object", None)
     if not name:
@@ -91,7 +92,7 @@ def _world_options(settings: Any) -> Any:
     """``WorldOptions`` from the ``world`` settings mapping (``None``: the defaults)."""
     import dataclasses
 
-    from robots.world import GraspOptions, WorldOptions
+    from tracer_bt.robots.world import GraspOptions, WorldOptions
 
     if not settings:
         return None
@@ -126,9 +127,9 @@ def open_sim(task: Any, options: Any) -> SimSession:
     Raises:
         RobotError: no or an unknown object.
     """
-    from robots.models import cell_spec
-    from robots.mujoco.robot import MujocoRobot
-    from robots.world import make_world
+    from tracer_bt.robots.models import cell_spec
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.world import make_world
 
     extra = dict(getattr(options, "extra", None) or {})
     object_name = _object_name(task, extra)

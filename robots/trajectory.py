@@ -6,7 +6,7 @@ joints (6 for one arm, 12 for both). Point-to-point moves are one Ruckig ``calcu
 joints with time synchronisation, so both arms start and arrive together. Ruckig's free version
 has no intermediate waypoints, so longer motions are ``Chain``s of segments, each starting at
 the previous one's end state. Linear TCP moves (approach, retreat) are ``SampledSegment``s
-built by ``robots.cartesian``. ``check_limits`` verifies any sampled stream against the
+built by ``tracer_bt.robots.cartesian``. ``check_limits`` verifies any sampled stream against the
 limits by finite differences, so it holds for every kind of segment alike.
 """
 
@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+from tracer_bt.robots.limits import JointLimits
 
-from robots.limits import JointLimits
 from tracer_bt.errors import RobotError
 
 __all__ = [

@@ -1,4 +1,5 @@
-"""``tracer-bt bench``: the success-rate bench of the simulated tasks (see :mod:`skills.bench`).
+"""``tracer-bt bench``: the success-rate bench of the simulated tasks (see
+:mod:`tracer_bt.skills.bench`).
 
 Example::
 
@@ -11,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from skills.bench import (
+from tracer_bt.skills.bench import (
     DEFAULT_TASKS,
     bench_table,
     print_progress,

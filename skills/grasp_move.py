@@ -15,13 +15,13 @@ from typing import Any, Literal
 
 import numpy as np
 import py_trees
+from tracer_bt.skills.grasp_points import left_arm_image_side, pixels_per_arm
+from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
+from tracer_bt.skills.pick_place import check_affordance, home_joints, missing_context, perceive
+from tracer_bt.skills.planning import choose_arm
+from tracer_bt.skills.run_files import plan_image_path, run_relative
+from tracer_bt.skills.targets import highest_point, pixel_to_world, tcp_pose_above
 
-from skills.grasp_points import left_arm_image_side, pixels_per_arm
-from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
-from skills.pick_place import check_affordance, home_joints, missing_context, perceive
-from skills.planning import choose_arm
-from skills.run_files import plan_image_path, run_relative
-from skills.targets import highest_point, pixel_to_world, tcp_pose_above
 from tracer_bt.errors import PerceptionError
 from tracer_bt.skill import Skill, register_skill
 
@@ -94,7 +94,7 @@ class GraspMove(Skill):
         record = {"node": self.name, "affordance": p.affordance, "heat_peak": float(heat.max())}
         image = plan_image_path(self.context, self.name, 1)
         if image is not None:
-            from skills.overlay import save_in_background
+            from tracer_bt.skills.overlay import save_in_background
 
             save_in_background(image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, ""))
             record["overlay"] = run_relative(self.context, image)

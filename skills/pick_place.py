@@ -21,12 +21,12 @@ from typing import Any, Literal
 
 import numpy as np
 import py_trees
+from tracer_bt.perception.oracle import AFFORDANCES
+from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
+from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
+from tracer_bt.skills.run_files import plan_image_path, run_relative
+from tracer_bt.skills.targets import tcp_pose_above
 
-from perception.oracle import AFFORDANCES
-from skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
-from skills.planning import PickPlacePlan, plan_pick_place
-from skills.run_files import plan_image_path, run_relative
-from skills.targets import tcp_pose_above
 from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import camera_frame
@@ -229,7 +229,7 @@ class PickPlace(Skill):
         record["heatmaps"] = {a: np.round(h * 255).astype(np.uint8) for a, h in heats.items()}
         image = plan_image_path(self.context, self.name, self.attempt)
         if image is not None:
-            from skills.overlay import save_in_background
+            from tracer_bt.skills.overlay import save_in_background
 
             save_in_background(
                 image,

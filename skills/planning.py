@@ -13,9 +13,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from tracer_bt.skills.grasp_points import PixelChoice, left_arm_image_side, pixels_per_arm
+from tracer_bt.skills.targets import pixel_to_world
 
-from skills.grasp_points import PixelChoice, left_arm_image_side, pixels_per_arm
-from skills.targets import pixel_to_world
 from tracer_bt.errors import PerceptionError
 from tracer_bt.protocols import CameraFrame
 

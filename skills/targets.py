@@ -3,8 +3,10 @@
 The step between perception and motion: read the depth under a pixel (a small median window,
 because a single depth pixel on a cloth edge is often background or a hole), deproject it with
 the camera intrinsics and the hand-eye calibration into the ``world`` frame
-(``robots.camera.deproject``), and build the top-down TCP pose at a height above that point
-(``robots.kinematics.top_down_pose``). Heights are metres in the world frame; the table top is
+(``tracer_bt.robots.camera.deproject``), and build the top-down TCP pose at a height above that
+point
+(``tracer_bt.robots.kinematics.top_down_pose``). Heights are metres in the world frame; the table
+top is
 z = 0 (docs/contracts.md).
 """
 
@@ -40,7 +42,7 @@ def depth_at(depth: np.ndarray, pixel: tuple[int, int], window_px: int = 2) -> f
 
 def pixel_to_world(frame: CameraFrame, pixel: tuple[int, int], window_px: int = 2) -> np.ndarray:
     """World point (3,) [m] seen at image ``pixel`` ``(u, v)`` of an RGB-D frame."""
-    from robots.camera import deproject  # lazy: robots is the simulation/robot stack
+    from tracer_bt.robots.camera import deproject  # lazy: robots is the simulation/robot stack
 
     z = depth_at(frame.depth, pixel, window_px)
     return np.asarray(
@@ -58,7 +60,7 @@ def highest_point(frame: CameraFrame, pixels: np.ndarray) -> np.ndarray:
     Raises:
         PerceptionError: none of the pixels has a valid depth.
     """
-    from robots.camera import deproject_image
+    from tracer_bt.robots.camera import deproject_image
 
     points = deproject_image(frame.depth, frame.intrinsics, frame.camera_in_world)
     us, vs = np.asarray(pixels)[:, 0], np.asarray(pixels)[:, 1]
@@ -76,7 +78,7 @@ def tcp_pose_above(
 
     ``yaw_rad`` turns the TCP x axis about world z (the fingers close across it).
     """
-    from robots.kinematics import top_down_pose  # lazy: pinocchio lives behind it
+    from tracer_bt.robots.kinematics import top_down_pose  # lazy: pinocchio lives behind it
 
     p = np.asarray(point_world, dtype=float).copy()
     p[2] = max(p[2] + height_m, min_z_m)

@@ -167,8 +167,8 @@ BACKENDS = ProviderRegistry(
     "backend",
     "tracer_bt.backends",
     {
-        "mujoco": "robots.session:open_sim",
-        "abb": "robots.abb.session:open_abb",
+        "mujoco": "tracer_bt.robots.session:open_sim",
+        "abb": "tracer_bt.robots.abb.session:open_abb",
         "fake": "tracer_bt.testing:open_fake",
     },
     _SIM_HINT,
@@ -177,7 +177,7 @@ PERCEPTION = ProviderRegistry(
     "perception model",
     "tracer_bt.perception",
     {
-        "oracle": "perception.oracle:OracleAffordance",
+        "oracle": "tracer_bt.perception.oracle:OracleAffordance",
         "none": "tracer_bt.providers:no_provider",
     },
     _SIM_HINT,
@@ -186,7 +186,7 @@ VLMS = ProviderRegistry(
     "VLM",
     "tracer_bt.vlms",
     {
-        "oracle": "perception.vlm.oracle:OracleVLM",
+        "oracle": "tracer_bt.perception.vlm.oracle:OracleVLM",
         "scripted": "tracer_bt.testing:ScriptedVLM",
         "none": "tracer_bt.providers:no_provider",
     },

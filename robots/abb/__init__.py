@@ -7,17 +7,17 @@ from typing import TYPE_CHECKING
 __all__ = ["AbbRobot", "EgmControllerStub", "EgmDriver", "StubConfig", "open_abb"]
 
 if TYPE_CHECKING:
-    from robots.abb.driver import EgmDriver
-    from robots.abb.robot import AbbRobot
-    from robots.abb.session import open_abb
-    from robots.abb.stub import EgmControllerStub, StubConfig
+    from tracer_bt.robots.abb.driver import EgmDriver
+    from tracer_bt.robots.abb.robot import AbbRobot
+    from tracer_bt.robots.abb.session import open_abb
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
 
 _WHERE = {
-    "AbbRobot": "robots.abb.robot",
-    "EgmDriver": "robots.abb.driver",
-    "EgmControllerStub": "robots.abb.stub",
-    "StubConfig": "robots.abb.stub",
-    "open_abb": "robots.abb.session",
+    "AbbRobot": "tracer_bt.robots.abb.robot",
+    "EgmDriver": "tracer_bt.robots.abb.driver",
+    "EgmControllerStub": "tracer_bt.robots.abb.stub",
+    "StubConfig": "tracer_bt.robots.abb.stub",
+    "open_abb": "tracer_bt.robots.abb.session",
 }
 
 
@@ -26,4 +26,4 @@ def __getattr__(name: str):
         import importlib
 
         return getattr(importlib.import_module(_WHERE[name]), name)
-    raise AttributeError(f"module 'robots.abb' has no attribute {name!r}")
+    raise AttributeError(f"module 'tracer_bt.robots.abb' has no attribute {name!r}")

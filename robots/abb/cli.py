@@ -32,8 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the stub until Ctrl-C (or ``--duration``); returns an exit code."""
-    from robots.abb.stub import EgmControllerStub, StubConfig
-    from robots.models import home_joints
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+    from tracer_bt.robots.models import home_joints
 
     if not 0.0 <= args.loss < 1.0:
         sys.stderr.write(f"--loss must be in [0, 1), got {args.loss}\n")

@@ -19,9 +19,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.limits import JointLimits, arm_limits
+from tracer_bt.robots.models import ARMS
 
-from robots.limits import JointLimits, arm_limits
-from robots.models import ARMS
 from tracer_bt.errors import RobotError
 
 __all__ = ["ArmFeedback", "EgmDriver"]
@@ -139,7 +139,7 @@ class EgmDriver:
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
-        from robots.abb.stub import try_realtime
+        from tracer_bt.robots.abb.stub import try_realtime
 
         self.scheduling = try_realtime(self.rt_priority)
         socks = {self._egm[a].socket: a for a in ARMS}

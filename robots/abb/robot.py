@@ -15,14 +15,14 @@ import time
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+from tracer_bt.robots.abb.driver import EgmDriver
+from tracer_bt.robots.abb.stub import DEFAULT_PORTS
+from tracer_bt.robots.collision import CollisionChecker
+from tracer_bt.robots.handles import Handle, failed
+from tracer_bt.robots.kinematics import arm_kinematics
+from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
+from tracer_bt.robots.motion import MotionStreamer
 
-from robots.abb.driver import EgmDriver
-from robots.abb.stub import DEFAULT_PORTS
-from robots.collision import CollisionChecker
-from robots.handles import Handle, failed
-from robots.kinematics import arm_kinematics
-from robots.models import ARMS, GRIPPER_MAX_OPENING
-from robots.motion import MotionStreamer
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState

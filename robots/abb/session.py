@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from robots.abb.robot import AbbRobot
+from tracer_bt.robots.abb.robot import AbbRobot
+
 from tracer_bt.errors import RobotError
 
 __all__ = ["AbbSession", "open_abb"]

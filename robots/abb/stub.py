@@ -25,10 +25,9 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from robots.kinematics import arm_kinematics
-from robots.limits import arm_limits
-from robots.models import ARMS, GRIPPER_MAX_OPENING
+from tracer_bt.robots.kinematics import arm_kinematics
+from tracer_bt.robots.limits import arm_limits
+from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 
 __all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until", "try_realtime"]
 

@@ -9,7 +9,7 @@ rotation part of AX = XB (a point has no orientation) and needs no calibration b
 
 In the simulator the marker is added to a fresh cell spec (the shipped cell stays clean); on a
 real cell the same routine runs with a ball on the gripper and the RealSense images.
-Run: ``python -m robots.calibration [--out robots/calibration/hand_eye.yaml]``.
+Run: ``python -m tracer_bt.robots.calibration [--out robots/calibration/hand_eye.yaml]``.
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from tracer_bt.robots.camera import HAND_EYE_YAML, project, save_hand_eye
+from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
+from tracer_bt.robots.models import ARMS, cell_spec, gripper_body
 
-from robots.camera import HAND_EYE_YAML, project, save_hand_eye
-from robots.kinematics import arm_kinematics, top_down_pose
-from robots.models import ARMS, cell_spec, gripper_body
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose, matrix_to_quat
 from tracer_bt.protocols import CameraIntrinsics
@@ -104,8 +104,8 @@ def _views() -> list[tuple[str, np.ndarray, float]]:
 
 def calibrate_in_sim(camera_size: tuple[int, int] = (640, 480)) -> tuple[CalibrationResult, Pose]:
     """Run the routine in MuJoCo; returns the estimate and the simulator's ground truth."""
-    from robots.mujoco.camera import camera_in_world
-    from robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.mujoco.camera import camera_in_world
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
 
     spec = cell_spec()
     for arm in ARMS:
@@ -152,7 +152,7 @@ def _mj():
 def main(argv: list[str] | None = None) -> int:
     """CLI: calibrate in the simulator and write the hand-eye YAML."""
     parser = argparse.ArgumentParser(
-        prog="python -m robots.calibration", description=__doc__.split("\n")[0]
+        prog="python -m tracer_bt.robots.calibration", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--out", type=Path, default=HAND_EYE_YAML, help="hand-eye YAML to write")
     args = parser.parse_args(argv)

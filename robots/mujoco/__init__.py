@@ -7,22 +7,22 @@ from typing import TYPE_CHECKING
 __all__ = ["MujocoCamera", "MujocoRobot", "Recorder", "camera_in_world"]
 
 if TYPE_CHECKING:
-    from robots.mujoco.camera import MujocoCamera, camera_in_world
-    from robots.mujoco.recorder import Recorder
-    from robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
+    from tracer_bt.robots.mujoco.recorder import Recorder
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
 
 
 def __getattr__(name: str):
     if name in ("MujocoCamera", "camera_in_world"):
-        from robots.mujoco import camera
+        from tracer_bt.robots.mujoco import camera
 
         return getattr(camera, name)
     if name == "Recorder":
-        from robots.mujoco.recorder import Recorder
+        from tracer_bt.robots.mujoco.recorder import Recorder
 
         return Recorder
     if name == "MujocoRobot":
-        from robots.mujoco.robot import MujocoRobot
+        from tracer_bt.robots.mujoco.robot import MujocoRobot
 
         return MujocoRobot
-    raise AttributeError(f"module 'robots.mujoco' has no attribute {name!r}")
+    raise AttributeError(f"module 'tracer_bt.robots.mujoco' has no attribute {name!r}")

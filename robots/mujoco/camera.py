@@ -11,9 +11,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from tracer_bt.robots.camera import intrinsics_from_fovy
+from tracer_bt.robots.models import CAMERA_NAME
 
-from robots.camera import intrinsics_from_fovy
-from robots.models import CAMERA_NAME
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose, matrix_to_quat
 from tracer_bt.protocols import CameraIntrinsics

@@ -11,13 +11,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from tracer_bt.robots.models import CAMERA_NAME
+from tracer_bt.robots.mujoco.camera import MujocoCamera
 
-from robots.models import CAMERA_NAME
-from robots.mujoco.camera import MujocoCamera
 from tracer_bt.errors import RobotError
 
 if TYPE_CHECKING:
-    from robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
 
 __all__ = ["Recorder"]
 

@@ -22,12 +22,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from robots.camera import HAND_EYE_YAML, load_hand_eye
-from robots.collision import CollisionChecker
-from robots.handles import Handle, failed
-from robots.kinematics import arm_kinematics
-from robots.models import (
+from tracer_bt.robots.camera import HAND_EYE_YAML, load_hand_eye
+from tracer_bt.robots.collision import CollisionChecker
+from tracer_bt.robots.handles import Handle, failed
+from tracer_bt.robots.kinematics import arm_kinematics
+from tracer_bt.robots.models import (
     ARMS,
     GRIPPER_MAX_OPENING,
     arm_joint_names,
@@ -35,14 +34,15 @@ from robots.models import (
     gripper_actuator,
     tcp_site,
 )
-from robots.motion import MotionStreamer
-from robots.mujoco.camera import MujocoCamera, camera_in_world
+from tracer_bt.robots.motion import MotionStreamer
+from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
+
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 
 if TYPE_CHECKING:
-    from robots.mujoco.recorder import Recorder
-    from robots.mujoco.viewer import Viewer
+    from tracer_bt.robots.mujoco.recorder import Recorder
+    from tracer_bt.robots.mujoco.viewer import Viewer
 
 __all__ = ["MujocoRobot"]
 
@@ -67,7 +67,8 @@ class _GripperCommand:
 
 
 class MujocoRobot:
-    """Both GoFa arms of a compiled cell model (``robots.models.cell_spec()`` plus a world).
+    """Both GoFa arms of a compiled cell model (``tracer_bt.robots.models.cell_spec()`` plus a
+    world).
 
     Args:
         model: compiled ``mujoco.MjModel`` holding the cell.
@@ -298,7 +299,7 @@ class MujocoRobot:
         self, path: Path | str, *, fps: float = 25.0, size: tuple[int, int] = (320, 240)
     ) -> Recorder:
         """Start recording ``ego_camera`` to an MP4 or GIF; returns the recorder (``close()``)."""
-        from robots.mujoco.recorder import Recorder
+        from tracer_bt.robots.mujoco.recorder import Recorder
 
         rec = Recorder(self.model, path, fps=fps, size=size)
         self._observers.append(rec)
@@ -306,7 +307,7 @@ class MujocoRobot:
 
     def show(self, fps: float = 30.0) -> Viewer:
         """Open MuJoCo's viewer on this robot (needs a display; RobotError otherwise)."""
-        from robots.mujoco.viewer import Viewer
+        from tracer_bt.robots.mujoco.viewer import Viewer
 
         viewer = Viewer(self.model, self.data, fps=fps)
         self._observers.append(viewer)

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 from tracer_bt.errors import RobotError
 
 if TYPE_CHECKING:
-    from robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
 
 __all__ = ["Viewer", "display_available"]
 

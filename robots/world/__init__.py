@@ -4,15 +4,15 @@
 :class:`World` hook that the MuJoCo robot binds (see docs/world.md).
 """
 
-from robots.world.fixture import fixture_spec
-from robots.world.grasp import GraspOptions
-from robots.world.measures import MEASURES
-from robots.world.objects import OBJECTS
-from robots.world.regions import AFFORDANCES
-from robots.world.render import render_frame
-from robots.world.scene import WorldOptions, make_world
-from robots.world.textures import TEXTURES
-from robots.world.world import World
+from tracer_bt.robots.world.fixture import fixture_spec
+from tracer_bt.robots.world.grasp import GraspOptions
+from tracer_bt.robots.world.measures import MEASURES
+from tracer_bt.robots.world.objects import OBJECTS
+from tracer_bt.robots.world.regions import AFFORDANCES
+from tracer_bt.robots.world.render import render_frame
+from tracer_bt.robots.world.scene import WorldOptions, make_world
+from tracer_bt.robots.world.textures import TEXTURES
+from tracer_bt.robots.world.world import World
 
 __all__ = [
     "AFFORDANCES",

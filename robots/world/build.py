@@ -6,7 +6,8 @@ in world coordinates (flat rest shape, already placed), so a vertex's rest posit
 position and its slide ``qpos`` is its displacement. ``<edge equality="true"/>`` keeps the edges
 at rest length with any integrator (the cell uses implicitfast); ``selfcollide="auto"`` lets a
 folded layer rest on the one below. Grasp equalities (``connect``) are declared inactive here,
-``GRASP_SLOTS`` per gripper, and retargeted at run time by ``robots.world.grasp`` (MuJoCo cannot
+``GRASP_SLOTS`` per gripper, and retargeted at run time by ``tracer_bt.robots.world.grasp`` (MuJoCo
+cannot
 add equalities after compile).
 """
 
@@ -16,14 +17,12 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from robots.world.mesh import Mesh2D, triangulate
-from robots.world.objects import CURTAIN_ROD, TISSUE_BOX, ObjectDef
+from tracer_bt.robots.world.mesh import Mesh2D, triangulate
+from tracer_bt.robots.world.objects import CURTAIN_ROD, TISSUE_BOX, ObjectDef
 
 if TYPE_CHECKING:
     import mujoco
-
-    from robots.world.randomise import Placement
+    from tracer_bt.robots.world.randomise import Placement
 
 __all__ = ["BuiltObject", "add_object", "table_xy", "GRASP_SLOTS", "PREFIX", "FLEX_NAME", "ARMS"]
 

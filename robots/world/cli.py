@@ -15,7 +15,7 @@ __all__ = ["add_arguments", "main"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of the ``scene`` verb."""
-    from robots.world.objects import OBJECTS
+    from tracer_bt.robots.world.objects import OBJECTS
 
     parser.add_argument("name", help=f"AGDDO15 object: {', '.join(sorted(OBJECTS))}")
     parser.add_argument(
@@ -39,9 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     """Run the verb; 0 on success, 2 on a bad object or texture name."""
     import cv2
-
-    from robots.world.overlay import overlay_sheet
-    from robots.world.samples import build_scene
+    from tracer_bt.robots.world.overlay import overlay_sheet
+    from tracer_bt.robots.world.samples import build_scene
 
     try:
         world, frame, close = build_scene(

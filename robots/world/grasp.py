@@ -15,8 +15,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from robots.world.build import ARMS, BuiltObject
+from tracer_bt.robots.world.build import ARMS, BuiltObject
 
 if TYPE_CHECKING:
     import mujoco

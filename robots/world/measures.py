@@ -33,10 +33,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.world.build import BuiltObject
+from tracer_bt.robots.world.mesh import points_in_polygon
+from tracer_bt.robots.world.objects import TISSUE_BOX
 
-from robots.world.build import BuiltObject
-from robots.world.mesh import points_in_polygon
-from robots.world.objects import TISSUE_BOX
 from tracer_bt.protocols import Measure
 
 __all__ = ["MEASURES", "MeasureInput", "compute", "coverage"]

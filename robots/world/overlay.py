@@ -5,12 +5,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from tracer_bt.robots.world.gt import project
 
-from robots.world.gt import project
 from tracer_bt.protocols import CameraFrame
 
 if TYPE_CHECKING:
-    from robots.world.world import World
+    from tracer_bt.robots.world.world import World
 
 __all__ = ["overlay_sheet"]
 

@@ -12,8 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from robots.world.objects import ObjectDef
+from tracer_bt.robots.world.objects import ObjectDef
 
 __all__ = [
     "Placement",

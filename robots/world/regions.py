@@ -9,7 +9,7 @@ image's left in the default placement).
 
 from __future__ import annotations
 
-from robots.world.objects import ObjectDef
+from tracer_bt.robots.world.objects import ObjectDef
 
 __all__ = ["AFFORDANCES", "affordance_regions"]
 

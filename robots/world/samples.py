@@ -17,7 +17,7 @@ import numpy as np
 from tracer_bt.protocols import CameraFrame
 
 if TYPE_CHECKING:
-    from robots.world.world import World
+    from tracer_bt.robots.world.world import World
 
 __all__ = ["CELLS", "SceneSample", "build_scene", "scene_samples"]
 
@@ -54,19 +54,18 @@ def build_scene(
         raise ValueError(f"unknown cell {cell!r}; cells: {', '.join(CELLS)}")
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede importing mujoco
     import mujoco
-
-    from robots.world import fixture_spec, make_world, render_frame
+    from tracer_bt.robots.world import fixture_spec, make_world, render_frame
 
     if cell == "gofa":
-        from robots.models import cell_spec
-        from robots.mujoco import MujocoRobot
+        from tracer_bt.robots.models import cell_spec
+        from tracer_bt.robots.mujoco import MujocoRobot
 
         spec = cell_spec()
         world = make_world(spec, name, seed=seed, texture=texture)
         robot = MujocoRobot(spec.compile(), hooks=[world])
         world.settle(robot, settle)
         return world, robot.camera(), robot.close
-    from robots.mujoco import MujocoCamera
+    from tracer_bt.robots.mujoco import MujocoCamera
 
     spec = fixture_spec()
     world = make_world(spec, name, seed=seed, texture=texture)

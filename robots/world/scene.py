@@ -1,7 +1,8 @@
 """Building a scene: the randomisation options and ``make_world``.
 
 ``make_world`` edits a cell spec (adds the object, its texture and fixtures, the grasp
-equalities) and returns the :class:`robots.world.world.World` that the robot backend binds after
+equalities) and returns the :class:`tracer_bt.robots.world.world.World` that the robot backend
+binds after
 ``spec.compile()``. Everything random comes from one generator seeded by ``seed``.
 """
 
@@ -12,13 +13,12 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from robots.world.build import add_object
-from robots.world.grasp import GraspOptions
-from robots.world.objects import object_def
-from robots.world.randomise import sample_deformation, sample_placement
-from robots.world.textures import make_texture, texture_kind
-from robots.world.world import World
+from tracer_bt.robots.world.build import add_object
+from tracer_bt.robots.world.grasp import GraspOptions
+from tracer_bt.robots.world.objects import object_def
+from tracer_bt.robots.world.randomise import sample_deformation, sample_placement
+from tracer_bt.robots.world.textures import make_texture, texture_kind
+from tracer_bt.robots.world.world import World
 
 if TYPE_CHECKING:
     import mujoco
@@ -79,9 +79,10 @@ def make_world(
 
     Args:
         spec: an editable cell spec with ``left_gripper`` / ``right_gripper`` bodies.
-        object_name: one of ``robots.world.OBJECTS``.
+        object_name: one of ``tracer_bt.robots.world.OBJECTS``.
         seed: everything random (placement, deformation, texture, lights) comes from it.
-        texture: a kind of ``robots.world.TEXTURES``, an image file, or None for a random kind.
+        texture: a kind of ``tracer_bt.robots.world.TEXTURES``, an image file, or None for a random
+        kind.
         options: randomisation and grasp settings.
     """
     options = options or WorldOptions()

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from robots.world.world import World
+    from tracer_bt.robots.world.world import World
 
 __all__ = ["carry"]
 

@@ -1,6 +1,7 @@
 """The World: one object in a simulated cell, with its ground truth, grasping and measures.
 
-Built by ``robots.world.make_world`` (robots/world/scene.py). After ``spec.compile()`` the robot
+Built by ``tracer_bt.robots.world.make_world`` (robots/world/scene.py). After ``spec.compile()``
+the robot
 backend calls ``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
 ``after_step()`` after every ``mj_step``. The World implements ``tracer_bt.protocols.World``.
 """
@@ -11,19 +12,18 @@ from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from tracer_bt.robots.world import gt
+from tracer_bt.robots.world.build import ARMS, PREFIX, BuiltObject, table_xy
+from tracer_bt.robots.world.grasp import Grasper, GraspEvent
+from tracer_bt.robots.world.measures import MEASURES, MeasureInput, compute
+from tracer_bt.robots.world.randomise import Deformation, Placement, deform
+from tracer_bt.robots.world.regions import AFFORDANCES, affordance_regions
 
-from robots.world import gt
-from robots.world.build import ARMS, PREFIX, BuiltObject, table_xy
-from robots.world.grasp import Grasper, GraspEvent
-from robots.world.measures import MEASURES, MeasureInput, compute
-from robots.world.randomise import Deformation, Placement, deform
-from robots.world.regions import AFFORDANCES, affordance_regions
 from tracer_bt.protocols import CameraFrame, Measure
 
 if TYPE_CHECKING:
     import mujoco
-
-    from robots.world.scene import WorldOptions
+    from tracer_bt.robots.world.scene import WorldOptions
 
 __all__ = ["World"]
 
@@ -189,7 +189,7 @@ class World:
         return gt.soft_mask(region, mask, max(tau, 0.5))
 
     def measure(self, name: str) -> Measure:
-        """Measure ``name`` now (see ``robots.world.measures`` for each threshold)."""
+        """Measure ``name`` now (see ``tracer_bt.robots.world.measures`` for each threshold)."""
         self._require()
         if name not in MEASURES:
             from tracer_bt.errors import did_you_mean

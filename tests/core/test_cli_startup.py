@@ -48,7 +48,8 @@ def test_importing_the_runtime_modules_is_light():
 
 
 def test_listing_plugin_verbs_imports_none_of_their_packages():
-    """``--help`` finds ``robots.world.cli`` on disk; importing robots.world costs tens of ms."""
+    """``--help`` finds ``tracer_bt.robots.world.cli`` on disk; importing robots.world costs tens
+    of ms."""
     code = (
         "import sys\n"
         "from tracer_bt.cli import PLUGIN_VERBS, build_parser\n"

@@ -1,7 +1,7 @@
 """Every name a package face exports in ``__all__`` exists (no stale exports).
 
-Walks tracer_bt (every module) and the package faces of skills, robots and perception that
-exist in this checkout.
+Walks tracer_bt (every module) and the package faces of tracer_bt.skills, tracer_bt.robots and
+tracer_bt.perception (installed from the top-level folders) that exist in this checkout.
 """
 
 import importlib
@@ -10,7 +10,7 @@ import pkgutil
 
 import pytest
 
-ROOTS = ("tracer_bt", "skills", "robots", "perception")
+ROOTS = ("tracer_bt", "tracer_bt.skills", "tracer_bt.robots", "tracer_bt.perception")
 
 
 def _faces():
@@ -35,7 +35,7 @@ def test_every_exported_name_exists(name):
     exported = getattr(module, "__all__", None)
     if exported is None:
         is_package = importlib.util.find_spec(name).submodule_search_locations is not None
-        if name.startswith("tracer_bt") and is_package:
+        if name.startswith("tracer_bt") and not name.startswith(ROOTS[1:]) and is_package:
             pytest.fail(f"package {name} has no __all__")
         pytest.skip(f"{name} declares no __all__ (nothing exported to check)")
     assert len(set(exported)) == len(exported), f"{name}.__all__ lists a name twice"

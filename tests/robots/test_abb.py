@@ -6,12 +6,12 @@ import time
 
 import numpy as np
 import pytest
+from tracer_bt.robots.abb.driver import EgmDriver
+from tracer_bt.robots.abb.robot import AbbRobot
+from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+from tracer_bt.robots.kinematics import top_down_pose
+from tracer_bt.robots.models import home_joints
 
-from robots.abb.driver import EgmDriver
-from robots.abb.robot import AbbRobot
-from robots.abb.stub import EgmControllerStub, StubConfig
-from robots.kinematics import top_down_pose
-from robots.models import home_joints
 from tracer_bt.errors import RobotError
 from tracer_bt.protocols import Robot
 
@@ -188,7 +188,8 @@ def test_tolerates_latency_below_the_watchdog(cell):
 
 
 def test_open_abb_session_describes_the_link():
-    from robots.abb.session import open_abb
+    from tracer_bt.robots.abb.session import open_abb
+
     from tracer_bt.providers import RunOptions
 
     ports = free_ports()
@@ -209,7 +210,7 @@ def test_open_abb_session_describes_the_link():
 def test_stub_cli_runs_and_reports(capsys):
     import argparse
 
-    from robots.abb import cli
+    from tracer_bt.robots.abb import cli
 
     parser = argparse.ArgumentParser()
     cli.add_arguments(parser)
@@ -271,7 +272,7 @@ def test_egm_streams_on_while_a_move_is_planned(cell):
     """
     import threading
 
-    from robots.collision import CollisionChecker
+    from tracer_bt.robots.collision import CollisionChecker
 
     robot, stub = cell
     entered, gate, real = threading.Event(), threading.Event(), CollisionChecker()
@@ -315,7 +316,7 @@ def test_gil_switch_interval_is_restored_on_close():
 
 
 def test_stub_counts_a_too_fast_command_but_not_a_late_cycle():
-    from robots.abb.stub import ArmSim
+    from tracer_bt.robots.abb.stub import ArmSim
 
     config = StubConfig(lag_s=0.0, delay_cycles=0)
     arm = ArmSim("left", np.zeros(6), config)

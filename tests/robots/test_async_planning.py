@@ -9,13 +9,12 @@ import time
 
 import numpy as np
 import pytest
-
-from robots.collision import CollisionChecker
-from robots.kinematics import arm_kinematics, top_down_pose
-from robots.limits import cell_limits
-from robots.models import cell_spec, home_joints
-from robots.motion import MotionStreamer
-from robots.trajectory import check_limits
+from tracer_bt.robots.collision import CollisionChecker
+from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
+from tracer_bt.robots.limits import cell_limits
+from tracer_bt.robots.models import cell_spec, home_joints
+from tracer_bt.robots.motion import MotionStreamer
+from tracer_bt.robots.trajectory import check_limits
 
 HOME = home_joints()
 DT = 0.004
@@ -176,7 +175,7 @@ def test_command_for_moving_arms_blends_in_at_its_lead_time():
 
 
 def test_fast_mode_runs_repeat_exactly():
-    from robots.mujoco import MujocoRobot
+    from tracer_bt.robots.mujoco import MujocoRobot
 
     model = cell_spec().compile()
 
@@ -204,7 +203,7 @@ def test_fast_mode_runs_repeat_exactly():
 
 
 def _gated_robot(realtime):
-    from robots.mujoco import MujocoRobot
+    from tracer_bt.robots.mujoco import MujocoRobot
 
     robot = MujocoRobot(cell_spec().compile(), realtime=realtime)
     checker = GatedChecker()

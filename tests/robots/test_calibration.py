@@ -2,9 +2,13 @@
 
 import numpy as np
 import pytest
+from tracer_bt.robots.calibration.calibrate import (
+    calibrate_in_sim,
+    detect_marker,
+    solve_camera_pose,
+)
+from tracer_bt.robots.camera import intrinsics_from_fovy, project
 
-from robots.calibration.calibrate import calibrate_in_sim, detect_marker, solve_camera_pose
-from robots.camera import intrinsics_from_fovy, project
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 

@@ -3,8 +3,7 @@
 import mujoco
 import numpy as np
 import pytest
-
-from robots.camera import (
+from tracer_bt.robots.camera import (
     HAND_EYE_YAML,
     deproject,
     deproject_image,
@@ -13,8 +12,9 @@ from robots.camera import (
     project,
     save_hand_eye,
 )
-from robots.models import cell_spec
-from robots.mujoco.camera import MujocoCamera, camera_in_world
+from tracer_bt.robots.models import cell_spec
+from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
+
 from tracer_bt.errors import RobotError
 from tracer_bt.geometry import Pose
 
@@ -88,7 +88,7 @@ def test_shipped_hand_eye_close_to_truth():
 
 
 def test_segmentation_tells_cloth_from_geoms():
-    from robots.mujoco.camera import segmentation_id
+    from tracer_bt.robots.mujoco.camera import segmentation_id
 
     spec = cell_spec()
     xml = spec.to_xml().replace(

@@ -2,11 +2,10 @@
 
 import numpy as np
 import pytest
-
-from robots.collision import CollisionChecker, arm_capsules, segment_distances
-from robots.kinematics import arm_kinematics, top_down_pose
-from robots.models import cell_spec, home_joints
-from robots.mujoco import MujocoRobot
+from tracer_bt.robots.collision import CollisionChecker, arm_capsules, segment_distances
+from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
+from tracer_bt.robots.models import cell_spec, home_joints
+from tracer_bt.robots.mujoco import MujocoRobot
 
 
 @pytest.fixture(scope="module")

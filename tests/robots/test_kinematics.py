@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
+from tracer_bt.robots.kinematics import REACH_M, IKError, arm_kinematics, top_down_pose
 
-from robots.kinematics import REACH_M, IKError, arm_kinematics, top_down_pose
 from tracer_bt.geometry import Pose
 
 

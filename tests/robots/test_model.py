@@ -3,8 +3,7 @@
 import mujoco
 import numpy as np
 import pytest
-
-from robots.models import (
+from tracer_bt.robots.models import (
     ARMS,
     CELL_XML,
     arm_joint_names,
@@ -14,7 +13,8 @@ from robots.models import (
     gripper_body,
     tcp_site,
 )
-from robots.models.gofa_dual.generate import render_cell
+from tracer_bt.robots.models.gofa_dual.generate import render_cell
+
 from tracer_bt.errors import RobotError
 
 
@@ -94,7 +94,7 @@ def test_pinocchio_loads_same_file():
 
 
 def test_fk_mujoco_equals_pinocchio(model):
-    from robots.kinematics import arm_kinematics
+    from tracer_bt.robots.kinematics import arm_kinematics
 
     data = mujoco.MjData(model)
     rng = np.random.default_rng(3)
@@ -117,7 +117,7 @@ def _box_corners(center, rot, half):
 
 
 def test_home_joints_match_the_keyframe(model):
-    from robots.models import home_joints
+    from tracer_bt.robots.models import home_joints
 
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)

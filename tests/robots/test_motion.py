@@ -1,12 +1,11 @@
 """MotionStreamer rules that both backends share (driven here by a hand-moved clock)."""
 
 import numpy as np
-
-from robots.handles import Handle
-from robots.limits import arm_limits
-from robots.models import home_joints
-from robots.motion import MotionStreamer
-from robots.trajectory import check_limits, plan_joint_motion
+from tracer_bt.robots.handles import Handle
+from tracer_bt.robots.limits import arm_limits
+from tracer_bt.robots.models import home_joints
+from tracer_bt.robots.motion import MotionStreamer
+from tracer_bt.robots.trajectory import check_limits, plan_joint_motion
 
 
 class Clock:

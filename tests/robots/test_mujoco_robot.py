@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
+from tracer_bt.robots.kinematics import top_down_pose
+from tracer_bt.robots.limits import cell_limits
+from tracer_bt.robots.models import cell_spec
+from tracer_bt.robots.mujoco import MujocoRobot
+from tracer_bt.robots.trajectory import check_limits
 
-from robots.kinematics import top_down_pose
-from robots.limits import cell_limits
-from robots.models import cell_spec
-from robots.mujoco import MujocoRobot
-from robots.trajectory import check_limits
 from tracer_bt.protocols import MotionHandle, Robot
 
 

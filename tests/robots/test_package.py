@@ -7,17 +7,17 @@ import sys
 import pytest
 
 FACES = [
-    "robots",
-    "robots.models",
-    "robots.mujoco",
-    "robots.abb",
-    "robots.kinematics",
-    "robots.trajectory",
-    "robots.camera",
-    "robots.limits",
-    "robots.motion",
-    "robots.cartesian",
-    "robots.collision",
+    "tracer_bt.robots",
+    "tracer_bt.robots.models",
+    "tracer_bt.robots.mujoco",
+    "tracer_bt.robots.abb",
+    "tracer_bt.robots.kinematics",
+    "tracer_bt.robots.trajectory",
+    "tracer_bt.robots.camera",
+    "tracer_bt.robots.limits",
+    "tracer_bt.robots.motion",
+    "tracer_bt.robots.cartesian",
+    "tracer_bt.robots.collision",
 ]
 
 

@@ -4,11 +4,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from robots.cartesian import plan_linear
-from robots.kinematics import arm_kinematics, top_down_pose
-from robots.limits import arm_limits, cell_limits
-from robots.trajectory import (
+from tracer_bt.robots.cartesian import plan_linear
+from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
+from tracer_bt.robots.limits import arm_limits, cell_limits
+from tracer_bt.robots.trajectory import (
     Chain,
     HoldSegment,
     OvershootError,

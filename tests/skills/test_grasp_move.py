@@ -3,8 +3,8 @@
 import numpy as np
 import py_trees
 import pytest
+from tracer_bt.skills.grasp_move import Hang, Pull, PullOut
 
-from skills.grasp_move import Hang, Pull, PullOut
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
 

@@ -2,8 +2,13 @@
 
 import numpy as np
 import pytest
+from tracer_bt.skills.grasp_points import (
+    find_regions,
+    left_arm_image_side,
+    pixels_per_arm,
+    split_region,
+)
 
-from skills.grasp_points import find_regions, left_arm_image_side, pixels_per_arm, split_region
 from tracer_bt.geometry import Pose
 
 

@@ -1,6 +1,7 @@
 """The tick-driven motion state machine against a fake robot whose handles take N spins."""
 
-from skills.motions import AllHandles, MotionSequence, SequenceState, Step
+from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step
+
 from tracer_bt.geometry import Pose
 
 
@@ -81,7 +82,7 @@ def test_all_handles_waits_for_the_slowest(fake_robot):
 
 
 def test_wait_counts_robot_time_not_wall_time(fake_robot):
-    from skills.motions import Wait
+    from tracer_bt.skills.motions import Wait
 
     robot = fake_robot()
     wait = Wait(robot, 0.1)

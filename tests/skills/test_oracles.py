@@ -4,9 +4,9 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from tracer_bt.perception.oracle import OracleAffordance
+from tracer_bt.perception.vlm.oracle import OracleVLM
 
-from perception.oracle import OracleAffordance
-from perception.vlm.oracle import OracleVLM
 from tracer_bt.errors import PerceptionError, VLMError
 from tracer_bt.protocols import VLMQuery
 

@@ -8,7 +8,7 @@ import pytest
 
 def test_overlay_marks_the_points_side_by_side(tmp_path, blobs):
     cv2 = pytest.importorskip("cv2")
-    from skills.overlay import save_pick_place_overlay
+    from tracer_bt.skills.overlay import save_pick_place_overlay
 
     rgb = np.full((120, 160, 3), 40, np.uint8)
     pick, place = blobs([(40, 60), (120, 60)]), blobs([(40, 100), (120, 100)])
@@ -25,9 +25,10 @@ def test_overlay_marks_the_points_side_by_side(tmp_path, blobs):
 
 @pytest.mark.parametrize(
     "module",
-    ["skills", "skills.grasp_points", "skills.motions", "skills.pick_place", "skills.grasp_move",
-     "skills.planning", "skills.targets", "skills.overlay", "skills.bench", "skills.bench_cli",
-     "perception.oracle", "perception.vlm.oracle", "robots.session"],
+    [f"tracer_bt.{name}" for name in (
+        "skills", "skills.grasp_points", "skills.motions", "skills.pick_place", "skills.grasp_move",
+        "skills.planning", "skills.targets", "skills.overlay", "skills.bench", "skills.bench_cli",
+        "perception.oracle", "perception.vlm.oracle", "robots.session")],
 )  # fmt: skip
 def test_every_exported_name_exists(module):
     mod = importlib.import_module(module)
@@ -36,7 +37,8 @@ def test_every_exported_name_exists(module):
 
 
 def test_importing_skills_registers_them():
-    import skills  # noqa: F401
+    import tracer_bt.skills  # noqa: F401
+
     from tracer_bt.skill import registered_skills
 
     assert {"pick_place", "pull_out", "pull", "hang"} <= set(registered_skills())

@@ -3,9 +3,9 @@
 import numpy as np
 import py_trees
 import pytest
+from tracer_bt.skills.overlay import flush_overlays
+from tracer_bt.skills.pick_place import PickPlace
 
-from skills.overlay import flush_overlays
-from skills.pick_place import PickPlace
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
 

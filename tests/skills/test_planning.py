@@ -7,9 +7,9 @@ x = 0.5 - (v - 60) / 100, y = -(u - 80) / 100, z = 0.
 
 import numpy as np
 import pytest
+from tracer_bt.skills.planning import plan_pick_place
+from tracer_bt.skills.targets import depth_at, pixel_to_world, tcp_pose_above
 
-from skills.planning import plan_pick_place
-from skills.targets import depth_at, pixel_to_world, tcp_pose_above
 from tracer_bt.errors import PerceptionError
 
 

@@ -111,9 +111,10 @@ def test_an_already_folded_sleeve_skips_its_action(tmp_path):
 
 @pytest.mark.slow
 def test_a_slipped_grasp_is_retried_in_the_simulator():
-    from perception.oracle import OracleAffordance
-    from robots.session import open_sim
-    from skills.pick_place import PickPlace
+    from tracer_bt.perception.oracle import OracleAffordance
+    from tracer_bt.robots.session import open_sim
+    from tracer_bt.skills.pick_place import PickPlace
+
     from tracer_bt.context import RunContext
     from tracer_bt.loader import TaskInfo
 

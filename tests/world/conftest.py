@@ -5,8 +5,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest  # noqa: E402
-
-from robots.world import WorldOptions, fixture_spec, make_world  # noqa: E402
+from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world  # noqa: E402
 
 FLAT = WorldOptions(fold_probability=0.0, wrinkle_probability=0.0, max_yaw_deg=0.0, jitter=0.0)
 
@@ -26,7 +25,7 @@ def build(name: str, seed: int = 0, options: WorldOptions = FLAT, texture: str |
 @pytest.fixture
 def camera_for():
     """Factory of MujocoCamera objects, closed at teardown."""
-    from robots.mujoco import MujocoCamera
+    from tracer_bt.robots.mujoco import MujocoCamera
 
     made = []
 

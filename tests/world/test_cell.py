@@ -3,16 +3,15 @@
 import mujoco
 import numpy as np
 import pytest
-
-from robots.world import WorldOptions, make_world
+from tracer_bt.robots.world import WorldOptions, make_world
 
 from .conftest import FLAT
 
 
 @pytest.fixture
 def cell_robot():
-    from robots.models import cell_spec
-    from robots.mujoco import MujocoRobot
+    from tracer_bt.robots.models import cell_spec
+    from tracer_bt.robots.mujoco import MujocoRobot
 
     made = []
 

@@ -5,8 +5,7 @@ import json
 
 import cv2
 import numpy as np
-
-from robots.world import cli
+from tracer_bt.robots.world import cli
 
 
 def _run(argv):
@@ -46,7 +45,7 @@ def test_scene_rejects_unknown_names(tmp_path, capsys):
 
 
 def test_scene_samples_give_frames_masks_and_heatmaps():
-    from robots.world.samples import scene_samples
+    from tracer_bt.robots.world.samples import scene_samples
 
     samples = list(scene_samples(["towel"], [0, 1], texture="dots", cell="fixture", settle=0.1))
     assert [(s.object_name, s.seed) for s in samples] == [("towel", 0), ("towel", 1)]

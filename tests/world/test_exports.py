@@ -2,7 +2,8 @@
 
 import importlib
 
-import robots.world as world_pkg
+import tracer_bt.robots.world as world_pkg
+
 from tracer_bt.protocols import World as WorldProtocol
 
 from .conftest import build
@@ -28,7 +29,7 @@ def test_all_exports_import():
         "scripted",
         "overlay",
     ):
-        mod = importlib.import_module(f"robots.world.{module}")
+        mod = importlib.import_module(f"tracer_bt.robots.world.{module}")
         for name in getattr(mod, "__all__", ()):
             assert hasattr(mod, name), (module, name)
 

@@ -4,9 +4,8 @@ import dataclasses
 
 import mujoco
 import numpy as np
-
-from robots.world import GraspOptions
-from robots.world.scripted import carry
+from tracer_bt.robots.world import GraspOptions
+from tracer_bt.robots.world.scripted import carry
 
 from .conftest import FLAT, build
 

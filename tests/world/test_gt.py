@@ -5,9 +5,8 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
-
-from robots.world import AFFORDANCES, render_frame
-from robots.world.gt import project, soft_mask, visible_triangles
+from tracer_bt.robots.world import AFFORDANCES, render_frame
+from tracer_bt.robots.world.gt import project, soft_mask, visible_triangles
 
 from .conftest import FLAT, build
 

@@ -2,9 +2,8 @@
 
 import numpy as np
 import pytest
-
-from robots.world.measures import MeasureInput, coverage, final_fold
-from robots.world.scripted import carry
+from tracer_bt.robots.world.measures import MeasureInput, coverage, final_fold
+from tracer_bt.robots.world.scripted import carry
 
 from .conftest import build
 
@@ -132,7 +131,7 @@ def test_lifting_the_mask_by_a_strap_counts_as_lifted():
 
 
 def test_rolled_tie_against_hand_values():
-    from robots.world.measures import MeasureInput, rolled
+    from tracer_bt.robots.world.measures import MeasureInput, rolled
 
     world, _, _ = build("tie")
     rest = world.built.rest

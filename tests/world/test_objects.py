@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-
-from robots.world import AFFORDANCES, MEASURES, OBJECTS, WorldOptions
-from robots.world.objects import object_def
-from robots.world.randomise import WORKSPACE_X, WORKSPACE_Y
+from tracer_bt.robots.world import AFFORDANCES, MEASURES, OBJECTS, WorldOptions
+from tracer_bt.robots.world.objects import object_def
+from tracer_bt.robots.world.randomise import WORKSPACE_X, WORKSPACE_Y
 
 from .conftest import build
 

@@ -3,9 +3,8 @@
 import cv2
 import numpy as np
 import pytest
-
-from robots.world import TEXTURES, WorldOptions, render_frame
-from robots.world.textures import make_texture, texture_kind
+from tracer_bt.robots.world import TEXTURES, WorldOptions, render_frame
+from tracer_bt.robots.world.textures import make_texture, texture_kind
 
 from .conftest import build
 
@@ -66,7 +65,7 @@ def test_plaid_render_has_the_pattern(camera_for):
 
 
 def test_light_and_camera_jitter_are_seeded():
-    from robots.world.fixture import CAMERA_POS
+    from tracer_bt.robots.world.fixture import CAMERA_POS
 
     options = WorldOptions(camera_jitter=0.02, light_jitter=0.3)
     models = [build("towel", seed=s, options=options)[1] for s in (5, 5, 6)]

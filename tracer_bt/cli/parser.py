@@ -17,9 +17,12 @@ __all__ = ["PLUGIN_VERBS", "build_parser", "nest_settings"]
 
 #: Verbs that live in other packages: verb -> (module with add_arguments/main, one-line help).
 PLUGIN_VERBS: dict[str, tuple[str, str]] = {
-    "abb-stub": ("robots.abb.cli", "run the ABB controller stub (EGM over UDP on loopback)"),
-    "scene": ("robots.world.cli", "build a simulated scene and save its images"),
-    "bench": ("skills.bench_cli", "benchmark skills and trees in simulation"),
+    "abb-stub": (
+        "tracer_bt.robots.abb.cli",
+        "run the ABB controller stub (EGM over UDP on loopback)",
+    ),
+    "scene": ("tracer_bt.robots.world.cli", "build a simulated scene and save its images"),
+    "bench": ("tracer_bt.skills.bench_cli", "benchmark skills and trees in simulation"),
 }
 
 _RUN_EPILOG = """examples:
@@ -189,11 +192,13 @@ def _add_simple(sub: Any) -> None:
 def _plugin_available(module: str) -> bool:
     """Whether ``module`` exists, found on disk without importing its parent packages.
 
-    ``importlib.util.find_spec("robots.world.cli")`` would import ``robots.world`` (tens of
-    milliseconds of scene code) just to list a verb in ``--help``; only the top-level package
-    is looked up, the rest is a file check.
+    ``importlib.util.find_spec("tracer_bt.robots.world.cli")`` would import
+    ``tracer_bt.robots.world`` (tens of milliseconds of scene code) just to list a verb in
+    ``--help``; only the package under ``tracer_bt`` is looked up, the rest is a file check.
     """
-    top, *rest = module.split(".")
+    parts = module.split(".")
+    depth = 2 if parts[0] == "tracer_bt" and len(parts) > 1 else 1
+    top, rest = ".".join(parts[:depth]), parts[depth:]
     try:
         spec = importlib.util.find_spec(top)
     except (ImportError, ValueError):

@@ -20,7 +20,7 @@ _SUFFIXES = (".yaml", ".yml")
 def list_trees() -> dict[str, pathlib.Path]:
     """Installed trees by name (file stem), sorted; empty when no ``trees`` package exists."""
     try:
-        root = importlib.resources.files("trees")
+        root = importlib.resources.files("tracer_bt.trees")
     except ModuleNotFoundError:
         return {}
     found: dict[str, pathlib.Path] = {}

@@ -1,7 +1,7 @@
 # ruff: noqa: E501  (the MJCF template keeps one XML element per line)
 """Write ``cell.xml`` from one arm template, so that both arms are the same by construction.
 
-Run ``python -m robots.models.gofa_dual.generate`` after editing; a test checks that the
+Run ``python -m tracer_bt.robots.models.gofa_dual.generate`` after editing; a test checks that the
 committed ``cell.xml`` equals what this prints. The numbers are explained in README.md.
 """
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from robots.world.objects.base import ObjectDef
-from robots.world.objects.bottoms import pants, shorts
-from robots.world.objects.flat import bag, hat, mask, socks, tie, towel
-from robots.world.objects.special import CURTAIN_ROD, TISSUE_BOX, curtains, tissue
-from robots.world.objects.tops import dress, hoodie, long_tshirt, short_tshirt, sleeveless
+from tracer_bt.robots.world.objects.base import ObjectDef
+from tracer_bt.robots.world.objects.bottoms import pants, shorts
+from tracer_bt.robots.world.objects.flat import bag, hat, mask, socks, tie, towel
+from tracer_bt.robots.world.objects.special import CURTAIN_ROD, TISSUE_BOX, curtains, tissue
+from tracer_bt.robots.world.objects.tops import dress, hoodie, long_tshirt, short_tshirt, sleeveless
 
 __all__ = ["CURTAIN_ROD", "OBJECTS", "ObjectDef", "TISSUE_BOX", "object_def"]
 

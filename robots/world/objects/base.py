@@ -32,7 +32,7 @@ class ObjectDef:
         affordances: affordance name -> the region names whose union is its GT.
         keypoints: name -> flat (u, v) [m]; the nearest vertex stands for it.
         facts: oracle answers by topic ("category", "hood", "sleeve", "leg").
-        measures: the state measures that apply (names from ``robots.world.measures``).
+        measures: the state measures that apply (names from ``tracer_bt.robots.world.measures``).
         fold_pairs: keypoint pairs that must meet in the final fold (mean distance).
         fold_pairs_each: every pair must meet (the worst pair counts, as UniGarmentManip's
             per-keypoint thresholds) instead of their mean: for pairs of different kinds.

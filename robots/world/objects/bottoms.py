@@ -11,8 +11,7 @@ feedback ends ``met``; shorts reach it with the finalization's waist-to-legs fol
 from __future__ import annotations
 
 import numpy as np
-
-from robots.world.objects.base import ObjectDef, box, disc
+from tracer_bt.robots.world.objects.base import ObjectDef, box, disc
 
 __all__ = ["pants", "shorts"]
 

@@ -9,8 +9,7 @@ mesh), a sock's cuff, a tie's wide blade for rolling.
 from __future__ import annotations
 
 import numpy as np
-
-from robots.world.objects.base import ObjectDef, band_u, box, disc
+from tracer_bt.robots.world.objects.base import ObjectDef, band_u, box, disc
 
 __all__ = ["towel", "mask", "hat", "bag", "socks", "tie"]
 

@@ -1,14 +1,13 @@
 """Objects with a fixture: a tissue standing in its box, a curtain hanging from rings on a rod.
 
 The fixtures themselves (box walls, rod, sliding rings) are rigid and are added by
-``robots.world.build``; this module holds only the cloth and its semantics.
+``tracer_bt.robots.world.build``; this module holds only the cloth and its semantics.
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-from robots.world.objects.base import ObjectDef, box
+from tracer_bt.robots.world.objects.base import ObjectDef, box
 
 __all__ = ["tissue", "curtains", "TISSUE_BOX", "CURTAIN_ROD"]
 

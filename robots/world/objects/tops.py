@@ -10,8 +10,7 @@ cell's object area, x in [0.22, 0.78], y in [-0.5, 0.5].
 from __future__ import annotations
 
 import numpy as np
-
-from robots.world.objects.base import ObjectDef, band_u, box, disc
+from tracer_bt.robots.world.objects.base import ObjectDef, band_u, box, disc
 
 __all__ = ["hoodie", "long_tshirt", "short_tshirt", "sleeveless", "dress"]
 
