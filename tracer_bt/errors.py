@@ -11,6 +11,8 @@ import difflib
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from tracer_bt.failures import Failure, FailureKind
+
 __all__ = [
     "Diagnostic",
     "PerceptionError",
@@ -72,7 +74,29 @@ class SkillError(TracerError):
 
 
 class RobotError(TracerError):
-    """A robot backend refused a command or entered a fault."""
+    """A robot backend refused a command or entered a fault.
+
+    Args:
+        message: what went wrong, in words.
+        kind: what kind of failure it is (default ``refused``), so that a handle and a skill
+            can branch on it (see :mod:`tracer_bt.failures`).
+        parts: the bodies or arms concerned (a collision's two capsules).
+    """
+
+    def __init__(
+        self,
+        message: str = "",
+        kind: FailureKind = FailureKind.REFUSED,
+        parts: Iterable[str] = (),
+    ):
+        super().__init__(message)
+        self.kind = FailureKind(kind)
+        self.parts = tuple(parts)
+
+    @property
+    def failure(self) -> Failure:
+        """The error as a :class:`~tracer_bt.failures.Failure` (kind, message, parts)."""
+        return Failure(self.kind, str(self), self.parts)
 
 
 class PerceptionError(TracerError):
