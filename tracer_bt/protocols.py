@@ -193,6 +193,10 @@ class VLMQuery:
     """A question about the object in view, with the answers the tree accepts.
 
     ``topic`` is the blackboard key the answer goes to; oracle backends answer by topic.
+    ``image`` is the RGB image; ``frame`` the whole RGB-D frame when the backend asked for depth
+    (a VLM with ``needs_depth = True``; never with segmentation). ``context`` holds what the
+    tree concluded so far (``{"layer": "attribute", "concluded": {"category": "dress"}}``),
+    which TA-CoT prompting puts into the prompt.
     """
 
     question: str
@@ -200,6 +204,12 @@ class VLMQuery:
     topic: str
     image: np.ndarray | None = None
     context: Mapping[str, object] = field(default_factory=dict)
+    frame: CameraFrame | None = None
+
+    @property
+    def images(self) -> tuple[np.ndarray, ...]:
+        """The images the question is about (one RGB image today; empty without a camera)."""
+        return () if self.image is None else (self.image,)
 
 
 @dataclass(frozen=True)
@@ -209,6 +219,7 @@ class VLMAnswer:
     answer: str
     confidence: float = 1.0
     raw: str = ""
+    latency_s: float = 0.0
 
 
 @runtime_checkable
