@@ -116,7 +116,12 @@ def test_answer_outside_answers_fails_and_leaves_the_key():
     vlm.release.set()
     ask, board, journal = make(vlm)
     assert tick_until_done(ask) == F
-    assert ask.reason == "VLM answered 'medium', not one of ['long', 'short']"
+    assert ask.reason == (
+        "VLM answered 'medium', not one of ['long', 'short'] "
+        "(asked 2 times; last reply: 'it is medium')"
+    )
+    assert len(vlm.queries) == 2  # re-asked once
+    assert vlm.queries[1].context["previous_reply"] == "it is medium"
     assert board.get("sleeve") is None
     assert journal.events[-1][0] == "vlm_failure"
 
