@@ -16,6 +16,7 @@ from tracer_bt.robots.kinematics import ArmKinematics, IKError, arm_kinematics
 from tracer_bt.robots.limits import CartesianLimits, JointLimits, arm_limits, cartesian_limits
 from tracer_bt.robots.trajectory import SampledSegment, TrajectoryError, check_limits, limit_ratios
 
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 
 __all__ = ["plan_linear", "slerp"]
@@ -47,7 +48,9 @@ def _profiles(lengths: np.ndarray, limits: CartesianLimits, dt: float) -> np.nda
     inp.max_jerk = [limits.jerk] * n
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise TrajectoryError(f"Ruckig could not plan a linear profile: {result}")
+        raise TrajectoryError(
+            f"Ruckig could not plan a linear profile: {result}", FailureKind.ERROR
+        )
     steps = int(np.ceil(traj.duration / dt - 1e-9)) + 1
     times = np.minimum(np.arange(steps) * dt, traj.duration)
     return np.array([traj.at_time(float(t))[0] for t in times])

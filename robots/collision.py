@@ -20,7 +20,12 @@ import numpy as np
 from tracer_bt.robots.kinematics import arm_kinematics
 from tracer_bt.robots.models import ARMS, CELL_XML, check_arm
 
-__all__ = ["Capsule", "CollisionChecker", "arm_capsules", "segment_distances"]
+from tracer_bt.failures import Failure, FailureKind
+
+__all__ = ["TABLE", "Capsule", "CollisionChecker", "arm_capsules", "segment_distances"]
+
+#: The part name of the table top in a collision failure's ``parts``.
+TABLE = "table"
 
 _TABLE_X = (0.10, 1.00)  # table top extent [m] (docs/contracts.md)
 _TABLE_Y = (-0.60, 0.60)
@@ -167,15 +172,19 @@ class CollisionChecker:
         p0, p1 = world[..., 0, :3], world[..., 1, :3]
         return (p0[0], p1[0]) if np.ndim(q) == 1 else (p0, p1)
 
-    def problem(self, q: Mapping[str, np.ndarray]) -> str:
-        """Why a configuration of the named arms collides ("" when clear)."""
+    def problem(self, q: Mapping[str, np.ndarray]) -> Failure | None:
+        """Why a configuration of the named arms collides (``None`` when clear)."""
         return self.problems({a: np.atleast_2d(v) for a, v in q.items()})[0]
 
-    def problems(self, qs: Mapping[str, np.ndarray]) -> list[str]:
-        """Per sample of joint trajectories {arm: (T, 6)}, why it collides ("" when clear)."""
+    def problems(self, qs: Mapping[str, np.ndarray]) -> list[Failure | None]:
+        """Per sample of joint trajectories {arm: (T, 6)}, why it collides (``None`` when clear).
+
+        Each failure is of kind ``collision`` and names the two parts: two capsules, or a
+        capsule and ``TABLE``.
+        """
         ends = {a: self.capsules_in_world(a, v) for a, v in qs.items()}
         count = len(next(iter(qs.values())))
-        why = [""] * count
+        why: list[Failure | None] = [None] * count
         for a, (p0, p1) in ends.items():
             low = np.minimum(p0[..., 2], p1[..., 2]) - self._radii[a]  # (T, n)
             xy = np.where((p0[..., 2] <= p1[..., 2])[..., None], p0[..., :2], p1[..., :2])
@@ -184,8 +193,11 @@ class CollisionChecker:
             hit = over & (low < self.table_clearance_m - 1e-9)
             for k in np.nonzero(hit.any(axis=1))[0]:
                 i = int(np.argmax(hit[k]))
-                why[k] = why[k] or (
-                    f"{self._caps[a][i].name} would go below the table top (z = {low[k, i]:.3f} m)"
+                part = self._caps[a][i].name
+                why[k] = why[k] or Failure(
+                    FailureKind.COLLISION,
+                    f"{part} would go below the table top (z = {low[k, i]:.3f} m)",
+                    (part, TABLE),
                 )
         if len(ends) == 2:
             (pl0, pl1), (pr0, pr1) = ends["left"], ends["right"]
@@ -194,16 +206,19 @@ class CollisionChecker:
             closest = gap.reshape(count, -1).min(axis=1)
             for k in np.nonzero(closest < self.clearance_m)[0]:
                 i, j = np.unravel_index(int(np.argmin(gap[k])), gap[k].shape)
-                why[k] = why[k] or (
-                    f"{self._caps['left'][i].name} and {self._caps['right'][j].name} would come "
-                    f"within {max(gap[k, i, j], 0.0) * 1000:.0f} mm (clearance "
-                    f"{self.clearance_m * 1000:.0f} mm)"
+                left, right = self._caps["left"][i].name, self._caps["right"][j].name
+                why[k] = why[k] or Failure(
+                    FailureKind.COLLISION,
+                    f"{left} and {right} would come within "
+                    f"{max(gap[k, i, j], 0.0) * 1000:.0f} mm (clearance "
+                    f"{self.clearance_m * 1000:.0f} mm)",
+                    (left, right),
                 )
         return why
 
     def motion_problem(
         self, sample: Callable[[float], Mapping[str, np.ndarray]], duration: float, dt: float = 0.02
-    ) -> str:
+    ) -> Failure | None:
         """First collision along a motion given as ``t -> {arm: q}`` on [0, duration] [s].
 
         A motion that starts in collision may leave it: samples count only once clear.
@@ -213,7 +228,11 @@ class CollisionChecker:
         why = self.problems({a: np.array([r[a] for r in rows]) for a in rows[0]})
         clear = False
         for t, w in zip(times, why):
-            if w and clear:
-                return f"{w} at t = {t:.2f} s of the motion"
-            clear = clear or not w
-        return "" if clear else f"{why[0]} for the whole motion"
+            if w is not None and clear:
+                return Failure(w.kind, f"{w.message} at t = {t:.2f} s of the motion", w.parts)
+            clear = clear or w is None
+        if clear:
+            return None
+        first = why[0]
+        assert first is not None
+        return Failure(first.kind, f"{first.message} for the whole motion", first.parts)

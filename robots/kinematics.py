@@ -17,6 +17,7 @@ from tracer_bt.robots.limits import JointLimits, arm_limits
 from tracer_bt.robots.models import ARMS, CELL_XML, arm_joint_names, check_arm, tcp_site
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 
 __all__ = [
@@ -31,11 +32,21 @@ REACH_M = 0.444 + float(np.hypot(0.110, 0.470)) + float(np.hypot(0.101 + 0.14, 0
 _SHOULDER_HEIGHT_M = 0.265
 
 
+#: IK reasons and the failure kind each one is.
+IK_KINDS = {
+    "unreachable": FailureKind.UNREACHABLE,
+    "limits": FailureKind.LIMIT,
+    "singular": FailureKind.SINGULAR,
+}
+
+
 class IKError(RobotError):
-    """IK found no joints for a pose; ``reason`` is ``unreachable``, ``limits`` or ``singular``."""
+    """IK found no joints for a pose; ``reason`` is ``unreachable``, ``limits`` or ``singular``
+    and ``kind`` the matching :class:`~tracer_bt.failures.FailureKind`.
+    """
 
     def __init__(self, message: str, reason: str, result: IKResult | None = None):
-        super().__init__(message)
+        super().__init__(message, IK_KINDS[reason])
         self.reason = reason
         self.result = result
 

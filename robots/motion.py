@@ -31,11 +31,17 @@ from tracer_bt.robots.plans import Motion, Plan, PlanQueue, Replay, State, plan_
 from tracer_bt.robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.geometry import Pose
 
 __all__ = ["MotionStreamer"]
 
 _PLAN_TRIES = 4  # plans of a command for moving arms redone when late, with a longer lead
+_CANCELLED = Failure(FailureKind.CANCELLED, "cancelled")
+
+
+def _failure(reason: Failure | str, kind: FailureKind) -> Failure:
+    return reason if isinstance(reason, Failure) else Failure(kind, reason)
 
 
 class MotionStreamer:
@@ -138,7 +144,7 @@ class MotionStreamer:
             try:
                 arms = self._check(targets)
             except RobotError as e:
-                return failed(what, str(e))
+                return failed(what, e.failure)
             plan = Plan(arms, compute, Handle(what, 0.0))
             plan.handle._on_cancel = lambda _h, p=plan: self._cancel_plan(p)
             self._plans.submit(plan, self._run_plan)
@@ -194,7 +200,8 @@ class MotionStreamer:
         with self.lock:
             self._plans.drop(plan)
             plan.handle.finish(
-                f"planning did not keep up with the moving arms ({_PLAN_TRIES} tries)"
+                f"planning did not keep up with the moving arms ({_PLAN_TRIES} tries)",
+                FailureKind.TIMEOUT,
             )
 
     def _cancel_plan(self, plan: Plan) -> None:
@@ -210,7 +217,7 @@ class MotionStreamer:
             else:
                 plan.handle.finish()
 
-    def _drop_plans(self, reason: str) -> None:
+    def _drop_plans(self, reason: Failure) -> None:
         for plan in self._plans.pending():
             plan.cancelled = True
             self._plans.drop(plan)
@@ -219,7 +226,7 @@ class MotionStreamer:
     def close(self) -> None:
         """Cancel queued commands and stop the planning thread."""
         with self.lock:
-            self._drop_plans("cancelled")
+            self._drop_plans(_CANCELLED)
         self._plans.close()
 
     def stop(self) -> Handle:
@@ -228,7 +235,7 @@ class MotionStreamer:
             return self._stop(self.clock())
 
     def _stop(self, now: float) -> Handle:
-        self._drop_plans("cancelled")
+        self._drop_plans(_CANCELLED)
         for m in [m for m in self._motions if not m.brake]:
             m.handle.cancel()  # -> _cancel: brake from the current setpoint
         braking = list(self._motions)
@@ -240,12 +247,14 @@ class MotionStreamer:
             handle.finish()
         return handle
 
-    def abort(self, reason: str) -> None:
-        """End every motion with ``reason``, holding each arm where its setpoint is now."""
+    def abort(self, reason: Failure | str, kind: FailureKind = FailureKind.FAULT) -> None:
+        """End every motion with ``reason`` (of ``kind`` when a message), holding each arm
+        where its setpoint is now.
+        """
         with self.lock:
-            self._abort(reason, self.clock())
+            self._abort(_failure(reason, kind), self.clock())
 
-    def _abort(self, reason: str, now: float) -> None:
+    def _abort(self, reason: Failure, now: float) -> None:
         self._drop_plans(reason)
         ended = self._motions
         for m in ended:
@@ -258,12 +267,18 @@ class MotionStreamer:
             handle.finish(reason)
         self._stop_waits.clear()
 
-    def rehome(self, hold: Mapping[str, np.ndarray], reason: str) -> None:
-        """End every motion with ``reason`` and stand the arms at ``hold`` (e.g. measured joints
-        after a fault, when the setpoints and the real arms may have parted).
+    def rehome(
+        self,
+        hold: Mapping[str, np.ndarray],
+        reason: Failure | str,
+        kind: FailureKind = FailureKind.FAULT,
+    ) -> None:
+        """End every motion with ``reason`` (of ``kind`` when a message) and stand the arms at
+        ``hold`` (e.g. measured joints after a fault, when the setpoints and the real arms may
+        have parted).
         """
         with self.lock:
-            self._abort(reason, self.clock())
+            self._abort(_failure(reason, kind), self.clock())
             for a, q in hold.items():
                 self._hold[a] = np.asarray(q, dtype=float).copy()
 
@@ -305,13 +320,13 @@ class MotionStreamer:
                 handle.finish()
                 self._stop_waits.remove((handle, braking))
 
-    def refusal_for(self, arm: str) -> str:
-        """Why a command for ``arm`` (a gripper's, say) must be refused now ("" when none)."""
+    def refusal_for(self, arm: str) -> Failure | None:
+        """Why a command for ``arm`` (a gripper's, say) must be refused now (``None`` if not)."""
         try:
             self._check({arm: None})
         except RobotError as e:
-            return str(e)
-        return ""
+            return e.failure
+        return None
 
     # ------------------------------------------------------------------ internals
     def _check(self, targets: Mapping[str, object]) -> tuple[str, ...]:
@@ -320,11 +335,13 @@ class MotionStreamer:
         for a in targets:
             check_arm(a)
         if self.refusal:
-            raise RobotError(f"robot is in fault: {self.refusal}")
+            raise RobotError(f"robot is in fault: {self.refusal}", FailureKind.FAULT)
         return tuple(a for a in ARMS if a in targets)
 
     def _check_collisions(self, arms: tuple[str, ...], seg: Segment, now: float) -> None:
-        """Raise RobotError if the motion (with the other arm on its own plan) collides."""
+        """Raise RobotError (kind ``collision``, the two parts) if the motion (with the other
+        arm on its own plan) collides.
+        """
         if self.collisions is None:
             return
 
@@ -337,8 +354,8 @@ class MotionStreamer:
             return out
 
         why = self.collisions.motion_problem(at, seg.duration)
-        if why:
-            raise RobotError(f"motion of {list(arms)} refused: {why}")
+        if why is not None:
+            raise RobotError(f"motion of {list(arms)} refused: {why}", why.kind, why.parts)
 
     def _start(self, arms: tuple[str, ...], seg: Segment, handle: Handle, now: float) -> Handle:
         old = [m for m in self._motions if set(m.arms) & set(arms)]
@@ -356,7 +373,7 @@ class MotionStreamer:
         self._motions = tuple(m for m in self._motions if m not in old) + tuple(added)
         for m in old:
             if not m.brake:
-                m.handle.finish("superseded by a new motion command")
+                m.handle.finish("superseded by a new motion command", FailureKind.SUPERSEDED)
         return motion.handle
 
     def _states(self, m: Motion, now: float) -> dict[str, State]:

@@ -20,6 +20,7 @@ from tracer_bt.robots.kinematics import IKError
 from tracer_bt.robots.trajectory import Segment
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import Failure, FailureKind
 
 __all__ = ["Motion", "Plan", "PlanQueue", "Replay", "State", "plan_error", "sample_in"]
 
@@ -84,13 +85,13 @@ class Plan:
     cancelled: bool = False
 
 
-def plan_error(e: Exception) -> str:
-    """The handle error for an exception raised while planning (IK reasons kept)."""
+def plan_error(e: Exception) -> Failure:
+    """The handle's failure for an exception raised while planning (IK reasons kept)."""
     if isinstance(e, IKError):
-        return f"{e} [{e.reason}]"
+        return Failure(e.kind, f"{e} [{e.reason}]", e.parts)
     if isinstance(e, RobotError):
-        return str(e)
-    return f"planning failed: {type(e).__name__}: {e}"
+        return e.failure
+    return Failure(FailureKind.ERROR, f"planning failed: {type(e).__name__}: {e}")
 
 
 class PlanQueue:

@@ -20,6 +20,7 @@ import numpy as np
 from tracer_bt.robots.limits import JointLimits
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import FailureKind
 
 __all__ = [
     "Chain",
@@ -38,7 +39,9 @@ __all__ = [
 
 
 class TrajectoryError(RobotError):
-    """Ruckig refused the inputs, or a stream broke a limit."""
+    """Ruckig refused the inputs, or a stream broke a limit (kind ``limit`` unless told)."""
+
+    default_kind = FailureKind.LIMIT
 
 
 class Segment(Protocol):
@@ -127,7 +130,7 @@ class Chain:
 
     def __post_init__(self) -> None:
         if not self.segments:
-            raise TrajectoryError("a Chain needs at least one segment")
+            raise TrajectoryError("a Chain needs at least one segment", FailureKind.ERROR)
         self._starts = np.cumsum([0.0] + [s.duration for s in self.segments])
 
     @property
@@ -173,7 +176,8 @@ def plan_joint_motion(
     target = np.asarray(target_q, dtype=float)
     if target.shape != (n,):
         raise TrajectoryError(
-            f"target has shape {target.shape}; expected ({n},) for {limits.names}"
+            f"target has shape {target.shape}; expected ({n},) for {limits.names}",
+            FailureKind.ERROR,
         )
     bad = [
         f"{name}={np.degrees(v):.1f} deg (range {np.degrees(lo):.0f}..{np.degrees(hi):.0f})"
@@ -194,7 +198,9 @@ def plan_joint_motion(
     _set_limits(inp, limits)
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise TrajectoryError(f"Ruckig could not plan to {target.round(4).tolist()}: {result}")
+        raise TrajectoryError(
+            f"Ruckig could not plan to {target.round(4).tolist()}: {result}", FailureKind.ERROR
+        )
     moving = (
         start_dq is not None
         and np.any(np.asarray(start_dq) != 0)
@@ -246,7 +252,7 @@ def plan_brake(
     inp.max_jerk = limits.jerk.tolist()
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise TrajectoryError(f"Ruckig could not plan a brake: {result}")
+        raise TrajectoryError(f"Ruckig could not plan a brake: {result}", FailureKind.ERROR)
     return RuckigSegment(traj, n, float(traj.duration))
 
 

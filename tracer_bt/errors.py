@@ -78,19 +78,18 @@ class RobotError(TracerError):
 
     Args:
         message: what went wrong, in words.
-        kind: what kind of failure it is (default ``refused``), so that a handle and a skill
-            can branch on it (see :mod:`tracer_bt.failures`).
+        kind: what kind of failure it is (default: the class's ``default_kind``, ``refused``
+            here), so that a handle and a skill can branch on it (see :mod:`tracer_bt.failures`).
         parts: the bodies or arms concerned (a collision's two capsules).
     """
 
+    default_kind: FailureKind = FailureKind.REFUSED
+
     def __init__(
-        self,
-        message: str = "",
-        kind: FailureKind = FailureKind.REFUSED,
-        parts: Iterable[str] = (),
+        self, message: str = "", kind: FailureKind | None = None, parts: Iterable[str] = ()
     ):
         super().__init__(message)
-        self.kind = FailureKind(kind)
+        self.kind = FailureKind(kind) if kind is not None else self.default_kind
         self.parts = tuple(parts)
 
     @property

@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from tracer_bt.failures import Failure
 from tracer_bt.geometry import Pose
 
 __all__ = [
@@ -110,6 +111,13 @@ class MotionHandle(Protocol):
     @property
     def error(self) -> str | None:
         """Why the command failed (``None`` while fine or when it succeeded)."""
+        ...
+
+    @property
+    def failure(self) -> Failure | None:
+        """Why the command failed as a kind to branch on and the same message as ``error``
+        (``None`` while fine or when it succeeded); see :mod:`tracer_bt.failures`.
+        """
         ...
 
     def cancel(self) -> None:

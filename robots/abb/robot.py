@@ -24,6 +24,7 @@ from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 from tracer_bt.robots.motion import MotionStreamer
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 
@@ -113,7 +114,10 @@ class AbbRobot:
                     handle.finish()
                     del self._grippers[arm]
                 elif t - started > _GRIPPER_TIMEOUT_S:
-                    handle.finish(f"{arm} gripper did not reach {target * 1000:.0f} mm opening")
+                    handle.finish(
+                        f"{arm} gripper did not reach {target * 1000:.0f} mm opening",
+                        FailureKind.TIMEOUT,
+                    )
                     del self._grippers[arm]
 
     def _fault(self, reason: str) -> None:
@@ -151,7 +155,7 @@ class AbbRobot:
         with self._lock:
             old = self._grippers.pop(arm, None)
             if old is not None:
-                old[0].finish("superseded by a new gripper command")
+                old[0].finish("superseded by a new gripper command", FailureKind.SUPERSEDED)
             self._gripper_closed[arm] = bool(close)
             handle = Handle(f"set_gripper({arm}, close={close})", 0.4)
             self._grippers[arm] = (handle, self.driver.now())

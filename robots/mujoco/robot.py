@@ -37,6 +37,7 @@ from tracer_bt.robots.models import (
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
 
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 
@@ -192,7 +193,7 @@ class MujocoRobot:
             return failed("set_gripper", why)
         old = self._grippers.pop(arm, None)
         if old is not None:
-            old.handle.finish("superseded by a new gripper command")
+            old.handle.finish("superseded by a new gripper command", FailureKind.SUPERSEDED)
         self.data.ctrl[self._act[arm]] = 0.0 if close else GRIPPER_MAX_OPENING
         handle = Handle(f"set_gripper({arm}, close={close})", 0.3)
         self._grippers[arm] = _GripperCommand(arm, close, self.time, handle)

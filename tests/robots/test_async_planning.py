@@ -16,6 +16,8 @@ from tracer_bt.robots.models import cell_spec, home_joints
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.trajectory import check_limits
 
+from tracer_bt.failures import FailureKind
+
 HOME = home_joints()
 DT = 0.004
 STEP = np.array([0.8, 0.25, -0.4, 0.6, -0.5, 0.8])  # [rad], within limits from home
@@ -100,6 +102,7 @@ def test_unreachable_target_surfaces_on_the_handle(gated):
     h = streamer.move_poses({"left": top_down_pose([1.6, 0.0, 0.1], 0.0)})
     assert streamer.wait_planned(10.0)
     assert h.done and "unreachable" in h.error
+    assert h.failure.kind is FailureKind.UNREACHABLE
     h = streamer.move_poses({"left": top_down_pose([1.6, 0.0, 0.1], 0.0)}, linear=True)
     assert streamer.wait_planned(10.0)
     assert h.done and "linear move of left" in h.error and h.error.endswith("]")
@@ -110,6 +113,7 @@ def test_unknown_arm_is_refused_at_once(gated):
     streamer, _, _ = gated
     h = streamer.move_poses({"rigth": above("right", 0.2)})
     assert h.done and "did you mean 'right'" in h.error
+    assert h.failure.kind is FailureKind.REFUSED
 
 
 @pytest.mark.parametrize("how", ["cancel", "stop"])

@@ -2,10 +2,12 @@
 
 import numpy as np
 import pytest
-from tracer_bt.robots.collision import CollisionChecker, arm_capsules, segment_distances
+from tracer_bt.robots.collision import TABLE, CollisionChecker, arm_capsules, segment_distances
 from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
 from tracer_bt.robots.models import cell_spec, home_joints
 from tracer_bt.robots.mujoco import MujocoRobot
+
+from tracer_bt.failures import FailureKind
 
 
 @pytest.fixture(scope="module")
@@ -42,12 +44,12 @@ def test_capsules_cover_links_palm_and_open_fingers():
 
 
 def test_home_and_separate_grasps_are_clear(checker):
-    assert checker.problem(home_joints()) == ""
+    assert checker.problem(home_joints()) is None
     assert (
         checker.problem(
             {"left": q("left", [0.5, 0.15, 0.05]), "right": q("right", [0.5, -0.15, 0.05])}
         )
-        == ""
+        is None
     )
 
 
@@ -55,13 +57,17 @@ def test_grippers_side_by_side_collide(checker):
     why = checker.problem(
         {"left": q("left", [0.5, 0.04, 0.1]), "right": q("right", [0.5, -0.04, 0.1])}
     )
-    assert "left_" in why and "right_" in why and "within" in why
+    assert why.kind is FailureKind.COLLISION and "within" in why.message
+    left, right = why.parts  # the two capsules that meet, one of each arm, named in the text
+    assert left.startswith("left_") and right.startswith("right_")
+    assert left in why.message and right in why.message
 
 
 def test_table_top_is_respected(checker):
-    assert checker.problem({"left": q("left", [0.5, 0.2, 0.005])}) == ""  # tips 5 mm above
+    assert checker.problem({"left": q("left", [0.5, 0.2, 0.005])}) is None  # tips 5 mm above
     why = checker.problem({"left": q("left", [0.5, 0.2, -0.005])})
-    assert "below the table top" in why and "finger" in why
+    assert why.kind is FailureKind.COLLISION and "below the table top" in why.message
+    assert why.parts[1] == TABLE and "finger" in why.parts[0]
 
 
 def test_motion_that_starts_in_collision_may_leave_it(checker):
@@ -71,8 +77,9 @@ def test_motion_that_starts_in_collision_may_leave_it(checker):
     def leave(t):
         return {"left": (1 - t) * bad["left"] + t * good["left"], "right": bad["right"]}
 
-    assert checker.motion_problem(leave, 1.0) == ""
-    assert "at t =" in checker.motion_problem(lambda t: leave(1.0 - t), 1.0)
+    assert checker.motion_problem(leave, 1.0) is None
+    entering = checker.motion_problem(lambda t: leave(1.0 - t), 1.0)
+    assert entering.kind is FailureKind.COLLISION and "at t =" in entering.message
 
 
 def test_robot_refuses_a_motion_into_the_other_arm():
@@ -84,6 +91,8 @@ def test_robot_refuses_a_motion_into_the_other_arm():
     h = robot.move_poses({"left": top_down_pose([0.5, 0.03, 0.1], 0.0)})
     robot.motion.wait_planned()  # planned off the caller's thread
     assert h.done and "refused" in h.error and "right_" in h.error
+    assert h.failure.kind is FailureKind.COLLISION
+    assert h.failure.parts[0].startswith("left_") and h.failure.parts[1].startswith("right_")
     unchecked = MujocoRobot(cell_spec().compile(), check_collisions=False)
     h = unchecked.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)})
     unchecked.motion.wait_planned()
@@ -91,6 +100,7 @@ def test_robot_refuses_a_motion_into_the_other_arm():
     h = robot.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)})
     robot.motion.wait_planned()
     assert "below the table" in h.error
+    assert h.failure.kind is FailureKind.COLLISION and h.failure.parts[1] == TABLE
 
 
 def test_batch_and_single_checks_agree(checker):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from tracer_bt.robots.kinematics import REACH_M, IKError, arm_kinematics, top_down_pose
 
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 
 
@@ -77,6 +78,7 @@ def test_far_target_is_unreachable():
     with pytest.raises(IKError) as e:
         k.solve(top_down_pose([1.5, 0.3, 0.1], 0.0))
     assert e.value.reason == "unreachable"
+    assert e.value.kind is FailureKind.UNREACHABLE and e.value.failure.kind == "unreachable"
     assert f"{REACH_M:.3f}" in str(e.value)
 
 
@@ -105,7 +107,7 @@ def test_target_needing_joint_beyond_limits_says_limits():
         )
         with pytest.raises(IKError) as e:
             k.solve(k.fk(q), q)
-        assert e.value.reason == "limits"
+        assert e.value.reason == "limits" and e.value.kind is FailureKind.LIMIT
     finally:
         k.limits = lim
 

@@ -7,6 +7,8 @@ from tracer_bt.robots.models import home_joints
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.trajectory import check_limits, plan_joint_motion
 
+from tracer_bt.failures import FailureKind
+
 
 class Clock:
     def __init__(self):
@@ -46,6 +48,7 @@ def test_blend_that_would_pass_a_limit_is_refused_and_the_motion_carries_on():
     h = streamer.move_joints({"left": near})
     streamer.wait_planned()
     assert h.done and "overshoot left_joint_3" in h.error
+    assert h.failure.kind is FailureKind.LIMIT
     qs = run(streamer, clock, first)
     assert first.error is None and qs[:, 2].max() <= lim.upper[2] + 1e-9
     np.testing.assert_allclose(qs[-1], up, atol=1e-7)
@@ -63,6 +66,7 @@ def test_cancel_and_stop_end_handles_at_rest():
     stop = streamer.stop()
     qs = run(streamer, clock, stop)
     assert h.done and h.error == "cancelled" and stop.error is None
+    assert h.failure.kind is FailureKind.CANCELLED
     assert np.abs(streamer.sample("left")[1]).max() < 1e-9
     assert check_limits(qs, 0.004, arm_limits("left")) == []
 
@@ -73,3 +77,4 @@ def test_fault_refuses_new_commands():
     streamer.refusal = "EGM feedback missing"
     h = streamer.move_joints({"left": home_joints()["left"]})
     assert h.done and h.error == "robot is in fault: EGM feedback missing"
+    assert h.failure.kind is FailureKind.FAULT
