@@ -12,14 +12,9 @@ import numpy as np
 
 from tracer_bt.errors import PerceptionError, did_you_mean
 from tracer_bt.protocols import CameraFrame
+from tracer_bt.vocabulary import AFFORDANCES
 
-__all__ = ["AFFORDANCES", "OracleAffordance"]
-
-#: The 15 AGDDO15 affordances (facts.md).
-AFFORDANCES: tuple[str, ...] = (
-    "clip", "grasp_hat", "grasp_pantswaist", "grasp_shoulder", "grasp_sleeve", "grasp_strap",
-    "hang", "pick", "place", "pull", "pull_out", "put_center", "put_hem", "put_pantslegs", "roll",
-)  # fmt: skip
+__all__ = ["OracleAffordance"]
 
 
 class OracleAffordance:

@@ -18,11 +18,15 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+from tracer_bt.vocabulary import object_spec
+
 __all__ = ["BenchRun", "DEFAULT_TASKS", "bench_table", "run_bench", "run_one", "summarise"]
 
 #: Tasks of the bar, and the object each seed uses (``None``: the tree's own object).
 DEFAULT_TASKS: tuple[str, ...] = ("fold_towel", "fold_tshirt", "fold_hoodie")
-_OBJECT_BY_SEED: dict[str, tuple[str, ...]] = {"fold_tshirt": ("short_T-shirt", "long_T-shirt")}
+_OBJECT_BY_SEED: dict[str, tuple[str, ...]] = {
+    "fold_tshirt": tuple(object_spec(n).name for n in ("short_T-shirt", "long_T-shirt"))
+}
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,6 @@ from typing import Any, Literal
 
 import numpy as np
 import py_trees
-from tracer_bt.perception.oracle import AFFORDANCES
 from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
 from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
 from tracer_bt.skills.run_files import plan_image_path, run_relative
@@ -31,6 +30,7 @@ from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import camera_frame
 from tracer_bt.skill import Skill, register_skill
+from tracer_bt.vocabulary import AFFORDANCES
 
 __all__ = [
     "AFFORDANCES",

@@ -20,18 +20,16 @@ from dataclasses import dataclass
 from typing import Any
 
 from tracer_bt.expr_syntax import ExprError, parse_syntax
+from tracer_bt.vocabulary import MULTI_STEP, SINGLE_STEP, Steps
 
 __all__ = ["CONSTANTS", "MULTI_STEP", "SINGLE_STEP", "ExprError", "Expression", "evaluate", "parse"]
 
-#: AGDDO15 objects folded through all four TA-CoT layers (design.md, facts.md).
-MULTI_STEP: tuple[str, ...] = (
-    "cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless",
-    "dress", "pants", "shorts", "towel",
-)  # fmt: skip
-#: AGDDO15 objects handled by one affordance primitive at the type layer.
-SINGLE_STEP: tuple[str, ...] = ("bag", "curtains", "hat", "mask", "socks", "tie", "tissue")
-#: Names every expression may read besides blackboard keys and tree params.
-CONSTANTS: Mapping[str, tuple[str, ...]] = {"multi_step": MULTI_STEP, "single_step": SINGLE_STEP}
+#: Names every expression may read besides blackboard keys and tree params: the objects of
+#: each kind of :class:`~tracer_bt.vocabulary.Steps` (``category in multi_step``).
+CONSTANTS: Mapping[str, tuple[str, ...]] = {
+    Steps.MULTI.value: MULTI_STEP,
+    Steps.SINGLE.value: SINGLE_STEP,
+}
 
 Getter = Callable[[], Any]
 

@@ -11,11 +11,9 @@ from __future__ import annotations
 
 from tracer_bt.errors import VLMError, did_you_mean
 from tracer_bt.protocols import VLMAnswer, VLMQuery
+from tracer_bt.vocabulary import ATTRIBUTE_TOPICS
 
 __all__ = ["OracleVLM"]
-
-
-_ATTRIBUTES = ("category", "hood", "sleeve", "leg")
 
 
 class OracleVLM:
@@ -55,4 +53,4 @@ class OracleVLM:
 
     def _topics(self) -> tuple[str, ...]:
         """Topics this world answers: the attributes and its measures."""
-        return _ATTRIBUTES + tuple(self.world.measures())
+        return ATTRIBUTE_TOPICS + tuple(self.world.measures())

@@ -1,4 +1,4 @@
-"""The 15 affordances and which semantic regions of an object each one means.
+"""Which semantic regions of an object each of the 15 affordances means.
 
 Grasp affordances name where to pick (cuffs, hood tip, shoulders, waist corners, straps, the
 tissue's tip, a curtain's free edge); place affordances (put_center, put_hem, put_pantslegs,
@@ -11,25 +11,9 @@ from __future__ import annotations
 
 from tracer_bt.robots.world.objects import ObjectDef
 
-__all__ = ["AFFORDANCES", "affordance_regions"]
+from tracer_bt.vocabulary import AFFORDANCES
 
-AFFORDANCES = (
-    "clip",
-    "grasp_hat",
-    "grasp_pantswaist",
-    "grasp_shoulder",
-    "grasp_sleeve",
-    "grasp_strap",
-    "hang",
-    "pick",
-    "place",
-    "pull",
-    "pull_out",
-    "put_center",
-    "put_hem",
-    "put_pantslegs",
-    "roll",
-)
+__all__ = ["AFFORDANCES", "affordance_regions"]
 
 
 def affordance_regions(odef: ObjectDef, affordance: str) -> tuple[str, ...]:

@@ -12,16 +12,16 @@ from typing import Any
 
 from tracer_bt.blackboard import KEY_TYPES, KeySpec
 from tracer_bt.errors import did_you_mean
-from tracer_bt.expr import MULTI_STEP, SINGLE_STEP
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import MISSING, describe, read_fields
 from tracer_bt.loader.schema import DECLARATION_FIELDS, FILE_FIELDS, TASK_FIELDS
 from tracer_bt.loader.yamlpos import Mark, YMap
+from tracer_bt.vocabulary import MEASURE_NAMES, OBJECT_NAMES, OBJECT_SPECS
 
 __all__ = ["OBJECTS", "TreeFile", "read_tree_file"]
 
-#: The 15 AGDDO15 objects a task may name.
-OBJECTS: tuple[str, ...] = tuple(sorted(MULTI_STEP + SINGLE_STEP))
+#: The 15 AGDDO15 objects a task may name (the vocabulary's, re-exported for the loader's users).
+OBJECTS: tuple[str, ...] = OBJECT_NAMES
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -101,6 +101,35 @@ def _declarations(
     return found
 
 
+def _check_task(obj: Any, success: Any, task: YMap, out: Collector) -> None:
+    """``task.object`` is a vocabulary object; ``task.success`` a measure that applies to it."""
+    if isinstance(obj, str) and obj not in OBJECTS:
+        out.error(
+            task.marks["object"],
+            "task.object",
+            f"unknown object {obj!r}; AGDDO15 objects: {', '.join(OBJECTS)}",
+            did_you_mean(obj, OBJECTS),
+        )
+        obj = None
+    if not isinstance(success, str):
+        return
+    if success not in MEASURE_NAMES:
+        out.error(
+            task.marks["success"],
+            "task.success",
+            f"unknown measure {success!r}; measures: {', '.join(MEASURE_NAMES)}",
+            did_you_mean(success, MEASURE_NAMES),
+        )
+    elif isinstance(obj, str) and success not in (measures := OBJECT_SPECS[obj].measures):
+        out.error(
+            task.marks["success"],
+            "task.success",
+            f"the measure {success!r} does not apply to {obj!r} (its measures: "
+            f"{', '.join(measures)})",
+            f"did you mean {OBJECT_SPECS[obj].success!r}?",
+        )
+
+
 def read_tree_file(document: Any, display: str, out: Collector) -> TreeFile | None:
     """Check the top level of a composed document; ``None`` when it is not a mapping at all."""
     if not isinstance(document, YMap):
@@ -147,14 +176,7 @@ def read_tree_file(document: Any, display: str, out: Collector) -> TreeFile | No
     task = values["task"]
     if isinstance(task, YMap):
         fields = read_fields(TASK_FIELDS, task, "task", out, "task")
-        obj = fields["object"]
-        if isinstance(obj, str) and obj not in OBJECTS:
-            out.error(
-                task.marks["object"],
-                "task.object",
-                f"unknown object {obj!r}; AGDDO15 objects: {', '.join(OBJECTS)}",
-                did_you_mean(obj, OBJECTS),
-            )
+        _check_task(fields["object"], fields["success"], task, out)
         tree.task = {k: (v if v is not MISSING else None) for k, v in fields.items()}
     elif task is not None and task is not MISSING:
         out.error(document.marks["task"], "task", f"expected a mapping, got {describe(task)}")

@@ -1,4 +1,8 @@
-"""The object library: all 15 AGDDO15 objects as :class:`ObjectDef` values, by name."""
+"""The object library: all 15 AGDDO15 objects as :class:`ObjectDef` values, by name.
+
+The names, their order and what the VLM may say about each object come from
+:mod:`tracer_bt.vocabulary`; this package builds each one's geometry.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +14,11 @@ from tracer_bt.robots.world.objects.flat import bag, hat, mask, socks, tie, towe
 from tracer_bt.robots.world.objects.special import CURTAIN_ROD, TISSUE_BOX, curtains, tissue
 from tracer_bt.robots.world.objects.tops import dress, hoodie, long_tshirt, short_tshirt, sleeveless
 
+from tracer_bt.vocabulary import OBJECT_NAMES, Names
+
 __all__ = ["CURTAIN_ROD", "OBJECTS", "ObjectDef", "TISSUE_BOX", "object_def"]
 
-OBJECTS: dict[str, Callable[[], ObjectDef]] = {
+_BUILDERS: dict[str, Callable[[], ObjectDef]] = {
     "bag": bag,
     "cloth_hat": hoodie,
     "cloth_sleeveless": sleeveless,
@@ -29,16 +35,13 @@ OBJECTS: dict[str, Callable[[], ObjectDef]] = {
     "tissue": tissue,
     "towel": towel,
 }
+#: Each vocabulary object's builder, in the vocabulary's order (a missing one fails here).
+OBJECTS: dict[str, Callable[[], ObjectDef]] = {name: _BUILDERS[name] for name in OBJECT_NAMES}
 
 
 def object_def(name: str) -> ObjectDef:
     """The definition of object ``name``; raises ``KeyError`` naming the valid objects."""
-    from tracer_bt.errors import did_you_mean
-
     if name not in OBJECTS:
-        hint = did_you_mean(name, OBJECTS)
-        raise KeyError(
-            f"unknown object {name!r}{' (' + hint + ')' if hint else ''}; "
-            f"valid objects: {', '.join(sorted(OBJECTS))}"
-        )
+        message, hint = Names("object", tuple(OBJECTS)).problem(name)
+        raise KeyError(f"{message}{' (' + hint + ')' if hint else ''}")
     return OBJECTS[name]()
