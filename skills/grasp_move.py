@@ -24,6 +24,7 @@ from tracer_bt.skills.targets import highest_point, pixel_to_world, tcp_pose_abo
 
 from tracer_bt.errors import PerceptionError
 from tracer_bt.skill import Skill, register_skill
+from tracer_bt.vocabulary import Affordance
 
 __all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
 
@@ -52,7 +53,7 @@ class GraspMove(Skill):
             settle_s: time to let the object settle after the release [s].
         """
 
-        affordance: str = "pick"
+        affordance: Affordance = "pick"
         arm: Literal["left", "right", "auto"] = "auto"
         grasp_at: Literal["centre", "top"] = "centre"
         yaw_deg: float = 0.0
@@ -189,7 +190,7 @@ class PullOut(GraspMove):
     class Params(GraspMove.Params):
         """``GraspMove.Params`` with the tissue's defaults."""
 
-        affordance: str = "pull_out"
+        affordance: Affordance = "pull_out"
         grasp_at: Literal["centre", "top"] = "top"
         yaw_deg: float = 90.0
         grasp_height: float = -0.012
@@ -204,7 +205,7 @@ class Pull(GraspMove):
     class Params(GraspMove.Params):
         """``GraspMove.Params`` with the curtain's defaults."""
 
-        affordance: str = "pull"
+        affordance: Affordance = "pull"
         dy: float = -0.25
         dz: float = 0.0
 
@@ -217,6 +218,6 @@ class Hang(GraspMove):
     class Params(GraspMove.Params):
         """``GraspMove.Params`` with the hanging defaults."""
 
-        affordance: str = "hang"
+        affordance: Affordance = "hang"
         dz: float = 0.20
         release: bool = False

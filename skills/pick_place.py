@@ -30,7 +30,7 @@ from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import camera_frame
 from tracer_bt.skill import Skill, register_skill
-from tracer_bt.vocabulary import AFFORDANCES
+from tracer_bt.vocabulary import AFFORDANCES, Affordance
 
 __all__ = [
     "AFFORDANCES",
@@ -114,8 +114,8 @@ class PickPlace(Skill):
                 (e.g. both cuffs to one centre line) act one after the other instead.
         """
 
-        pick: str = "pick"
-        place: str = "place"
+        pick: Affordance = "pick"
+        place: Affordance = "place"
         arm: Literal["left", "right", "both", "auto"] = "auto"
         threshold: float = 0.5
         approach_height: float = 0.08

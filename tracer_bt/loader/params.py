@@ -2,8 +2,9 @@
 
 A skill declares ``@dataclass class Params: arm: Literal["left", "right"] = "left"``; the YAML
 values are checked against the annotations (str, int, float, bool, Literal, enums, Optional /
-unions, list / tuple / Sequence, dict / Mapping) and converted (a YAML list to a tuple, a name
-to an enum member), so a wrong value fails when the tree loads, not mid-fold.
+unions, list / tuple / Sequence, dict / Mapping, and ``Annotated[str, Names(...)]`` names of the
+vocabulary such as :data:`~tracer_bt.vocabulary.Affordance`) and converted (a YAML list to a
+tuple, a name to an enum member), so a wrong value fails when the tree loads, not mid-fold.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ from tracer_bt.errors import did_you_mean
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import describe, yaml_bool_hint
 from tracer_bt.loader.yamlpos import YMap
+from tracer_bt.vocabulary import Names
 
-__all__ = ["build_params", "convert"]
+__all__ = ["build_params", "convert", "vocabulary_names"]
 
 
 class _Mismatch(Exception):
@@ -32,9 +34,18 @@ class _Mismatch(Exception):
 
 
 def _type_name(annotation: Any) -> str:
+    if typing.get_origin(annotation) is typing.Annotated:
+        return _type_name(typing.get_args(annotation)[0])
     if isinstance(annotation, type):
         return annotation.__name__
     return str(annotation).replace("typing.", "")
+
+
+def vocabulary_names(annotation: Any) -> Names | None:
+    """The :class:`~tracer_bt.vocabulary.Names` of an ``Annotated[str, Names(...)]`` (else None)."""
+    if typing.get_origin(annotation) is typing.Annotated:
+        return next((m for m in annotation.__metadata__ if isinstance(m, Names)), None)
+    return None
 
 
 def convert(value: Any, annotation: Any) -> Any:
@@ -43,6 +54,13 @@ def convert(value: Any, annotation: Any) -> Any:
         return value
     origin = typing.get_origin(annotation)
     args = typing.get_args(annotation)
+    if origin is typing.Annotated:
+        converted = convert(value, args[0])
+        names = vocabulary_names(annotation)
+        if names is not None and converted not in names:
+            expected = f"one of the {names.kind}s ({', '.join(names.values)})"
+            raise _Mismatch(expected, names.problem(value)[1])
+        return converted
     if origin is typing.Literal:
         if value in args and all(type(value) is type(a) or value != a for a in args):
             return value
@@ -108,7 +126,7 @@ def convert(value: Any, annotation: Any) -> Any:
 @functools.lru_cache(maxsize=1024)
 def _hints(params_cls: type) -> dict[str, Any]:
     """The resolved annotations of a Params class (evaluating them is the costly part)."""
-    return typing.get_type_hints(params_cls)
+    return typing.get_type_hints(params_cls, include_extras=True)
 
 
 def build_params(
