@@ -24,6 +24,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from tracer_bt.context import RunContext
+from tracer_bt.halt import guarded
 from tracer_bt.journal import Journal
 from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS, RunOptions
 from tracer_bt.render.live import LiveDisplay
@@ -131,7 +132,8 @@ def run_task(
             world=session.world,
             journal=journal,
             rng=np.random.default_rng(options.seed),
-            settings={**options.extra, "run_dir": run_dir},
+            extra=dict(options.extra),
+            run_dir=run_dir,
         )
         nodes, _ = structure(loaded.root)
         journal.header(
@@ -166,11 +168,25 @@ def run_task(
             realtime=bool(getattr(session, "realtime", False)),
         )
         result = dataclasses.replace(runner.run(), run_dir=run_dir)
+        # The run is over and the arms braked: what follows must not turn it into a traceback.
+        late: list[str] = []
         if display is not None and runner.watch is not None:
-            display.final(runner.watch.view())
+            guarded(late, "display", display.final, runner.watch.view())
         _snapshot(session, run_dir / "after.png", journal)
-        journal.write({"type": "summary", **dataclasses.asdict(result)})
+        guarded(late, "journal", journal.write, {"type": "summary", **dataclasses.asdict(result)})
+        _warn(late, stream)
         return result
     finally:
-        journal.close()
-        session.close()
+        closing: list[str] = []
+        guarded(closing, "journal", journal.close)
+        guarded(closing, "closing the backend", session.close)
+        _warn(closing, stream)
+
+
+def _warn(problems: list[str], stream: TextIO) -> None:
+    """Say what failed after the run (a full disk, a backend that did not close)."""
+    for problem in problems:
+        try:
+            print(f"warning: {problem}", file=stream, flush=True)
+        except OSError:  # the terminal itself is gone: nothing left to tell
+            pass

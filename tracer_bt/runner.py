@@ -1,10 +1,12 @@
 """The tick loop: tick at a fixed rate, advance the robot, halt cleanly, say how it went.
 
-Leaves never block a tick (design.md), so the loop can promise that a halt - the run timeout,
-Ctrl-C or SIGTERM - reaches the robot within one tick: the tree is stopped with
-``root.stop(INVALID)`` (every running leaf gets ``terminate`` and a skill its ``halt()``), then
-``robot.stop()`` brakes both arms and the loop keeps spinning the robot until the brake is done
-(bounded), and the journal is flushed and closed.
+A halt - the run timeout, Ctrl-C or SIGTERM, a leaf that raised - goes through
+:class:`tracer_bt.halt.StopPath`: ``robot.stop()`` brakes both arms first, then the tree is
+stopped (every running leaf gets ``terminate``, a skill its ``halt()``), each step guarded so
+that a raising ``halt()``, a failing journal or display cannot keep the arms from braking; the
+loop keeps spinning the robot until the brake is done (bounded). Leaves should never block a
+tick, but if one does, a signal still brakes the arms at once (from the stop path's thread) and
+aborts the blocking tick after :data:`tracer_bt.halt.TICK_GRACE_S`.
 
 Time: after each tick the robot advances exactly ``1 / rate_hz`` seconds (``robot.spin``). A
 simulation in fast mode does not sleep (a run goes as fast as the physics computes); in
@@ -25,27 +27,32 @@ Blocking leaves are caught, not assumed away: a tick of the tree that takes long
 from __future__ import annotations
 
 import concurrent.futures
-import signal
-import threading
 import time
 import traceback
 from collections.abc import Callable
-from typing import Any
 
 import py_trees
 
 from tracer_bt.context import RunContext
+from tracer_bt.halt import BRAKE_LIMIT_S, TICK_GRACE_S, StopPath, TickAborted, guarded
 from tracer_bt.protocols import Measure
 from tracer_bt.providers import RunOptions
 from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunResult
 from tracer_bt.watch import TreeWatch
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK", "RunResult", "Runner"]
+__all__ = [
+    "BRAKE_LIMIT_S",
+    "EXIT_BAD_INPUT",
+    "EXIT_FAILURE",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "TICK_GRACE_S",
+    "RunResult",
+    "Runner",
+]
 
 Status = py_trees.common.Status
 
-#: Longest a brake may take before the runner gives up waiting [s of robot time].
-BRAKE_LIMIT_S = 5.0
 #: How many slow ticks (longer than ``1 / rate_hz`` of wall time) get a journal event each.
 SLOW_TICKS_JOURNALLED = 20
 #: Longest fast mode waits for a leaf's background work in one tick [s of wall time].
@@ -87,58 +94,30 @@ class Runner:
         self.realtime = realtime or self.options.realtime
         self.dt = 1.0 / self.options.rate_hz
         self.watch: TreeWatch | None = None
-        self._stop_reason: str | None = None
         self._ticks = 0  # ticks run so far (the halt's records are stamped with it)
-        self._lock = threading.Lock()
+        self.stop_path = StopPath(context.robot, context.journal)
 
     # -- stopping ---------------------------------------------------------------------------
     def request_stop(self, reason: str = "interrupted") -> None:
-        """Ask the loop to halt before its next tick (safe from signal handlers and threads)."""
-        with self._lock:
-            if self._stop_reason is None:
-                self._stop_reason = reason
-
-    def _stopping(self) -> bool:
-        with self._lock:
-            return self._stop_reason is not None
-
-    def _install_signals(self) -> dict[int, Any]:
-        if threading.current_thread() is not threading.main_thread():
-            return {}
-        previous = {}
-        names = {signal.SIGINT: "interrupted (SIGINT)", signal.SIGTERM: "terminated (SIGTERM)"}
-        for sig, reason in names.items():
-            previous[sig] = signal.signal(sig, lambda *_a, r=reason: self.request_stop(r))
-        return previous
+        """Ask the loop to halt before its next tick (safe from signal handlers and threads);
+        the robot brakes at once, even while a leaf blocks the tick.
+        """
+        self.stop_path.request(reason)
 
     def _halt(self, reason: str) -> None:
-        """Stop every running node, brake the robot and wait (bounded) until it is at rest."""
-        journal = self.context.journal
-        running = [n for n in self.root.iterate() if n.status == Status.RUNNING]
-        self.root.stop(Status.INVALID)
-        if journal is not None:
-            journal.write({"type": "halt", "reason": reason, "running": [n.name for n in running]})
-        if self.watch is not None:  # the halt is a status change too: journal and draw it
-            self.watch.mark_halted(running)
-            changes = self.watch.diff()
-            if journal is not None:
-                for record in changes.records():
-                    journal.write(record)
-                journal.flush()
-            if self.display is not None:
-                self.display(self.watch, changes, self._ticks, self._ticks * self.dt)
-        robot = self.context.robot
-        if robot is None:
-            return
-        handle = robot.stop()
-        spun = 0.0
-        while not handle.done and spun < BRAKE_LIMIT_S:
-            robot.spin(self.dt)
-            spun += self.dt
-            if self.realtime:
-                time.sleep(self.dt)
-        if journal is not None:
-            journal.event("robot_stopped", brake_s=round(spun, 6), at_rest=bool(handle.done))
+        """Brake, stop every running node, journal and draw it, wait (bounded) for rest."""
+
+        def draw(changes) -> None:
+            self.display(self.watch, changes, self._ticks, self._ticks * self.dt)
+
+        self.stop_path.halt(
+            self.root,
+            reason,
+            watch=self.watch,
+            draw=draw if self.display is not None else None,
+            dt=self.dt,
+            realtime=self.realtime,
+        )
 
     # -- the loop ---------------------------------------------------------------------------
     def run(self) -> RunResult:
@@ -150,7 +129,7 @@ class Runner:
             journal.header(
                 tree=self.name, options=self.options, structure=[n.to_dict() for n in watch.nodes]
             )
-        previous = self._install_signals()
+        stop = self.stop_path.start()
         robot = self.context.robot
         timeout = self.options.timeout_s
         ticks, slow, outcome, reason = 0, 0, "", ""
@@ -160,10 +139,8 @@ class Runner:
             while True:
                 if journal is not None:
                     journal.set_tick(ticks, ticks * self.dt)
-                with self._lock:
-                    stop_reason = self._stop_reason
-                if stop_reason is not None:
-                    outcome, reason = "interrupted", stop_reason
+                if stop.requested:
+                    outcome, reason = "interrupted", str(stop.reason)
                     self._halt(reason)
                     break
                 if timeout is not None and ticks * self.dt >= timeout - 1e-9:
@@ -171,7 +148,9 @@ class Runner:
                     self._halt(reason)
                     break
                 began = time.perf_counter()
+                stop.ticking = True
                 status = watch.tick()
+                stop.ticking = False
                 spent = time.perf_counter() - began
                 if spent > self.dt:
                     slow += 1
@@ -192,7 +171,7 @@ class Runner:
                 ticks += 1
                 self._ticks = ticks
                 if not self.realtime:
-                    _wait_for_background(watch.last_ticked, self._stopping)
+                    _wait_for_background(watch.last_ticked, lambda: stop.requested)
                 if robot is not None:
                     robot.spin(self.dt)
                 if status in (Status.SUCCESS, Status.FAILURE):
@@ -207,24 +186,30 @@ class Runner:
                         time.sleep(pause)
                     elif pause < -self.dt:  # fell behind: do not burst to catch up
                         deadline = time.monotonic()
+        except TickAborted:  # a leaf blocked the tick past a stop request
+            outcome = "interrupted"
+            reason = f"{stop.reason} (a leaf blocked the tick; aborted it {stop.grace_s:g} s later)"
+            self._halt(reason)
         except Exception as exc:  # a bug in a leaf: halt safely, report, keep the traceback
             outcome, reason = "error", f"{type(exc).__name__}: {exc}"
             if journal is not None:
-                journal.write(
-                    {"type": "error", "reason": reason, "traceback": traceback.format_exc()}
-                )
+                record = {"type": "error", "reason": reason, "traceback": traceback.format_exc()}
+                guarded(stop.problems, "journal", journal.write, record)
             self._halt(reason)
         finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+            stop.close()
         wall = time.monotonic() - start
-        measure = self.measure() if self.measure is not None else None
+        measure = None
+        if self.measure is not None:
+            measure = guarded(stop.problems, "measure", self.measure)
         if outcome == "success" and measure is not None and not measure.passed:
             outcome = "failure"
             reason = (
                 f"measure {measure.name} = {measure.value:.4g} fails"
                 f" (threshold {measure.threshold:.4g})"
             )
+        if stop.problems:
+            reason += ("; " if reason else "") + "on the stop path: " + "; ".join(stop.problems)
         codes = {"success": EXIT_OK, "interrupted": EXIT_INTERRUPTED}
         return RunResult(
             tree=self.name,

@@ -11,7 +11,7 @@ brakes on ``stop()``; :class:`ScriptedVLM` answers from a script and records eve
 
 from tracer_bt.testing.robot import FakeMotion, FakeRobot
 from tracer_bt.testing.session import FakeSession, FakeWorld, open_fake, write_png
-from tracer_bt.testing.skills import MoveJoints, ScriptedSkill
+from tracer_bt.testing.skills import Misbehave, MoveJoints, ScriptedSkill
 from tracer_bt.testing.vlm import ScriptedVLM
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "FakeRobot",
     "FakeSession",
     "FakeWorld",
+    "Misbehave",
     "MoveJoints",
     "ScriptedSkill",
     "ScriptedVLM",

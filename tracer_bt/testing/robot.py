@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -54,6 +55,8 @@ class FakeRobot:
 
     Time advances only in :meth:`spin`, so a run is deterministic. Every command is logged in
     ``calls`` (name, args) so tests can assert what a tree did, e.g. that ``stop`` was called.
+    Thread-safe like a real backend: the runner's stop path may call ``stop`` from its own
+    thread while the tick runs.
     """
 
     arms = ("left", "right")
@@ -65,6 +68,7 @@ class FakeRobot:
         self.gripper_closed = {arm: False for arm in self.arms}
         self.calls: list[tuple[str, Any]] = []
         self._motions: list[FakeMotion] = []
+        self._lock = threading.RLock()
         self.closed = False
 
     def state(self) -> RobotState:
@@ -83,10 +87,11 @@ class FakeRobot:
         unknown = set(targets) - set(self.arms)
         if unknown:
             raise ValueError(f"unknown arm(s) {sorted(unknown)}; arms are {list(self.arms)}")
-        self.calls.append(("move_joints", {a: list(map(float, q)) for a, q in targets.items()}))
-        motion = FakeMotion(self, {a: np.asarray(q, dtype=float) for a, q in targets.items()})
-        self._motions = [m for m in self._motions if not m.done] + [motion]
-        return motion
+        with self._lock:
+            self.calls.append(("move_joints", {a: list(map(float, q)) for a, q in targets.items()}))
+            motion = FakeMotion(self, {a: np.asarray(q, dtype=float) for a, q in targets.items()})
+            self._motions = [m for m in self._motions if not m.done] + [motion]
+            return motion
 
     def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> FakeMotion:
         raise NotImplementedError("FakeRobot has no kinematics: use move_joints")
@@ -97,10 +102,11 @@ class FakeRobot:
         return FakeMotion(self, {arm: self.q[arm]})
 
     def stop(self) -> FakeMotion:
-        self.calls.append(("stop", None))
-        for motion in self._motions:
-            motion.cancel()
-        return FakeMotion(self, {arm: self.q[arm] for arm in self.arms})
+        with self._lock:
+            self.calls.append(("stop", None))
+            for motion in self._motions:
+                motion.cancel()
+            return FakeMotion(self, {arm: self.q[arm] for arm in self.arms})
 
     def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
         """A 48x64 frame whose red channel encodes the left arm's first joint (for snapshots);
@@ -122,11 +128,12 @@ class FakeRobot:
 
     def spin(self, dt: float) -> None:
         step = self.max_speed * dt
-        for motion in self._motions:
-            for arm, target in motion.targets.items():
-                delta = np.clip(target - self.q[arm], -step, step)
-                self.q[arm] = self.q[arm] + delta
-        self.time += dt
+        with self._lock:
+            for motion in self._motions:
+                for arm, target in motion.targets.items():
+                    delta = np.clip(target - self.q[arm], -step, step)
+                    self.q[arm] = self.q[arm] + delta
+            self.time += dt
 
     def close(self) -> None:
         self.closed = True

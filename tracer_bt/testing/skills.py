@@ -1,7 +1,10 @@
-"""Test-double skills, registered on import: ``scripted`` (status script) and ``fake_move``."""
+"""Test-double skills, registered on import: ``scripted`` (status script), ``fake_move`` and
+``fake_misbehave`` (blocks the tick, raises on halt).
+"""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -9,7 +12,7 @@ import py_trees
 
 from tracer_bt.skill import Skill, register_skill
 
-__all__ = ["MoveJoints", "ScriptedSkill"]
+__all__ = ["Misbehave", "MoveJoints", "ScriptedSkill"]
 
 Status = py_trees.common.Status
 
@@ -97,3 +100,35 @@ class MoveJoints(Skill):
         if self.handle is not None:
             self.handle.cancel()
             self.context.record("motion_cancelled", node=self.name, progress=self.handle.progress)
+
+
+@register_skill("fake_misbehave")
+class Misbehave(Skill):
+    """A leaf that breaks the rules, to test the stop path: ``start()`` blocks the tick for
+    ``block_start_s`` and ``halt()`` raises when ``raise_on_halt``; otherwise it runs forever.
+    """
+
+    providers = ()
+
+    @dataclass
+    class Params:
+        """How it misbehaves.
+
+        Attributes:
+            block_start_s: how long ``start()`` sleeps on the tick [s].
+            raise_on_halt: ``halt()`` raises RuntimeError.
+        """
+
+        block_start_s: float = 0.0
+        raise_on_halt: bool = False
+
+    def start(self) -> None:
+        if self.params.block_start_s > 0:
+            time.sleep(self.params.block_start_s)
+
+    def poll(self) -> Status:
+        return Status.RUNNING
+
+    def halt(self) -> None:
+        if self.params.raise_on_halt:
+            raise RuntimeError(f"{self.name} cannot halt")
