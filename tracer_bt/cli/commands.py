@@ -51,7 +51,13 @@ def _cmd_show(args: argparse.Namespace) -> int:
     from tracer_bt.render import render
 
     loaded = _load(args)
-    text = render(loaded.root, _show_format(args.format, args.output), name=loaded.name)
+    style = _show_format(args.format, args.output)
+    if style == "xml":  # from the files: subtrees stay <SubTree>s, $params stay $params
+        from tracer_bt.btcpp import export_xml
+
+        text = export_xml(args.tree)
+    else:
+        text = render(loaded.root, style, name=loaded.name)
     if args.output:
         with open(args.output, "w", encoding="utf-8") as f:
             f.write(text if text.endswith("\n") else text + "\n")
@@ -154,6 +160,17 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_import(args: argparse.Namespace) -> int:
+    from tracer_bt.btcpp import import_xml
+    from tracer_bt.loader import load_tree
+
+    written = import_xml(args.xml, args.output)  # XmlImportError: a located message, exit 2
+    for path in written:
+        print(f"wrote {path}")
+    load_tree(str(written[0]))  # every problem of the imported files, as validate prints them
+    return EXIT_OK
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "run": _cmd_run,
     "show": _cmd_show,
@@ -161,4 +178,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "trees": _cmd_trees,
     "skills": _cmd_skills,
     "replay": _cmd_replay,
+    "import": _cmd_import,
 }

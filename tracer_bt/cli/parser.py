@@ -1,29 +1,18 @@
 """The ``tracer-bt`` argument parser: verbs, their options, help texts with examples.
 
-Plug-in verbs come from :data:`PLUGIN_VERBS` and their modules are imported only when invoked
-(``--help`` shows them from the table when the module exists).
+Plug-in verbs come from the ``tracer_bt.verbs`` entry-point group (:mod:`tracer_bt.cli.verbs`);
+their modules are imported only when invoked (``--help`` reads their ``HELP`` line from source).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-__all__ = ["PLUGIN_VERBS", "build_parser", "nest_settings"]
+from tracer_bt.cli.verbs import load_verb, plugin_verbs
 
-#: Verbs that live in other packages: verb -> (module with add_arguments/main, one-line help).
-PLUGIN_VERBS: dict[str, tuple[str, str]] = {
-    "abb-stub": (
-        "tracer_bt.robots.abb.cli",
-        "run the ABB controller stub (EGM over UDP on loopback)",
-    ),
-    "scene": ("tracer_bt.robots.world.cli", "build a simulated scene and save its images"),
-    "bench": ("tracer_bt.skills.bench_cli", "benchmark skills and trees in simulation"),
-}
+__all__ = ["build_parser", "nest_settings"]
 
 _RUN_EPILOG = """examples:
   tracer-bt run fold_hoodie                       simulate with oracle perception and VLM
@@ -189,33 +178,39 @@ def _add_simple(sub: Any) -> None:
     p.add_argument("--style", choices=("ascii", "unicode"), default="ascii", help="tree drawing")
 
 
-def _plugin_available(module: str) -> bool:
-    """Whether ``module`` exists, found on disk without importing its parent packages.
+_IMPORT_EPILOG = """examples:
+  tracer-bt show fold_hoodie -o hoodie.xml        export (subtrees stay <SubTree>s)
+  tracer-bt import hoodie.xml -o my_hoodie.yaml   back after editing it in Groot2
+  tracer-bt validate my_hoodie.yaml
 
-    ``importlib.util.find_spec("tracer_bt.robots.world.cli")`` would import
-    ``tracer_bt.robots.world`` (tens of milliseconds of scene code) just to list a verb in
-    ``--help``; only the package under ``tracer_bt`` is looked up, the rest is a file check.
-    """
-    parts = module.split(".")
-    depth = 2 if parts[0] == "tracer_bt" and len(parts) > 1 else 1
-    top, rest = ".".join(parts[:depth]), parts[depth:]
-    try:
-        spec = importlib.util.find_spec(top)
-    except (ImportError, ValueError):
-        return False
-    if spec is None:
-        return False
-    if not rest:
-        return True
-    for location in spec.submodule_search_locations or ():
-        folder = Path(location, *rest[:-1])
-        if (folder / f"{rest[-1]}.py").is_file() or (folder / rest[-1] / "__init__.py").is_file():
-            return True
-    return False
+The other trees of the document are written beside the output as <ID>.yaml, where a
+subtree reference by name finds them first."""
+
+
+def _add_import(sub: Any) -> None:
+    p = _verb(
+        sub,
+        "import",
+        "read a BehaviorTree.CPP v4 / Groot2 XML file into tree YAML",
+        "Read a BehaviorTree.CPP v4 document (as `show -o x.xml` writes it or Groot2 saves "
+        "it) into tracer-bt tree files, then load them to check every error.",
+        _IMPORT_EPILOG,
+    )
+    p.add_argument("xml", help="the BT.CPP XML file")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        help="the main tree's YAML file (default: <main tree ID>.yaml beside the XML)",
+    )
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
-    """The argument parser; a plug-in verb's module is imported only if ``argv`` invokes it."""
+    """The argument parser; a plug-in verb's module is imported only if ``argv`` invokes it.
+
+    Raises:
+        VerbError: the invoked plug-in verb's module fails to import (names its distribution).
+    """
     parser = argparse.ArgumentParser(
         prog="tracer-bt",
         description="Behaviour trees for dual-arm garment folding (TRACER: TA-CoT layers and "
@@ -229,12 +224,11 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     _add_run(sub)
     _add_show(sub)
     _add_simple(sub)
+    _add_import(sub)
     invoked = next((a for a in (argv or []) if not a.startswith("-")), None)
-    for verb, (module, text) in PLUGIN_VERBS.items():
-        if not _plugin_available(module):
-            continue
-        p = sub.add_parser(verb, help=text, description=text)
-        p.set_defaults(_plugin=module)
-        if verb == invoked:
-            importlib.import_module(module).add_arguments(p)
+    for verb in plugin_verbs(set(sub.choices)).values():
+        p = sub.add_parser(verb.name, help=verb.help, description=verb.help)
+        p.set_defaults(_plugin=verb)
+        if verb.name == invoked:
+            load_verb(verb).add_arguments(p)
     return parser

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import pathlib
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,6 +21,7 @@ from tracer_bt.errors import Diagnostic, TreeLoadError, did_you_mean
 from tracer_bt.loader.builder import NodeBuilder
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import MISSING
+from tracer_bt.loader.limits import MAX_FILE_BYTES
 from tracer_bt.loader.resolve import find_tree
 from tracer_bt.loader.scope import Scope
 from tracer_bt.loader.skills import default_skills
@@ -100,6 +102,12 @@ class _Load:
             self.files.append(path)
             self.out.file = display
             try:
+                size = path.stat().st_size
+                if size > MAX_FILE_BYTES:  # checked before reading: a tree file is untrusted
+                    message = f"the file has {size} bytes; a tree file has at most {MAX_FILE_BYTES}"
+                    self.out.error(None, "", message, "split it into subtrees")
+                    self.parsed[key] = None
+                    return None
                 text = path.read_text(encoding="utf-8")
             except (OSError, UnicodeDecodeError) as exc:
                 self.out.error(None, "", f"cannot read the file: {exc}")
@@ -229,6 +237,8 @@ def load_tree(
         TreeLoadError: with every diagnostic of the tree and its subtrees.
     """
     path = find_tree(name_or_path)
+    if path.suffix.lower() == ".xml":
+        return _load_xml(path, params, skills)
     display = name_or_path if path == pathlib.Path(name_or_path) else _display(path)
     load, (tree, root, values) = _run(path, display, params, skills)
     problems = load.out.unique()
@@ -249,6 +259,40 @@ def load_tree(
         load.board,
         values,
     )
+
+
+def _load_xml(
+    path: pathlib.Path, params: dict | None, skills: Mapping[str, type[Skill]] | None
+) -> LoadedTree:
+    """A BehaviorTree.CPP v4 file: imported into a scratch folder, then loaded from there."""
+    import tempfile
+
+    from tracer_bt.btcpp import import_xml
+
+    with tempfile.TemporaryDirectory(prefix="tracer-bt-xml-") as scratch:
+        written = import_xml(path, pathlib.Path(scratch) / f"{path.stem}.yaml")
+        try:
+            return load_tree(str(written[0]), params=params, skills=skills)
+        except TreeLoadError as exc:
+            # Name the XML, not the scratch files: "hoodie.xml[tacot.yaml]:169:43: ..."
+            scratch_name = re.compile(
+                re.escape(scratch)
+                + r"/([^/:\s]+)|\S*"
+                + re.escape(pathlib.Path(scratch).name)
+                + r"/([^/:\s]+)"
+            )
+
+            def where(text: str) -> str:
+                return scratch_name.sub(lambda m: f"{path}[{m.group(1) or m.group(2)}]", text)
+
+            raise TreeLoadError(
+                [
+                    dataclasses.replace(
+                        d, file=where(d.file), message=where(d.message), hint=where(d.hint)
+                    )
+                    for d in exc.diagnostics
+                ]
+            ) from None
 
 
 def expand_paths(paths: Sequence[str]) -> list[str]:
@@ -279,6 +323,16 @@ def validate_files(
             path = find_tree(name)
         except TreeLoadError as exc:
             found.extend(exc.diagnostics)
+            continue
+        if path.suffix.lower() == ".xml":  # BehaviorTree.CPP: checked as the YAML it imports to
+            from tracer_bt.btcpp import XmlImportError
+
+            try:
+                _load_xml(path, None, skills).store.release()
+            except TreeLoadError as exc:
+                found.extend(exc.diagnostics)
+            except XmlImportError as exc:
+                found.append(Diagnostic(exc.file, exc.line, 0, "", exc.detail))
             continue
         display = name if path == pathlib.Path(name) else _display(path)
         load, (tree, root, _) = _run(path, display, None, skills)

@@ -58,7 +58,11 @@ NODE_KINDS: Mapping[str, Mapping[str, Field]] = {
     },
     "parallel": {
         "name": _NAME,
-        "policy": Field("choice", choices=("success_on_all", "success_on_one")),
+        "policy": Field(
+            "choice",
+            choices=("success_on_all", "success_on_one"),
+            doc="succeed when all children succeed, or when one does",
+        ),
         "synchronise": Field(
             "bool", True, doc="with success_on_all: stop ticking finished children"
         ),
@@ -69,8 +73,13 @@ NODE_KINDS: Mapping[str, Mapping[str, Field]] = {
         "kind": Field(
             "choice", choices=LAYER_KINDS, doc="the TA-CoT layer this composite stands for"
         ),
-        "composite": Field("choice", "sequence", choices=("sequence", "selector")),
-        "memory": Field("bool", True),
+        "composite": Field(
+            "choice",
+            "sequence",
+            choices=("sequence", "selector"),
+            doc="tick the children as a sequence or as a selector",
+        ),
+        "memory": Field("bool", True, doc="resume at the running child (true) or restart"),
         "children": _CHILDREN,
     },
     "gate": {
@@ -82,15 +91,18 @@ NODE_KINDS: Mapping[str, Mapping[str, Field]] = {
         "name": _NAME,
         "verify": Field("expr_or_node", doc="the target state; success skips or ends the acts"),
         "act": Field("node", doc="the action that moves towards the target"),
-        "max_attempts": Field("int", 3, minimum=1),
+        "max_attempts": Field("int", 3, minimum=1, doc="acts allowed before the node fails"),
     },
     "ask": {
         "name": _NAME,
-        "question": Field("str"),
+        "question": Field("str", doc="the question put to the VLM about the object in view"),
         "answers": Field("strings", doc="the answers the tree accepts"),
         "key": Field("str", doc="a declared blackboard key that receives the answer"),
     },
-    "check": {"name": _NAME, "expr": Field("expr")},
+    "check": {
+        "name": _NAME,
+        "expr": Field("expr", doc="a condition over blackboard keys (docs/trees.md, Expressions)"),
+    },
     "skill": {
         "name": _NAME,
         "skill": Field("str", doc="a registered skill name (tracer-bt skills lists them)"),
