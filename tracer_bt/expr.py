@@ -116,10 +116,15 @@ class Expression:
             inner = self._compile(node[1], lookup)
             return lambda: not inner()
         if kind in ("and", "or"):
-            a, b = self._compile(node[1], lookup), self._compile(node[2], lookup)
+            parts = [self._compile(child, lookup) for child in node[1:]]
+            if len(parts) == 2:  # the common case, one call less per tick
+                a, b = parts
+                if kind == "and":
+                    return lambda: bool(a()) and bool(b())
+                return lambda: bool(a()) or bool(b())
             if kind == "and":
-                return lambda: bool(a()) and bool(b())
-            return lambda: bool(a()) or bool(b())
+                return lambda: all(part() for part in parts)
+            return lambda: any(part() for part in parts)
         _, op, left, right = node
         if right[0] == "lit" and left[0] != "lit":
             fast = _compare_to_literal(op, self._compile(left, lookup), right[1])

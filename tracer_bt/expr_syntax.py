@@ -3,8 +3,8 @@
 Split from :mod:`tracer_bt.expr` (which compiles and evaluates) so that each file holds one
 job. The grammar, loosest first::
 
-    or_       := and_ ("or" and_)*
-    and_      := not_ ("and" not_)*
+    or_       := and_ ("or" and_)*         one n-ary ("or", a, b, c, ...) node
+    and_      := not_ ("and" not_)*        one n-ary ("and", a, b, c, ...) node
     not_      := "not" not_ | comparison
     comparison:= primary (OP primary)?        OP: == != < <= > >= in, not in (never chained)
     primary   := number | string | true | false | null | [literal, ...] | name | "(" or_ ")"
@@ -12,6 +12,11 @@ job. The grammar, loosest first::
 The AST is nested tuples (``("cmp", "==", ("name", "sleeve"), ("lit", "long"))``). Every
 error is an :class:`ExprError` with the 0-based column of the offending token and, where a
 Python habit is the likely cause, a hint (``True`` -> ``true``, ``=`` -> ``==``).
+
+Bounds (a tree file is untrusted input): parentheses, list brackets and ``not`` nest at most
+:data:`MAX_DEPTH` deep, an integer literal has at most :data:`MAX_DIGITS` digits and a source at
+most :data:`MAX_LENGTH` characters; past them an :class:`ExprError` names the column. ``and`` /
+``or`` chains are flat (no recursion per term), so a 1000-term ``or`` parses and compiles.
 """
 
 from __future__ import annotations
@@ -22,7 +27,14 @@ from dataclasses import dataclass
 
 from tracer_bt.errors import TracerError
 
-__all__ = ["ExprError", "parse_syntax"]
+__all__ = ["MAX_DEPTH", "MAX_DIGITS", "MAX_LENGTH", "ExprError", "parse_syntax"]
+
+#: Deepest nesting of ``(``, ``[`` and ``not`` (each level costs a few Python frames).
+MAX_DEPTH = 32
+#: Most digits of an integer literal (Python refuses int() of more than 4300).
+MAX_DIGITS = 64
+#: Longest expression source [characters].
+MAX_LENGTH = 20_000
 
 
 class ExprError(TracerError):
@@ -94,9 +106,24 @@ class _Parser:
     """Recursive descent: or > and > not > comparison > primary. The AST is nested tuples."""
 
     def __init__(self, source: str):
+        if len(source) > MAX_LENGTH:
+            raise ExprError(
+                f"expression of {len(source)} characters; at most {MAX_LENGTH}",
+                MAX_LENGTH,
+                "split it into several checks",
+            )
         self.tokens = _tokenize(source)
         self.i = 0
+        self.depth = 0
         self.names: dict[str, int] = {}  # name -> offset of first use
+
+    def enter(self, tok: _Tok) -> None:
+        """One nesting level deeper (``(``, ``[``, ``not``), refused past :data:`MAX_DEPTH`."""
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise ExprError(
+                f"nested more than {MAX_DEPTH} levels deep", tok.offset, "flatten the expression"
+            )
 
     def peek(self, text: str | None = None, kind: str | None = None) -> bool:
         tok = self.tokens[self.i]
@@ -134,17 +161,19 @@ class _Parser:
         return self._chain("and", self.not_)
 
     def _chain(self, word: str, operand: Callable[[], tuple]) -> tuple:
-        """``operand (word operand)*``, left-associative: ``(word, left, right)`` nodes."""
-        node = operand()
+        """``operand (word operand)*`` as one flat ``(word, a, b, ...)`` node (or the operand)."""
+        operands = [operand()]
         while self.peek(word, "name"):
             self.take()
-            node = (word, node, operand())
-        return node
+            operands.append(operand())
+        return operands[0] if len(operands) == 1 else (word, *operands)
 
     def not_(self) -> tuple:
         if self.peek("not", "name"):
-            self.take()
-            return ("not", self.not_())
+            self.enter(self.take())
+            node = ("not", self.not_())
+            self.depth -= 1
+            return node
         return self.comparison()
 
     def comparison(self) -> tuple:
@@ -176,17 +205,27 @@ class _Parser:
     def primary(self) -> tuple:
         tok = self.take()
         if tok.kind == "num":
-            return ("lit", float(tok.text) if "." in tok.text else int(tok.text))
+            if "." in tok.text:
+                return ("lit", float(tok.text))
+            if len(tok.text) > MAX_DIGITS:
+                raise ExprError(
+                    f"an integer literal of {len(tok.text)} digits; at most {MAX_DIGITS}",
+                    tok.offset,
+                )
+            return ("lit", int(tok.text))
         if tok.kind == "str":
             return ("lit", _unquote(tok.text))
         if tok.text == "-" and self.peek(kind="num"):
             value = self.primary()[1]
             return ("lit", -value)
         if tok.text == "(":
+            self.enter(tok)
             node = self.or_()
             self.expect(")")
+            self.depth -= 1
             return node
         if tok.text == "[":
+            self.enter(tok)
             items: list[tuple] = []
             while not self.peek("]"):
                 items.append(self.primary())
@@ -195,6 +234,7 @@ class _Parser:
                 if not self.peek("]"):
                     self.expect(",")
             self.take()
+            self.depth -= 1
             return ("lit", tuple(item[1] for item in items))
         if tok.kind == "name" and tok.text in _LITERALS:
             return ("lit", _LITERALS[tok.text])

@@ -4,6 +4,9 @@ Each node kind has one method here (``_sequence``, ``_gate``, ...). A method ret
 behaviour, or ``None`` after reporting why; parents keep building their other children so that
 one load reports all problems. The caller raises if anything was reported, so a half-built tree
 never escapes.
+
+The build is bounded (:mod:`tracer_bt.loader.limits`): past the deepest nesting, the most nodes
+or subtree uses, one diagnostic says which bound was passed and the build stops there.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from tracer_bt.errors import did_you_mean
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.expressions import compile_check
 from tracer_bt.loader.fields import MISSING, describe, quote_hint, read_fields
+from tracer_bt.loader.limits import BuildBudget
 from tracer_bt.loader.resolve import resolve_subtree
 from tracer_bt.loader.schema import NODE_KINDS
 from tracer_bt.loader.scope import Scope
@@ -61,10 +65,19 @@ class NodeBuilder:
         self.out = out
         self.board = board
         self.include = include
+        self.budget = BuildBudget(out)
 
     # ------------------------------------------------------------------ dispatch
     def node(self, value: Any, mark: Mark | None, path: str, scope: Scope) -> Behaviour | None:
-        """Build one node (a mapping with exactly one key, its kind)."""
+        """Build one node (a mapping with exactly one key, its kind), within the bounds."""
+        if not self.budget.enter(mark, path):
+            return None
+        try:
+            return self._node(value, mark, path, scope)
+        finally:
+            self.budget.leave()
+
+    def _node(self, value: Any, mark: Mark | None, path: str, scope: Scope) -> Behaviour | None:
         if not isinstance(value, YMap) or len(value) != 1:
             kinds = [k for k in value if k in NODE_KINDS] if isinstance(value, YMap) else []
             hint = "kinds: " + ", ".join(NODE_KINDS)
@@ -238,6 +251,8 @@ class NodeBuilder:
                 "include cycle: " + " -> ".join(names),
                 "a tree cannot include itself, directly or through its subtrees",
             )
+            return None
+        if not self.budget.include(len(scope.chain), body.marks["tree"], f"{path}.tree"):
             return None
         site = (self.out.file, body.marks.get("params", body.mark), f"{path}.params")
         root = self.include(target, params, getattr(params, "marks", {}), site, scope.chain)
