@@ -1,8 +1,11 @@
-"""Record the cell camera to MP4 (cv2.VideoWriter) or GIF (cv2 animation), in simulated time.
+"""Record the cell camera to MP4 (H.264) or GIF (cv2 animation), in simulated time.
 
 A frame is grabbed every ``1 / fps`` seconds of simulated time, so a video plays at the speed
-of the simulation whatever the host's speed. MP4 frames stream to disk; GIF frames are kept in
-memory until ``close()`` (keep GIFs short and small).
+of the simulation whatever the host's speed. MP4 is H.264 in yuv420p with the index at the
+front (``+faststart``): what browsers, VS Code and phones play. OpenCV's own MP4 writer only
+offers MPEG-4 Part 2 (``mp4v``), which browsers refuse, so frames stream to the ffmpeg that the
+``imageio-ffmpeg`` wheel ships. GIF frames are kept in memory until ``close()`` (keep GIFs
+short and small).
 """
 
 from __future__ import annotations
@@ -24,6 +27,30 @@ __all__ = ["Recorder"]
 _FORMATS = (".mp4", ".gif")
 
 
+def _h264_writer(path: Path, size: tuple[int, int], fps: float):
+    """A started imageio-ffmpeg frame writer: ``send(rgb)`` per frame, ``close()`` at the end."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise RobotError(
+            "MP4 video needs imageio-ffmpeg: pip install 'tracer-bt[sim]' (or record a .gif)"
+        ) from None
+    writer = imageio_ffmpeg.write_frames(
+        str(path),
+        size,
+        fps=fps,
+        codec="libx264",
+        pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p",
+        quality=None,
+        macro_block_size=2,
+        output_params=["-preset", "veryfast", "-crf", "23", "-movflags", "+faststart"],
+        ffmpeg_log_level="error",
+    )
+    writer.send(None)  # start ffmpeg
+    return writer
+
+
 class Recorder:
     """Writes the named camera of a MuJoCo robot to ``path`` while the robot steps."""
 
@@ -33,7 +60,7 @@ class Recorder:
         path: Path | str,
         *,
         fps: float = 25.0,
-        size: tuple[int, int] = (320, 240),
+        size: tuple[int, int] = (640, 480),
         camera: str = CAMERA_NAME,
     ):
         import cv2
@@ -52,11 +79,9 @@ class Recorder:
         self._frames: list[np.ndarray] = []
         self._writer = None
         if self.path.suffix.lower() == ".mp4":
-            self._writer = cv2.VideoWriter(
-                str(self.path), cv2.VideoWriter_fourcc(*"mp4v"), fps, size
-            )
-            if not self._writer.isOpened():
-                raise RobotError(f"OpenCV could not open {self.path} for MP4 writing")
+            if size[0] % 2 or size[1] % 2:
+                raise RobotError(f"H.264 (yuv420p) needs an even width and height, got {size}")
+            self._writer = _h264_writer(self.path, size, fps)
         self.frames_written = 0
         self.closed = False
 
@@ -71,11 +96,10 @@ class Recorder:
 
     def add(self, rgb: np.ndarray) -> None:
         """Append one RGB frame (H, W, 3) uint8."""
-        bgr = np.ascontiguousarray(rgb[..., ::-1])
         if self._writer is not None:
-            self._writer.write(bgr)
+            self._writer.send(np.ascontiguousarray(rgb, dtype=np.uint8))
         else:
-            self._frames.append(bgr)
+            self._frames.append(np.ascontiguousarray(rgb[..., ::-1]))
         self.frames_written += 1
 
     def close(self) -> Path:
@@ -84,7 +108,7 @@ class Recorder:
             return self.path
         self.closed = True
         if self._writer is not None:
-            self._writer.release()
+            self._writer.close()  # ffmpeg finishes the file (and moves the index to the front)
         elif self._frames:
             anim = self._cv2.Animation()
             anim.frames = self._frames

@@ -297,12 +297,15 @@ class MujocoRobot:
 
     # ------------------------------------------------------------------ recording
     def record(
-        self, path: Path | str, *, fps: float = 25.0, size: tuple[int, int] = (320, 240)
+        self, path: Path | str, *, fps: float = 25.0, size: tuple[int, int] | None = None
     ) -> Recorder:
-        """Start recording ``ego_camera`` to an MP4 or GIF; returns the recorder (``close()``)."""
+        """Start recording ``ego_camera`` to an MP4 (H.264) or GIF; returns the recorder.
+
+        ``size`` defaults to the camera frames' (and so the snapshots') resolution.
+        """
         from tracer_bt.robots.mujoco.recorder import Recorder
 
-        rec = Recorder(self.model, path, fps=fps, size=size)
+        rec = Recorder(self.model, path, fps=fps, size=size or self._camera_size)
         self._observers.append(rec)
         return rec
 

@@ -217,22 +217,35 @@ def test_spin_advances_simulated_time(robot):
     assert robot.time - t0 == pytest.approx(0.1, abs=1e-9)
 
 
-def test_records_gif_and_mp4(model, tmp_path):
-    import cv2
+def test_records_gif_and_h264_mp4(model, tmp_path):
+    import imageio_ffmpeg
 
-    robot = MujocoRobot(model)
+    robot = MujocoRobot(model, camera_size=(160, 120))
     gif = robot.record(tmp_path / "a.gif", fps=10, size=(64, 48))
-    mp4 = robot.record(tmp_path / "a.mp4", fps=10, size=(64, 48))
+    mp4 = robot.record(tmp_path / "a.mp4", fps=10)  # the camera frames' size
     assert robot.move_joints({"left": robot.state().arms["left"].q + STEP}).error is None
     robot.spin(0.5)
     robot.close()
     assert gif.frames_written == 5 and mp4.frames_written == 5
-    cap = cv2.VideoCapture(str(tmp_path / "a.mp4"))
-    n = 0
-    while cap.read()[0]:
-        n += 1
-    assert n == 5
+    frames = imageio_ffmpeg.read_frames(str(tmp_path / "a.mp4"))
+    meta = next(frames)
+    assert meta["codec"].startswith("h264") and "yuv420p" in meta["pix_fmt"]
+    assert tuple(meta["size"]) == (160, 120)
+    decoded = [np.frombuffer(f, np.uint8).reshape(120, 160, 3) for f in frames]
+    assert len(decoded) == 5
+    assert decoded[-1].std() > 5  # a picture of the cell, not a blank frame
+    data = (tmp_path / "a.mp4").read_bytes()
+    assert 0 < data.find(b"moov") < data.find(b"mdat")  # faststart: plays while it downloads
     assert (tmp_path / "a.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_h264_needs_even_sizes(model, tmp_path):
+    from tracer_bt.errors import RobotError
+
+    robot = MujocoRobot(model)
+    with pytest.raises(RobotError, match="even width and height"):
+        robot.record(tmp_path / "odd.mp4", size=(65, 48))
+    robot.close()
 
 
 def test_realtime_paces_to_the_wall_clock(model):
