@@ -9,13 +9,13 @@ in the same run (FK, raw Ruckig, a bare mj_step loop) so that ratios survive slo
 
 import argparse
 import json
-import os
 import socket
 import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import numpy as np
+from tracer_bt.robots.gl import headless_gl
+
+headless_gl()  # before mujoco is imported below
 
 
 def _median_us(fn, n):

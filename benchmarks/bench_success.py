@@ -8,10 +8,7 @@ alternate by seed) and fold_hoodie. Prints one line per run, then JSON and a tab
 """
 
 import argparse
-import os
 import sys
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from tracer_bt.skills.bench_cli import add_arguments, main  # noqa: E402
 

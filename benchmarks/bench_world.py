@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import time
 from functools import partial
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+from tracer_bt.robots.gl import headless_gl
+
+headless_gl()  # before mujoco is imported below
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402

@@ -13,6 +13,10 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from tracer_bt.robots.gl import headless_gl
+
+headless_gl()  # before anything below imports mujoco (robots/gl.py says why)
+
 __all__ = [
     "ARMS",
     "CELL_XML",
@@ -31,6 +35,7 @@ __all__ = [
     "cell_spec",
     "check_limits",
     "deproject",
+    "headless_gl",
     "load_hand_eye",
     "plan_brake",
     "plan_joint_motion",

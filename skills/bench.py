@@ -63,9 +63,7 @@ def run_one(
 ) -> BenchRun:
     """Run ``task`` with ``seed`` (a whole ``tracer-bt run``, quiet) and report it."""
     import io
-    import os
 
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from tracer_bt.launch import run_task
     from tracer_bt.providers import RunOptions
 

@@ -21,7 +21,9 @@ from tracer_bt.skills.bench import (
     to_json,
 )
 
-__all__ = ["add_arguments", "main"]
+__all__ = ["HELP", "add_arguments", "main"]
+
+HELP = "benchmark skills and trees in simulation"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

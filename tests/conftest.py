@@ -1,11 +1,10 @@
 """Test-wide settings: offscreen MuJoCo rendering and a clean py_trees blackboard."""
 
-import os
+import py_trees
+import pytest
+from tracer_bt.robots.gl import headless_gl
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import py_trees  # noqa: E402
-import pytest  # noqa: E402
+headless_gl()  # before any test module imports mujoco
 
 
 @pytest.fixture(autouse=True)

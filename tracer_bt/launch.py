@@ -1,9 +1,11 @@
 """One ``tracer-bt run``: load the tree, open the providers, run, write the run folder.
 
 The order is chosen so that bad input fails before anything heavy starts: provider names are
-resolved (and their modules imported) first, then the tree is loaded and validated, and only
-then is the backend opened (a simulator compiles its scene, a real robot connects). Whatever
-happens after that, the journal is closed and the session is closed.
+checked first, the backend's module imported, then the tree is loaded and validated, then the
+perception model and VLM the tree needs are imported (a tree with no ``ask`` never imports or
+builds a VLM: ``tracer_bt.providers.needed``), and only then is the backend opened (a
+simulator compiles its scene, a real robot connects). Whatever happens after that, the
+journal is closed and the session is closed.
 
 The run folder (``runs/<tree>-<YYYYmmdd-HHMMSS>`` under the cwd unless ``run_dir`` is given)
 holds ``journal.jsonl``, ``before.png`` / ``after.png`` from ``session.snapshot`` and whatever
@@ -14,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import os
 import secrets
 import sys
 from collections.abc import Mapping
@@ -26,7 +27,7 @@ import numpy as np
 from tracer_bt.context import RunContext
 from tracer_bt.halt import guarded
 from tracer_bt.journal import Journal
-from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS, RunOptions
+from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS, RunOptions, needed, no_provider
 from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import structure
 from tracer_bt.runner import Runner, RunResult
@@ -43,16 +44,6 @@ def default_run_dir(tree: str, base: Path | None = None) -> Path:
         n += 1
         candidate = folder.with_name(f"{folder.name}-{n}")
     return candidate
-
-
-def _headless_gl() -> None:
-    """Without a display MuJoCo's default GLFW aborts the process: choose EGL (facts.md).
-
-    It must happen before mujoco is first imported, i.e. before the backend is resolved; a
-    user's own ``MUJOCO_GL`` always wins.
-    """
-    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def _snapshot(session: Any, path: Path, journal: Journal) -> None:
@@ -110,11 +101,15 @@ def run_task(
 
     options = dataclasses.replace(options) if options is not None else RunOptions()
     stream = stream if stream is not None else sys.stdout
-    _headless_gl()
+    PERCEPTION.check(options.perception)
+    VLMS.check(options.vlm)
     open_backend = BACKENDS.resolve(options.backend)
-    make_perception = PERCEPTION.resolve(options.perception)
-    make_vlm = VLMS.resolve(options.vlm)
     loaded = load_tree(tree, params=dict(params or {}))
+    uses = needed(loaded.root)
+    make_perception = (
+        PERCEPTION.resolve(options.perception) if "perception" in uses else no_provider
+    )
+    make_vlm = VLMS.resolve(options.vlm) if "vlm" in uses else no_provider
     if options.seed is None:
         options.seed = secrets.randbelow(2**31)
     run_dir = options.run_dir or default_run_dir(loaded.name)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -29,6 +30,7 @@ __all__ = [
     "MotionHandle",
     "Robot",
     "RobotState",
+    "Session",
     "VLM",
     "VLMAnswer",
     "VLMQuery",
@@ -277,6 +279,43 @@ class World(Protocol):
 
     def measures(self) -> tuple[str, ...]:
         """Names of the measures this world computes (what ``task.success`` may name)."""
+        ...
+
+    def fact(self, topic: str) -> str | None:
+        """The true answer to a VLM topic (``category``, ``final_fold``, ...) in the scene now.
+
+        ``None`` when the world cannot tell (a topic it does not know): the oracle VLM then
+        refuses to answer rather than guess.
+        """
+        ...
+
+
+# --------------------------------------------------------------------------- session
+
+
+@runtime_checkable
+class Session(Protocol):
+    """What a backend's ``open(task, options)`` returns: one run's robot, world and record.
+
+    The runner ticks ``robot``, gives ``world`` to oracle providers and to the success measure,
+    journals ``describe()`` (enough to repeat the run: seed, texture, ports) and takes
+    ``snapshot``s before and after. ``close()`` is always called, even after a failed run.
+    """
+
+    robot: Robot
+    world: World | None  # None on a real cell (no ground truth)
+    realtime: bool  # the runner paces ticks to the wall clock
+
+    def describe(self) -> Mapping[str, object]:
+        """How the session was set up, as JSON-able values (the journal's ``session``)."""
+        ...
+
+    def snapshot(self, path: str | Path) -> Path:
+        """Save the camera's RGB image as PNG at ``path``; raise when there is no camera."""
+        ...
+
+    def close(self) -> None:
+        """Brake and release the robot, stop recordings; the session is unusable after."""
         ...
 
 

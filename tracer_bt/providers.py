@@ -1,26 +1,28 @@
 """Backends, perception models and VLMs, chosen by name and imported only when used.
 
-``tracer-bt run fold_hoodie --backend abb --vlm scripted`` names providers; each name maps to a
-``"module:attr"`` string, so choosing ``oracle`` never imports torch and ``validate`` never
-imports mujoco. Installed packages add names through the entry-point groups
-``tracer_bt.backends``, ``tracer_bt.perception`` and ``tracer_bt.vlms``.
+``tracer-bt run fold_hoodie --backend abb --vlm scripted`` names providers. Every name, tracer-bt's
+own included, comes from an entry point (``"module:attr"``) in the groups
+``tracer_bt.backends``, ``tracer_bt.perception`` and ``tracer_bt.vlms`` (pyproject.toml), and a
+module is imported only when its name is chosen: choosing ``oracle`` never imports torch and
+``validate`` never imports mujoco. A provider that a tree never needs is not even imported
+(:func:`needed`): a tree with no ``ask`` runs without a VLM.
 
-The factories' contracts (docs/contracts.md "Provider seams"):
+The factories' contracts (docs/architecture.md "Seams"):
 
-- backend: ``open(task: TaskInfo, options: RunOptions) -> Session``; a Session has ``robot``,
-  ``world`` (or ``None``), ``describe() -> dict``, ``snapshot(path)`` and ``close()``.
-- perception / VLM: ``factory(session) -> AffordanceModel`` / ``VLM``.
+- backend: ``open(task: TaskInfo, options: RunOptions) -> Session``
+  (:class:`tracer_bt.protocols.Session`).
+- perception / VLM: ``factory(session) -> AffordanceModel`` / ``VLM`` (or ``None``).
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from tracer_bt import plugins
 from tracer_bt.errors import TracerError, did_you_mean
 
 __all__ = [
@@ -30,6 +32,7 @@ __all__ = [
     "ProviderError",
     "ProviderRegistry",
     "RunOptions",
+    "needed",
     "no_provider",
 ]
 
@@ -82,17 +85,13 @@ class ProviderRegistry:
 
     Args:
         kind: what the providers are, for messages ("backend", "perception model", "VLM").
-        group: entry-point group that adds names.
-        builtins: ``{name: "module:attr"}`` shipped with tracer-bt.
-        install_hint: what to install when a built-in's module is missing.
+        group: entry-point group that declares the names (tracer-bt's own included).
+        install_hint: what to install when one of tracer-bt's own providers cannot import.
     """
 
-    def __init__(
-        self, kind: str, group: str, builtins: Mapping[str, str], install_hint: str = ""
-    ) -> None:
+    def __init__(self, kind: str, group: str, install_hint: str = "") -> None:
         self.kind = kind
         self.group = group
-        self._builtins = dict(builtins)
         self._extra: dict[str, str | Callable[..., Any]] = {}
         self.install_hint = install_hint
 
@@ -104,11 +103,14 @@ class ProviderRegistry:
         """Remove a provider added with :meth:`register` (no error when absent)."""
         self._extra.pop(name, None)
 
+    def _entry_points(self) -> dict[str, Any]:
+        return plugins.unique_entry_points(self.group, self.kind)
+
     def targets(self) -> dict[str, str | Callable[..., Any]]:
         """Every known name and what it points to (entry points found now included)."""
-        found: dict[str, str | Callable[..., Any]] = dict(self._builtins)
-        for ep in metadata.entry_points(group=self.group):
-            found.setdefault(ep.name, ep.value)
+        found: dict[str, str | Callable[..., Any]] = {
+            name: ep.value for name, ep in self._entry_points().items()
+        }
         found.update(self._extra)
         return found
 
@@ -116,13 +118,8 @@ class ProviderRegistry:
         """Sorted names, for ``--help`` and error messages."""
         return sorted(self.targets())
 
-    def resolve(self, name: str) -> Callable[..., Any]:
-        """Import and return the factory registered as ``name``.
-
-        Raises:
-            ProviderError: unknown name (with "did you mean" and the valid names), or a
-                module that cannot be imported (naming the module and what to install).
-        """
+    def check(self, name: str) -> None:
+        """Raise :class:`ProviderError` when ``name`` is unknown; imports nothing."""
         targets = self.targets()
         if name not in targets:
             hint = did_you_mean(name, targets)
@@ -130,18 +127,31 @@ class ProviderRegistry:
                 f"unknown {self.kind} {name!r}{'; ' + hint if hint else ''}"
                 f" (choose from: {', '.join(sorted(targets))})"
             )
-        target = targets[name]
+
+    def resolve(self, name: str) -> Callable[..., Any]:
+        """Import and return the factory registered as ``name``.
+
+        Raises:
+            ProviderError: unknown name (with "did you mean" and the valid names), or a
+                module that cannot be imported (naming the module, the plug-in's
+                distribution, and what to install).
+        """
+        self.check(name)
+        target = self.targets()[name]
         if callable(target):
             return target
+        ep = self._entry_points().get(name) if name not in self._extra else None
+        origin = plugins.distribution(ep) if ep is not None else None
+        by = f" (from plug-in {origin})" if origin and origin != plugins.OWN_DISTRIBUTION else ""
         module_name, _, attr = target.partition(":")
         try:
             module = importlib.import_module(module_name)
-        except ImportError as exc:
+        except Exception as exc:
             missing = getattr(exc, "name", None) or module_name
-            hint = f"; {self.install_hint}" if self.install_hint else ""
+            hint = f"; {self.install_hint}" if self.install_hint and not by else ""
             raise ProviderError(
-                f"{self.kind} {name!r} needs module {module_name!r}, which failed to import "
-                f"(missing: {missing!r}: {exc}){hint}"
+                f"{self.kind} {name!r}{by} needs module {module_name!r}, which failed to import "
+                f"({type(exc).__name__}: {exc}; missing: {missing!r}){hint}"
             ) from exc
         try:
             obj = module
@@ -149,10 +159,10 @@ class ProviderRegistry:
                 obj = getattr(obj, part)
         except AttributeError as exc:
             raise ProviderError(
-                f"{self.kind} {name!r}: {module_name!r} has no attribute {attr!r} ({target})"
+                f"{self.kind} {name!r}{by}: {module_name!r} has no attribute {attr!r} ({target})"
             ) from exc
         if not callable(obj):
-            raise ProviderError(f"{self.kind} {name!r}: {target} is not callable")
+            raise ProviderError(f"{self.kind} {name!r}{by}: {target} is not callable")
         return obj
 
 
@@ -163,32 +173,22 @@ def no_provider(session: Any) -> None:
 
 _SIM_HINT = "install the simulation extras: pip install 'tracer-bt[sim]'"
 
-BACKENDS = ProviderRegistry(
-    "backend",
-    "tracer_bt.backends",
-    {
-        "mujoco": "tracer_bt.robots.session:open_sim",
-        "abb": "tracer_bt.robots.abb.session:open_abb",
-        "fake": "tracer_bt.testing:open_fake",
-    },
-    _SIM_HINT,
-)
-PERCEPTION = ProviderRegistry(
-    "perception model",
-    "tracer_bt.perception",
-    {
-        "oracle": "tracer_bt.perception.oracle:OracleAffordance",
-        "none": "tracer_bt.providers:no_provider",
-    },
-    _SIM_HINT,
-)
-VLMS = ProviderRegistry(
-    "VLM",
-    "tracer_bt.vlms",
-    {
-        "oracle": "tracer_bt.perception.vlm.oracle:OracleVLM",
-        "scripted": "tracer_bt.testing:ScriptedVLM",
-        "none": "tracer_bt.providers:no_provider",
-    },
-    _SIM_HINT,
-)
+BACKENDS = ProviderRegistry("backend", "tracer_bt.backends", _SIM_HINT)
+PERCEPTION = ProviderRegistry("perception model", "tracer_bt.perception", _SIM_HINT)
+VLMS = ProviderRegistry("VLM", "tracer_bt.vlms", _SIM_HINT)
+
+
+def needed(root: Any) -> set[str]:
+    """The context providers (``"vlm"``, ``"perception"``) that some node of the tree uses.
+
+    A node class says what it uses in its ``providers`` class attribute: ``Ask`` declares
+    ``("vlm",)``, :class:`~tracer_bt.skill.Skill` ``("perception",)`` (a skill that uses none
+    sets ``providers = ()``); composites and decorators use none themselves.
+    """
+    out: set[str] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        out.update(getattr(type(node), "providers", ()))
+        stack.extend(getattr(node, "children", ()) or ())
+    return out

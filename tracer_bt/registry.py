@@ -10,9 +10,12 @@ none, under the entry point's name)::
     my_skills = "my_package.skills"              # a module
     wave = "my_package.wave:Wave"                # a class
 
-A plug-in that fails to import raises :class:`PluginError` naming the plug-in and its
-distribution: a broken plug-in is a broken install, and hiding it would turn it into a
-confusing "unknown skill" later.
+A plug-in that fails to import (or whose skill takes a name already registered) is reported
+once as a warning naming its distribution, and the skills it registered before failing are
+removed again: only the trees that use its skills fail, with an "unknown skill" message that
+names the broken plug-in, and ``validate`` of every other tree still passes. tracer-bt's own
+entry points load first, so a plug-in's clash with a built-in skill blames the plug-in
+(:mod:`tracer_bt.plugins`). ``load_plugins(strict=True)`` raises :class:`PluginError` instead.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
+from tracer_bt import plugins
+from tracer_bt import skill as _skill_module
 from tracer_bt.errors import SkillError, did_you_mean
 from tracer_bt.skill import Skill, register_skill, registered_skills
 
@@ -44,6 +49,8 @@ ENTRY_POINT_GROUP = "tracer_bt.skills"
 
 # (entry point name, value) -> the skills it registered; an entry point is imported once.
 _LOADED: dict[tuple[str, str], tuple[str, ...]] = {}
+# (entry point name, value) -> why it failed to load (it is then left out).
+_FAILED: dict[tuple[str, str], str] = {}
 # skill name -> "entry point name (distribution)" it came from, for `tracer-bt skills`.
 _SOURCES: dict[str, str] = {}
 
@@ -79,56 +86,67 @@ class SkillInfo:
     params_doc: str = ""  # first paragraph of the Params docstring (often the units and frame)
 
 
-def _entry_points() -> list[metadata.EntryPoint]:
-    return sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda ep: ep.name)
-
-
-def _where(ep: metadata.EntryPoint) -> str:
-    dist = getattr(ep, "dist", None)
-    name = dist.metadata["Name"] if dist is not None else "?"
-    return f"entry point {ep.name!r} = {ep.value!r} (distribution {name})"
+def _register(ep: metadata.EntryPoint) -> set[str]:
+    """Import one entry point and register what it names; returns the skill names added."""
+    before = set(registered_skills())
+    obj = ep.load()
+    if inspect.isclass(obj):
+        if not issubclass(obj, Skill):
+            raise PluginError(f"names {obj!r}, not a Skill subclass")
+        if obj.skill_name not in registered_skills():
+            register_skill(obj.skill_name or ep.name)(obj)
+        return {obj.skill_name}
+    if inspect.ismodule(obj):
+        return set(registered_skills()) - before
+    raise PluginError(f"names {obj!r}: expected a module or class")
 
 
 def _load_one(ep: metadata.EntryPoint) -> tuple[str, ...]:
+    """Import one entry point; a failure is reported once and leaves none of its skills behind.
+
+    Raises:
+        PluginError: it failed (kept in ``_FAILED`` for ``strict`` callers).
+    """
     before = set(registered_skills())
     try:
-        obj = ep.load()
+        added = _register(ep)
     except Exception as exc:  # any import-time failure of third-party code
-        raise PluginError(
-            f"skill plug-in {_where(ep)} failed to import: {type(exc).__name__}: {exc}"
-        ) from exc
-    if inspect.isclass(obj):
-        if not issubclass(obj, Skill):
-            raise PluginError(f"skill plug-in {_where(ep)} names {obj!r}, not a Skill subclass")
-        if obj.skill_name not in registered_skills():
-            register_skill(obj.skill_name or ep.name)(obj)
-        added = {obj.skill_name}
-    elif inspect.ismodule(obj):
-        added = set(registered_skills()) - before
-    else:
-        raise PluginError(f"skill plug-in {_where(ep)} names {obj!r}: expected a module or class")
+        for name in set(registered_skills()) - before:
+            _skill_module._REGISTRY.pop(name, None)
+        reason = str(exc) if isinstance(exc, PluginError) else f"{type(exc).__name__}: {exc}"
+        plugins.report_broken(ENTRY_POINT_GROUP, ep, reason)
+        _FAILED[(ep.name, ep.value)] = f"skill plug-in {plugins.where(ep)} failed to load: {reason}"
+        return ()
     for name in added:
-        _SOURCES.setdefault(name, _where(ep))
+        _SOURCES.setdefault(name, plugins.where(ep))
     return tuple(sorted(added))
 
 
-def load_plugins() -> dict[str, tuple[str, ...]]:
+def load_plugins(*, strict: bool = False) -> dict[str, tuple[str, ...]]:
     """Import every ``tracer_bt.skills`` entry point not imported yet.
 
     Entry points are re-discovered on each call (a package installed or added to ``sys.path``
-    since the last call is seen) but each is imported only once.
+    since the last call is seen) but each is imported only once; a broken one is tried once,
+    reported once (a warning naming its distribution) and then left out.
+
+    Args:
+        strict: raise on a broken plug-in instead of leaving it out.
 
     Returns:
-        ``{entry point name: skill names it registered}`` for every entry point loaded so far.
+        ``{entry point name: skill names it registered}`` for every entry point loaded so far
+        (``()`` for a broken one).
 
     Raises:
-        PluginError: a plug-in failed to import or named something that is not a skill.
+        PluginError: with ``strict``, a plug-in failed to import or named something that is
+            not a skill.
     """
     result: dict[str, tuple[str, ...]] = {}
-    for ep in _entry_points():
+    for ep in plugins.entry_points(ENTRY_POINT_GROUP):
         key = (ep.name, ep.value)
         if key not in _LOADED:
             _LOADED[key] = _load_one(ep)
+        if strict and key in _FAILED:
+            raise PluginError(_FAILED[key])
         result[ep.name] = _LOADED[key]
     return result
 
@@ -136,8 +154,7 @@ def load_plugins() -> dict[str, tuple[str, ...]]:
 def available_skills() -> dict[str, type[Skill]]:
     """Every usable skill by name: decorated ones plus those of installed plug-ins.
 
-    Raises:
-        PluginError: a plug-in failed to import (the message names it).
+    A broken plug-in is left out (and reported once as a warning): see :func:`load_plugins`.
     """
     load_plugins()
     return registered_skills()
@@ -154,7 +171,10 @@ def get_skill(name: str) -> type[Skill]:
         return skills[name]
     hint = did_you_mean(name, skills)
     known = ", ".join(sorted(skills)) or "(none registered)"
-    raise SkillError(f"unknown skill {name!r}{'; ' + hint if hint else ''} (known: {known})")
+    broken = plugins.broken_hint(ENTRY_POINT_GROUP)
+    raise SkillError(
+        f"unknown skill {name!r}{'; ' + hint if hint else ''} (known: {known}){broken}"
+    )
 
 
 def _type_name(tp: Any) -> str:

@@ -33,6 +33,7 @@ import py_trees
 
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
+from tracer_bt.failures import Failure, FailureKind
 
 __all__ = ["Skill", "register_skill", "registered_skills"]
 
@@ -47,6 +48,9 @@ class Skill(py_trees.behaviour.Behaviour):
     """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things."""
 
     skill_name: ClassVar[str] = ""
+    #: Context providers the skill uses (``tracer_bt.providers.needed``); a run opens only those
+    #: a tree needs. ``()`` for a skill that uses no affordance model.
+    providers: ClassVar[tuple[str, ...]] = ("perception",)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -65,6 +69,7 @@ class Skill(py_trees.behaviour.Behaviour):
         self.params = params if params is not None else self.Params()
         self.context: RunContext = _UNSET_CONTEXT  # replaced by setup(context=...)
         self.reason: str = ""  # why the last run failed, for the journal and the status tree
+        self.failure: Failure | None = None  # the same with its kind (None: no kind given)
 
     # -- py_trees life cycle (not overridden by skills) -------------------------------------
     def setup(self, **kwargs: Any) -> None:
@@ -74,6 +79,7 @@ class Skill(py_trees.behaviour.Behaviour):
 
     def initialise(self) -> None:
         self.reason = ""
+        self.failure = None
         self.start()
 
     def update(self) -> Status:
@@ -97,11 +103,28 @@ class Skill(py_trees.behaviour.Behaviour):
         """Cancel what ``start`` began (the leaf was interrupted); must not block."""
 
     # -- helpers ----------------------------------------------------------------------------
-    def fail(self, reason: str) -> Status:
-        """Record why the skill failed and return FAILURE."""
-        self.reason = reason
-        self.feedback_message = reason
-        self.context.record("skill_failure", node=self.name, skill=self.skill_name, reason=reason)
+    def fail(self, reason: str | Failure, kind: FailureKind | None = None) -> Status:
+        """Record why the skill failed and return FAILURE.
+
+        Args:
+            reason: the failure (kind and message), or just its message.
+            kind: the kind of a failure given as a message (``None``: none given); the journal's
+                ``skill_failure`` event carries it beside the reason.
+        """
+        if isinstance(reason, Failure):
+            self.failure = reason
+        else:
+            self.failure = Failure(kind, reason) if kind is not None else None
+        message = str(reason)
+        self.reason = message
+        self.feedback_message = message
+        self.context.record(
+            "skill_failure",
+            node=self.name,
+            skill=self.skill_name,
+            reason=message,
+            kind=self.failure.kind.value if self.failure is not None else None,
+        )
         return Status.FAILURE
 
 

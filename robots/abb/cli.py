@@ -10,7 +10,9 @@ import argparse
 import sys
 import time
 
-__all__ = ["add_arguments", "main"]
+__all__ = ["HELP", "add_arguments", "main"]
+
+HELP = "run the ABB controller stub (EGM over UDP on loopback)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -2,10 +2,6 @@
 hand_eye.yaml.
 """
 
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-from tracer_bt.robots.calibration.calibrate import main  # noqa: E402
+from tracer_bt.robots.calibration.calibrate import main
 
 raise SystemExit(main())

@@ -1,9 +1,9 @@
 """Render the cell's RGB-D camera with one reused ``mujoco.Renderer``.
 
-Rendering is offscreen (set ``MUJOCO_GL=egl`` before importing mujoco when there is no
-display). The renderer is created once per camera object and reused: creating a GL context
-per frame would cost more than the frame. Shadows are off in the model (facts: they are nearly
-the whole cost of a frame).
+Rendering is offscreen without a display (``tracer_bt.robots.gl.headless_gl`` chooses EGL when
+the package is imported). The renderer is created once per camera object and reused: creating a
+GL context per frame would cost more than the frame. Shadows are off in the model: measured here,
+they are nearly the whole cost of a frame.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """``--backend mujoco``: a simulated session (the cell, one object, the MuJoCo robot).
 
-``open_sim(task, options)`` is the backend factory of ``tracer_bt.providers``: it edits a fresh
-cell spec, adds the task's object with ``tracer_bt.robots.world.make_world`` (placement,
-deformation,
-texture and lights all drawn from the seed), compiles it, binds a :class:`MujocoRobot` with the
-world as its hook and lets the cloth settle. A run is repeatable from what ``describe()`` prints:
+``open_sim(task, options)`` is the backend factory behind the entry point ``mujoco`` of
+``tracer_bt.backends``: it edits a fresh cell spec, adds the task's object with
+``tracer_bt.robots.world.make_world`` (placement, deformation, texture and lights all drawn
+from the seed), compiles it, binds a :class:`MujocoRobot` with the world as its step hook and
+lets the cloth settle. :class:`SimSession` implements :class:`tracer_bt.protocols.Session`. A run is repeatable from what ``describe()`` prints:
 the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the
@@ -18,12 +18,17 @@ from __future__ import annotations
 import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tracer_bt.errors import RobotError, did_you_mean
 from tracer_bt.protocols import camera_frame
+
+if TYPE_CHECKING:
+    from tracer_bt.robots.mujoco.recorder import Recorder
+    from tracer_bt.robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.world import World
 
 __all__ = ["SimSession", "open_sim"]
 
@@ -34,14 +39,14 @@ DEFAULT_SETTLE_S = 1.0
 class SimSession:
     """What a simulated run holds: the robot, the world, and how the scene was drawn."""
 
-    robot: Any  # robots.mujoco.robot.MujocoRobot
-    world: Any  # robots.world.World
+    robot: MujocoRobot
+    world: World
     seed: int
     texture: str
     object_name: str
     settle_s: float
     realtime: bool = False
-    recorders: list = field(default_factory=list)
+    recorders: list[Recorder] = field(default_factory=list)
 
     def describe(self) -> dict[str, Any]:
         """Seed, texture, object and scene details: enough to repeat the run."""

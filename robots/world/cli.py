@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import json
 
-__all__ = ["add_arguments", "main"]
+__all__ = ["HELP", "add_arguments", "main"]
+
+HELP = "build a simulated scene and save its images"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

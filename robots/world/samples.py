@@ -7,7 +7,6 @@ simulated Fine-AGDDO15-style samples needs (resize to 224 as the metrics do).
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -52,8 +51,7 @@ def build_scene(
     """
     if cell not in CELLS:
         raise ValueError(f"unknown cell {cell!r}; cells: {', '.join(CELLS)}")
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede importing mujoco
-    import mujoco
+    import mujoco  # tracer_bt.robots, imported above, chose the GL backend
     from tracer_bt.robots.world import fixture_spec, make_world, render_frame
 
     if cell == "gofa":

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import tracer_bt.testing  # noqa: F401  (registers the test-double skills for in-process calls)
-from tracer_bt.cli import PLUGIN_VERBS, build_parser, main
+from tracer_bt.cli import build_parser, main
 
 DATA = Path(__file__).parent / "data"
 SCRIPTED = str(DATA / "scripted_task.yaml")
@@ -39,18 +39,6 @@ def test_every_verb_has_help_with_examples(capsys):
         assert f"usage: tracer-bt {verb}" in out
         if verb in ("run", "show", "validate", "replay", "skills"):
             assert "examples:" in out
-
-
-def test_plugin_verbs_are_listed_only_when_their_module_exists():
-    help_text = build_parser([]).format_help()
-    for verb, (module, _) in PLUGIN_VERBS.items():
-        import importlib.util
-
-        try:
-            present = importlib.util.find_spec(module) is not None
-        except ImportError:
-            present = False
-        assert (verb in help_text) == present, verb
 
 
 def test_validate_clean_file_exits_0(capsys):

@@ -52,9 +52,13 @@ def test_listing_plugin_verbs_imports_none_of_their_packages():
     of ms."""
     code = (
         "import sys\n"
-        "from tracer_bt.cli import PLUGIN_VERBS, build_parser\n"
+        "from tracer_bt.cli import build_parser\n"
+        "from tracer_bt.cli.verbs import plugin_verbs\n"
         "text = build_parser([]).format_help()\n"
-        "modules = {m.rpartition('.')[0] for m, _ in PLUGIN_VERBS.values()}\n"
+        "verbs = plugin_verbs()\n"
+        "assert {'scene', 'abb-stub', 'bench'} <= set(verbs), verbs\n"
+        "assert all(v.help in text for v in verbs.values())\n"
+        "modules = {m for v in verbs.values() for m in (v.module, v.module.rpartition('.')[0])}\n"
         "print(sorted(m for m in modules if m in sys.modules))\n"
     )
     assert run_python(code) == "[]"

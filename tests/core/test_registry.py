@@ -1,5 +1,6 @@
 """The skill registry: decorators, entry points naming modules or classes, broken plug-ins."""
 
+import logging
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -8,6 +9,7 @@ import pytest
 
 import tracer_bt.registry as registry
 import tracer_bt.skill as skill_module
+from tracer_bt import plugins
 from tracer_bt.errors import SkillError
 from tracer_bt.registry import PluginError, available_skills, get_skill, load_plugins, skill_info
 from tracer_bt.skill import Skill, register_skill
@@ -19,6 +21,7 @@ def clean_registry(monkeypatch):
     monkeypatch.setattr(skill_module, "_REGISTRY", dict(skill_module._REGISTRY))
     monkeypatch.setattr(registry, "_LOADED", dict(registry._LOADED))
     monkeypatch.setattr(registry, "_SOURCES", dict(registry._SOURCES))
+    monkeypatch.setattr(registry, "_FAILED", dict(registry._FAILED))
     before = set(sys.modules)
     yield
     for name in set(sys.modules) - before:
@@ -108,7 +111,7 @@ def test_entry_points_naming_a_module_or_a_class_register_their_skills(
     assert load_plugins() == loaded  # imported once
 
 
-def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypatch):
+def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypatch, caplog):
     make_distribution(
         tmp_path,
         "brokendist",
@@ -116,18 +119,28 @@ def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypat
         {"plug_broken": "import not_a_real_module\n"},
     )
     monkeypatch.syspath_prepend(str(tmp_path))
-    with pytest.raises(PluginError) as info:
+    plugins.forget_broken()
+    with caplog.at_level(logging.WARNING, logger="tracer_bt.plugins"):
+        skills = available_skills()  # the others still load
         available_skills()
-    message = str(info.value)
-    assert "'broken'" in message and "brokendist" in message
-    assert "not_a_real_module" in message
+    assert "scripted" in skills
+    warnings = [r.getMessage() for r in caplog.records if "brokendist" in r.getMessage()]
+    assert len(warnings) == 1, warnings  # once per process, not per call
+    assert "'broken'" in warnings[0] and "not_a_real_module" in warnings[0]
+    with pytest.raises(SkillError) as info:
+        get_skill("plug_missing")
+    assert "plug-in(s) that failed to load: brokendist" in str(info.value)
+    with pytest.raises(PluginError) as strict:
+        load_plugins(strict=True)
+    assert "'broken'" in str(strict.value) and "brokendist" in str(strict.value)
+    plugins.forget_broken()
 
 
 def test_an_entry_point_naming_a_non_skill_is_refused(clean_registry, tmp_path, monkeypatch):
     make_distribution(tmp_path, "oddist", {"odd": "plug_odd:VALUE"}, {"plug_odd": "VALUE = 3\n"})
     monkeypatch.syspath_prepend(str(tmp_path))
     with pytest.raises(PluginError, match="expected a module or class"):
-        load_plugins()
+        load_plugins(strict=True)
 
 
 def test_unknown_skill_suggests_the_close_name(clean_registry):

@@ -13,7 +13,8 @@ from tracer_bt.testing import FakeSession, ScriptedVLM, open_fake
 def test_names_resolve_lazily(tmp_path, monkeypatch):
     (tmp_path / "lazy_vlm_mod.py").write_text("class EchoVLM:\n    pass\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    registry = ProviderRegistry("VLM", "tracer_bt.vlms.none", {"echo": "lazy_vlm_mod:EchoVLM"})
+    registry = ProviderRegistry("VLM", "tracer_bt.vlms.none")
+    registry.register("echo", "lazy_vlm_mod:EchoVLM")
     assert registry.names() == ["echo"]
     assert "lazy_vlm_mod" not in sys.modules  # nothing imported until resolve
     factory = registry.resolve("echo")
@@ -31,12 +32,8 @@ def test_unknown_name_suggests_and_lists_the_choices():
 
 
 def test_missing_module_names_what_to_install():
-    registry = ProviderRegistry(
-        "perception model",
-        "tracer_bt.perception.none",
-        {"big": "not_installed_pkg.model:Net"},
-        "pip install big",
-    )
+    registry = ProviderRegistry("perception model", "tracer_bt.perception.none", "pip install big")
+    registry.register("big", "not_installed_pkg.model:Net")
     with pytest.raises(ProviderError) as info:
         registry.resolve("big")
     text = str(info.value)
@@ -47,7 +44,7 @@ def test_missing_module_names_what_to_install():
 
 
 def test_registered_callables_and_the_fake_backend_factory_contract():
-    registry = ProviderRegistry("backend", "tracer_bt.backends.none", {})
+    registry = ProviderRegistry("backend", "tracer_bt.backends.none")
     registry.register("mine", open_fake)
     session = registry.resolve("mine")(None, None)
     assert isinstance(session, FakeSession)

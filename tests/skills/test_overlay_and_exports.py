@@ -28,7 +28,7 @@ def test_overlay_marks_the_points_side_by_side(tmp_path, blobs):
     [f"tracer_bt.{name}" for name in (
         "skills", "skills.grasp_points", "skills.motions", "skills.pick_place", "skills.grasp_move",
         "skills.planning", "skills.targets", "skills.overlay", "skills.bench", "skills.bench_cli",
-        "perception.oracle", "perception.vlm.oracle", "robots.session")],
+        "perception.oracle", "perception.vlm.oracle", "robots.mujoco.session")],
 )  # fmt: skip
 def test_every_exported_name_exists(module):
     mod = importlib.import_module(module)

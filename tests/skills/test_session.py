@@ -4,7 +4,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from tracer_bt.robots.session import open_sim  # noqa: E402
+from tracer_bt.robots.mujoco.session import open_sim  # noqa: E402
 
 from tracer_bt.errors import RobotError  # noqa: E402
 from tracer_bt.loader import TaskInfo  # noqa: E402

@@ -112,7 +112,7 @@ def test_an_already_folded_sleeve_skips_its_action(tmp_path):
 @pytest.mark.slow
 def test_a_slipped_grasp_is_retried_in_the_simulator():
     from tracer_bt.perception.oracle import OracleAffordance
-    from tracer_bt.robots.session import open_sim
+    from tracer_bt.robots.mujoco.session import open_sim
     from tracer_bt.skills.pick_place import PickPlace
 
     from tracer_bt.context import RunContext

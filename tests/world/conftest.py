@@ -1,11 +1,7 @@
 """Fixtures for the world tests: a compiled fixture cell with one object, bound."""
 
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import pytest  # noqa: E402
-from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world  # noqa: E402
+import pytest
+from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world
 
 FLAT = WorldOptions(fold_probability=0.0, wrinkle_probability=0.0, max_yaw_deg=0.0, jitter=0.0)
 

@@ -9,7 +9,6 @@ mistake (a bad tree file, an unknown provider or skill, a missing journal) ends 
 
 from __future__ import annotations
 
-import importlib
 import signal
 import sys
 import threading
@@ -17,9 +16,9 @@ from collections.abc import Sequence
 from typing import Any
 
 from tracer_bt.cli.commands import COMMANDS, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
-from tracer_bt.cli.parser import PLUGIN_VERBS, build_parser
+from tracer_bt.cli.parser import build_parser
 
-__all__ = ["PLUGIN_VERBS", "build_parser", "main"]
+__all__ = ["build_parser", "main"]
 
 
 def _print_error(exc: BaseException) -> None:
@@ -38,7 +37,13 @@ def _print_error(exc: BaseException) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``tracer-bt``; returns the exit code (see ``tracer-bt run --help``)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(argv)
+    from tracer_bt.cli.verbs import VerbError, load_verb
+
+    try:
+        parser = build_parser(argv)
+    except VerbError as exc:  # the invoked plug-in verb is broken; the others are not
+        _print_error(exc)
+        return EXIT_BAD_INPUT
     args = parser.parse_args(argv)
     if args.verb is None:
         parser.print_help()
@@ -47,9 +52,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     previous = _sigterm_interrupts()
     try:
-        module = getattr(args, "_plugin", None)
-        if module is not None:
-            return int(importlib.import_module(module).main(args))
+        verb = getattr(args, "_plugin", None)
+        if verb is not None:
+            return int(load_verb(verb).main(args))
         return COMMANDS[args.verb](args)
     except TracerError as exc:
         _print_error(exc)

@@ -24,9 +24,11 @@ class FakeWorld:
         self,
         object_name: str = "towel",
         measures: Mapping[str, Callable[[], Measure]] | None = None,
+        facts: Mapping[str, str] | None = None,
     ):
         self.object_name = object_name
         self._measures = dict(measures or {})
+        self._facts = {"category": object_name, **dict(facts or {})}
 
     def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
         h, w = frame.rgb.shape[:2]
@@ -45,6 +47,9 @@ class FakeWorld:
 
     def measures(self) -> tuple[str, ...]:
         return tuple(sorted(self._measures))
+
+    def fact(self, topic: str) -> str | None:
+        return self._facts.get(topic)
 
 
 def _joint_measure(robot: FakeRobot, threshold: float = 0.5) -> Callable[[], Measure]:
@@ -67,6 +72,7 @@ class FakeSession:
     snapshots: list[Path] = field(default_factory=list)
     closed: bool = False
     options: Any = None
+    realtime: bool = False
 
     def describe(self) -> dict[str, Any]:
         return {

@@ -25,6 +25,8 @@ class ScriptedSkill(Skill):
     reached it.
     """
 
+    providers = ()
+
     @dataclass
     class Params:
         """The script.
@@ -67,6 +69,8 @@ class ScriptedSkill(Skill):
 @register_skill("fake_move")
 class MoveJoints(Skill):
     """Move one arm's joints to ``q`` [rad] with the run's robot; cancel the motion on halt."""
+
+    providers = ()
 
     @dataclass
     class Params:
