@@ -20,12 +20,9 @@ import numpy as np
 from tracer_bt.robots.kinematics import arm_kinematics
 from tracer_bt.robots.models import ARMS, CELL_XML, check_arm
 
-from tracer_bt.failures import Failure, FailureKind
+from tracer_bt.failures import TABLE_PART, Failure, FailureKind
 
-__all__ = ["TABLE", "Capsule", "CollisionChecker", "arm_capsules", "segment_distances"]
-
-#: The part name of the table top in a collision failure's ``parts``.
-TABLE = "table"
+__all__ = ["Capsule", "CollisionChecker", "arm_capsules", "segment_distances"]
 
 _TABLE_X = (0.10, 1.00)  # table top extent [m] (docs/contracts.md)
 _TABLE_Y = (-0.60, 0.60)
@@ -180,7 +177,7 @@ class CollisionChecker:
         """Per sample of joint trajectories {arm: (T, 6)}, why it collides (``None`` when clear).
 
         Each failure is of kind ``collision`` and names the two parts: two capsules, or a
-        capsule and ``TABLE``.
+        capsule and ``TABLE_PART``.
         """
         ends = {a: self.capsules_in_world(a, v) for a, v in qs.items()}
         count = len(next(iter(qs.values())))
@@ -197,7 +194,7 @@ class CollisionChecker:
                 why[k] = why[k] or Failure(
                     FailureKind.COLLISION,
                     f"{part} would go below the table top (z = {low[k, i]:.3f} m)",
-                    (part, TABLE),
+                    (part, TABLE_PART),
                 )
         if len(ends) == 2:
             (pl0, pl1), (pr0, pr1) = ends["left"], ends["right"]

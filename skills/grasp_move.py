@@ -9,21 +9,21 @@ holding (``hang``: the object hangs from the gripper).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 import py_trees
 from tracer_bt.skills.grasp_points import left_arm_image_side, pixels_per_arm
-from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step, Wait
-from tracer_bt.skills.pick_place import check_affordance, home_joints, missing_context, perceive
+from tracer_bt.skills.motions import AllHandles, Step, Wait
+from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import choose_arm
-from tracer_bt.skills.run_files import plan_image_path, run_relative
 from tracer_bt.skills.targets import highest_point, pixel_to_world, tcp_pose_above
 
 from tracer_bt.errors import PerceptionError
-from tracer_bt.skill import Skill, register_skill
+from tracer_bt.failures import Failure, FailureKind
+from tracer_bt.protocols import CameraFrame
+from tracer_bt.skill import register_skill
 from tracer_bt.vocabulary import Affordance
 
 __all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
@@ -31,11 +31,11 @@ __all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
 Status = py_trees.common.Status
 
 
-class GraspMove(Skill):
+class GraspMove(PipelineSkill):
     """Grasp the ``affordance`` region, move it by ``(dx, dy, dz)`` [m, world], maybe release."""
 
     @dataclass
-    class Params:
+    class Params(PipelineParams):
         """What to grasp and where to move it.
 
         Attributes:
@@ -47,10 +47,8 @@ class GraspMove(Skill):
                 along world x at 90 (across a sheet standing in the y-z plane).
             dx / dy / dz: TCP displacement while holding [m, world frame].
             release: open the gripper at the end (``False``: keep holding).
-            threshold: heat threshold of a candidate region.
-            approach_height: TCP height above the grasp point before descending [m].
-            grasp_height: TCP height above the grasp point when closing [m].
-            settle_s: time to let the object settle after the release [s].
+            threshold, approach_height, grasp_height, settle_s: as every pipeline skill
+                (:class:`~tracer_bt.skills.pipeline.PipelineParams`).
         """
 
         affordance: Affordance = "pick"
@@ -61,47 +59,29 @@ class GraspMove(Skill):
         dy: float = 0.0
         dz: float = 0.15
         release: bool = True
-        threshold: float = 0.5
-        approach_height: float = 0.08
-        grasp_height: float = 0.0
-        settle_s: float = 0.4
 
         def __post_init__(self) -> None:
             check_affordance("affordance", self.affordance)
 
-    def __init__(self, name: str, params: Params | None = None):
-        super().__init__(name, params)
-        self.sequence: MotionSequence | None = None
-        self._planner: Iterator[str] | None = None
+    plan_event = "grasp_move_plan"
 
-    def start(self) -> None:
-        self.sequence = None
-        self._planner = None
-        reason = missing_context(self)
-        if reason:
-            self.fail(reason)
-            return
-        self._planner = self._planning()  # poll() runs it, one piece per tick
+    def affordances(self) -> tuple[str, ...]:
+        return (self.params.affordance,)
 
-    def _planning(self) -> Iterator[str]:
-        """Generator: camera, heatmap (one per tick), then the target and the motions."""
+    def on_step(self, step: str) -> None:
+        self.context.record("motion_step", node=self.name, step=step)
+
+    def plan(self, frame: CameraFrame, heats: dict[str, np.ndarray]) -> None:
+        """The region's grasp point, the journal record and overlay, then the motions."""
         p = self.params
-        home = home_joints(self)
-        seen: dict[str, Any] = {}
-        yield from perceive(self, (p.affordance,), seen)
-        frame, heat = seen["frame"], seen["heats"][p.affordance]
+        heat = heats[p.affordance]
         side = left_arm_image_side(frame.camera_in_world)
         probe = pixels_per_arm(heat, ("left",), left_side=side, threshold=p.threshold)
         record = {"node": self.name, "affordance": p.affordance, "heat_peak": float(heat.max())}
-        image = plan_image_path(self.context, self.name, 1)
-        if image is not None:
-            from tracer_bt.skills.overlay import save_in_background
-
-            save_in_background(image, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, ""))
-            record["overlay"] = run_relative(self.context, image)
+        self.save_overlay(record, frame.rgb, heat, heat, probe.pixels, {}, (p.affordance, ""))
         if not probe.ok:
-            self.context.record("grasp_move_plan", reason=probe.reason, **record)
-            self.fail(probe.reason)
+            self.record_plan({"reason": probe.reason, **record})
+            self.fail(probe.reason, FailureKind.NO_TARGET)
             return
         try:
             if p.grasp_at == "top":
@@ -109,18 +89,18 @@ class GraspMove(Skill):
             else:
                 point = pixel_to_world(frame, probe.pixels["left"])
         except PerceptionError as exc:
-            self.fail(str(exc))
+            self.fail(str(exc), FailureKind.NO_TARGET)
             return
         arm = choose_arm(point) if p.arm == "auto" else p.arm
-        steps, poses = self._steps(arm, point, home)
+        steps, poses = self._steps(arm, point, home_joints(self.context))
         record.update(
             arm=arm,
             pixel=list(probe.pixels["left"]),
             point=[round(float(x), 4) for x in point],
             poses={k: v.to_dict() for k, v in poses.items()},
         )
-        self.context.record("grasp_move_plan", **record)
-        self.sequence = MotionSequence(steps, on_step=self._on_step)
+        self.record_plan(record)
+        self.move(steps)
 
     def _steps(self, arm: str, point: np.ndarray, home: dict) -> tuple[list[Step], dict]:
         """Approach, descend, close, move (grasp checked), then release and home if asked."""
@@ -135,8 +115,10 @@ class GraspMove(Skill):
             "rise": tcp_pose_above(point + move, p.approach_height, 0.004, yaw),
         }
 
-        def held() -> str:
-            return "" if robot.state().arms[arm].holding else f"grasp lost ({arm}) while moving"
+        def held() -> Failure | None:
+            if robot.state().arms[arm].holding:
+                return None
+            return Failure(FailureKind.GRASP_LOST, f"grasp lost ({arm}) while moving", (arm,))
 
         def line(key: str):
             return lambda: robot.move_poses({arm: poses[key]}, linear=True)
@@ -155,31 +137,6 @@ class GraspMove(Skill):
                 Step("settle", lambda: Wait(robot, p.settle_s)),
             ]
         return steps, poses
-
-    def _on_step(self, step: str) -> None:
-        self.context.record("motion_step", node=self.name, step=step)
-
-    def poll(self) -> Status:
-        if self._planner is not None:  # perceiving, one piece per tick
-            if next(self._planner, None) is not None:
-                return Status.RUNNING
-            self._planner = None
-            return Status.FAILURE if self.reason else Status.RUNNING
-        seq = self.sequence
-        if seq is None:
-            return self.fail(self.reason or "no motion planned")
-        state = seq.poll()
-        if state is SequenceState.RUNNING:
-            self.feedback_message = seq.step
-            return Status.RUNNING
-        if state is SequenceState.DONE:
-            return Status.SUCCESS
-        return self.fail(seq.reason)
-
-    def halt(self) -> None:
-        self._planner = None
-        if self.sequence is not None:
-            self.sequence.cancel()
 
 
 @register_skill("pull_out")

@@ -9,20 +9,23 @@ row); which image side is the robot's left is decided by the caller from the cam
 the table both work.
 
 Failures are values, not exceptions: :func:`pixels_per_arm` returns a :class:`PixelChoice` whose
-``reason`` names what was missing (no region, too few regions, regions too close), because a
-failed grasp choice is an ordinary outcome the tree reacts to.
+``reason`` names what was missing and whose ``problem`` says which case it is (no region, one
+region too small to split, regions too close), because a failed grasp choice is an ordinary
+outcome the tree reacts to, and the planner branches on the case, never on the text.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
 from tracer_bt.geometry import Pose
 
 __all__ = [
+    "ChoiceProblem",
     "PixelChoice",
     "Region",
     "find_regions",
@@ -166,6 +169,18 @@ def left_arm_image_side(
     return "right" if float(x_axis_world @ np.asarray(left_direction_world, float)) > 0 else "left"
 
 
+class ChoiceProblem(StrEnum):
+    """Why :func:`pixels_per_arm` chose no pixels."""
+
+    NONE = ""
+    #: No region of enough pixels at the threshold.
+    NO_REGION = "no_region"
+    #: Two arms, one region, too small to split in two.
+    TOO_SMALL = "too_small"
+    #: Two arms whose pixels would be closer than the least separation.
+    TOO_CLOSE = "too_close"
+
+
 @dataclass(frozen=True)
 class PixelChoice:
     """Pixels chosen per arm, or why none could be chosen.
@@ -174,11 +189,13 @@ class PixelChoice:
         pixels: arm name -> ``(u, v)``; empty when ``reason`` is set.
         regions: every candidate region found (for the journal and overlays).
         reason: empty on success, otherwise what went wrong, with the numbers.
+        problem: which case ``reason`` is (``NONE`` on success).
     """
 
     pixels: dict[str, tuple[int, int]] = field(default_factory=dict)
     regions: tuple[Region, ...] = ()
     reason: str = ""
+    problem: ChoiceProblem = ChoiceProblem.NONE
 
     @property
     def ok(self) -> bool:
@@ -220,7 +237,8 @@ def pixels_per_arm(
         peak = float(heat.max()) if heat.size else 0.0
         return PixelChoice(
             reason=f"no region found: no {min_area_px}+ px area at heat >= {threshold:g} "
-            f"(peak heat {peak:.2f})"
+            f"(peak heat {peak:.2f})",
+            problem=ChoiceProblem.NO_REGION,
         )
     if len(arms) == 1:
         region = regions[0]
@@ -232,6 +250,7 @@ def pixels_per_arm(
                 regions=tuple(regions),
                 reason=f"one region of {regions[0].area} px for two arms: too small to split "
                 f"(needs {2 * min_area_px} px)",
+                problem=ChoiceProblem.TOO_SMALL,
             )
         pair = split_region(regions[0], 2)
     a, b = sorted(pair, key=lambda r: r.pixel[0])  # a: smaller u (image left)
@@ -240,6 +259,7 @@ def pixels_per_arm(
         return PixelChoice(
             regions=tuple(regions),
             reason=f"the two arms' pixels are {sep:.0f} px apart (< {min_separation_px:g} px)",
+            problem=ChoiceProblem.TOO_CLOSE,
         )
     left_region, right_region = (a, b) if left_side == "left" else (b, a)
     return PixelChoice(

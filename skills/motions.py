@@ -6,8 +6,10 @@ a tick, so the sequence is a list of :class:`Step` values and :meth:`MotionSeque
 most a little work per call: look at the running handle; when it is done, run the step's check
 and start the next step. ``cancel`` brakes whatever is running.
 
-The robot's handles (:class:`tracer_bt.protocols.MotionHandle`) carry their own errors, so a
-failed step names itself and the backend's reason: ``"descend: joint limit left_joint_3"``.
+The robot's handles (:class:`tracer_bt.protocols.MotionHandle`) carry their own failures, so a
+failed step names itself and the backend's reason: ``"descend: joint limit left_joint_3"``,
+and keeps the backend's kind (:class:`tracer_bt.failures.FailureKind`) for the skill to branch
+on.
 """
 
 from __future__ import annotations
@@ -17,9 +19,18 @@ from dataclasses import dataclass
 from enum import Enum
 
 from tracer_bt.errors import TracerError
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.protocols import MotionHandle, Robot
 
-__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step", "Wait"]
+__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step", "Wait", "handle_failure"]
+
+
+def handle_failure(handle: MotionHandle) -> Failure | None:
+    """A handle's failure; a handle that only has ``error`` (no ``failure``) reads as a fault."""
+    failure = getattr(handle, "failure", None)
+    if failure is not None:
+        return failure
+    return Failure(FailureKind.FAULT, handle.error) if handle.error else None
 
 
 class SequenceState(Enum):
@@ -39,13 +50,13 @@ class Step:
         name: shown in the journal and in failure reasons (``"lift"``).
         begin: starts the command and returns its handle (``None`` for an instant step, e.g. a
             bookkeeping action); called once, when the previous step has finished.
-        check: called when the command is done without error; returns ``""`` when all is well,
-            otherwise the failure reason (``"grasp lost (left)"``).
+        check: called when the command is done without error; returns ``None`` when all is
+            well, otherwise the failure (``grasp_lost``, ``"grasp lost (left)"``).
     """
 
     name: str
     begin: Callable[[], MotionHandle | None]
-    check: Callable[[], str] | None = None
+    check: Callable[[], Failure | None] | None = None
 
 
 class AllHandles:
@@ -64,7 +75,12 @@ class AllHandles:
 
     @property
     def error(self) -> str | None:
-        return next((h.error for h in self.handles if h.error), None)
+        failure = self.failure
+        return failure.message if failure is not None else None
+
+    @property
+    def failure(self) -> Failure | None:
+        return next((f for f in map(handle_failure, self.handles) if f is not None), None)
 
     def cancel(self) -> None:
         for h in self.handles:
@@ -99,6 +115,10 @@ class Wait:
     def error(self) -> str | None:
         return None
 
+    @property
+    def failure(self) -> Failure | None:
+        return None
+
     def cancel(self) -> None:
         self._cancelled = True
 
@@ -119,8 +139,13 @@ class MotionSequence:
         self.index = -1
         self.handle: MotionHandle | None = None
         self.state = SequenceState.RUNNING
-        self.reason = ""
+        self.failure: Failure | None = None  # why it failed or was cancelled, step named
         self._advance()
+
+    @property
+    def reason(self) -> str:
+        """Why the sequence failed or was cancelled, step named ("" while fine)."""
+        return self.failure.message if self.failure is not None else ""
 
     @property
     def step(self) -> str:
@@ -141,20 +166,23 @@ class MotionSequence:
             try:
                 self.handle = step.begin()
             except TracerError as exc:  # e.g. RobotError: IK found no solution
-                self.state = SequenceState.FAILED
-                self.reason = f"{step.name}: {exc}"
                 self.handle = None
+                failure = getattr(exc, "failure", None) or Failure(FailureKind.ERROR, str(exc))
+                self._fail(step, failure)
                 return
             if self.handle is not None:
                 return
             if not self._check(step):
                 return
 
+    def _fail(self, step: Step, failure: Failure) -> None:
+        self.state = SequenceState.FAILED
+        self.failure = failure.prefixed(step.name)
+
     def _check(self, step: Step) -> bool:
-        reason = step.check() if step.check is not None else ""
-        if reason:
-            self.state = SequenceState.FAILED
-            self.reason = f"{step.name}: {reason}"
+        failure = step.check() if step.check is not None else None
+        if failure is not None:
+            self._fail(step, failure)
             return False
         return True
 
@@ -166,9 +194,9 @@ class MotionSequence:
         if handle is not None and not handle.done:
             return self.state
         step = self.steps[self.index]
-        if handle is not None and handle.error:
-            self.state = SequenceState.FAILED
-            self.reason = f"{step.name}: {handle.error}"
+        failure = handle_failure(handle) if handle is not None else None
+        if failure is not None:
+            self._fail(step, failure)
             return self.state
         if self._check(step):
             self._advance()
@@ -180,4 +208,4 @@ class MotionSequence:
             if self.handle is not None:
                 self.handle.cancel()
             self.state = SequenceState.CANCELLED
-            self.reason = f"{self.step}: cancelled"
+            self.failure = Failure(FailureKind.CANCELLED, f"{self.step}: cancelled")

@@ -13,10 +13,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from tracer_bt.skills.grasp_points import PixelChoice, left_arm_image_side, pixels_per_arm
+from tracer_bt.skills.grasp_points import (
+    ChoiceProblem,
+    PixelChoice,
+    left_arm_image_side,
+    pixels_per_arm,
+)
 from tracer_bt.skills.targets import pixel_to_world
 
 from tracer_bt.errors import PerceptionError
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.protocols import CameraFrame
 
 __all__ = ["PickPlacePlan", "choose_arm", "plan_pick_place"]
@@ -48,6 +54,11 @@ class PickPlacePlan:
     @property
     def ok(self) -> bool:
         return not self.reason
+
+    @property
+    def failure(self) -> Failure | None:
+        """Why there is no plan (kind ``no_target``: nothing to act on was seen), or None."""
+        return Failure(FailureKind.NO_TARGET, self.reason) if self.reason else None
 
     @property
     def carry_distance_m(self) -> float:
@@ -145,7 +156,7 @@ def plan_pick_place(
             return PickPlacePlan(pick_choice=probe, reason=f"pick: {exc}")
     arms = tuple(arms)
     picks = pixels_per_arm(pick_heat, arms, min_separation_px=min_separation_px, **search)
-    if len(arms) == 2 and "apart" in picks.reason:
+    if len(arms) == 2 and picks.problem is ChoiceProblem.TOO_CLOSE:
         # the two grasp points have come together (both straps folded onto the centre line):
         # they are one grasp now, for the arm on its side
         single = plan_pick_place(frame, pick_heat, place_heat, "auto", threshold, min_area_px)

@@ -1,4 +1,4 @@
-"""Where skills put their images in the run folder (``settings["run_dir"]`` or the journal's).
+"""Where skills put their images in the run folder (the context's ``run_dir`` or the journal's).
 
 Names sort in the order the images were made (``heatmaps/003_cuffs-to-hem_a1.png``), so the
 folder reads as the story of the run.
@@ -15,9 +15,8 @@ __all__ = ["plan_image_path", "run_relative"]
 
 
 def _run_dir(context: RunContext) -> Path | None:
-    run_dir = context.settings.get("run_dir")
-    if run_dir:
-        return Path(run_dir)
+    if context.run_dir is not None:
+        return Path(context.run_dir)
     path = getattr(context.journal, "path", None)
     return Path(path).parent if path is not None else None
 
@@ -34,12 +33,12 @@ def run_relative(context: RunContext, path: Path) -> str:
 def plan_image_path(context: RunContext, node: str, attempt: int) -> Path | None:
     """Next overlay path for ``node``'s ``attempt``, or ``None`` when the run has no folder.
 
-    The folder is ``settings["run_dir"]``, else the journal's folder (the run folder).
+    The folder is the context's ``run_dir``, else the journal's folder (the run folder).
     """
     run_dir = _run_dir(context)
     if run_dir is None:
         return None
-    count = int(context.settings.get("_overlay_count", 0)) + 1
-    context.settings["_overlay_count"] = count
+    context.images_written += 1
+    count = context.images_written
     slug = re.sub(r"[^A-Za-z0-9]+", "-", node).strip("-").lower() or "skill"
     return Path(run_dir) / "heatmaps" / f"{count:03d}_{slug}_a{attempt}.png"

@@ -14,7 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-__all__ = ["Failure", "FailureKind"]
+__all__ = ["TABLE_PART", "Failure", "FailureKind"]
+
+#: The name of the table top among a collision failure's ``parts`` (the other part is a body).
+TABLE_PART = "table"
 
 
 class FailureKind(StrEnum):
@@ -32,7 +35,7 @@ class FailureKind(StrEnum):
     #: The pose is at a kinematic singularity.
     SINGULAR = "singular"
     #: The planned motion would make the arms touch each other or the table (``parts`` names
-    #: the two bodies; ``"table"`` for the table top).
+    #: the two bodies; ``TABLE_PART`` for the table top).
     COLLISION = "collision"
     #: The command was refused before it was planned (no arms named, arms moving for a line).
     REFUSED = "refused"

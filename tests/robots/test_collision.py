@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from tracer_bt.robots.collision import TABLE, CollisionChecker, arm_capsules, segment_distances
+from tracer_bt.robots.collision import CollisionChecker, arm_capsules, segment_distances
 from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
 from tracer_bt.robots.models import cell_spec, home_joints
 from tracer_bt.robots.mujoco import MujocoRobot
 
-from tracer_bt.failures import FailureKind
+from tracer_bt.failures import TABLE_PART, FailureKind
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +67,7 @@ def test_table_top_is_respected(checker):
     assert checker.problem({"left": q("left", [0.5, 0.2, 0.005])}) is None  # tips 5 mm above
     why = checker.problem({"left": q("left", [0.5, 0.2, -0.005])})
     assert why.kind is FailureKind.COLLISION and "below the table top" in why.message
-    assert why.parts[1] == TABLE and "finger" in why.parts[0]
+    assert why.parts[1] == TABLE_PART and "finger" in why.parts[0]
 
 
 def test_motion_that_starts_in_collision_may_leave_it(checker):
@@ -100,7 +100,7 @@ def test_robot_refuses_a_motion_into_the_other_arm():
     h = robot.move_poses({"left": top_down_pose([0.5, 0.2, -0.01], 0.0)})
     robot.motion.wait_planned()
     assert "below the table" in h.error
-    assert h.failure.kind is FailureKind.COLLISION and h.failure.parts[1] == TABLE
+    assert h.failure.kind is FailureKind.COLLISION and h.failure.parts[1] == TABLE_PART
 
 
 def test_batch_and_single_checks_agree(checker):

@@ -8,17 +8,19 @@ import numpy as np
 import pytest
 
 from tracer_bt.errors import RobotError
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, CameraIntrinsics, RobotState
 
 
 @dataclass
 class FakeHandle:
-    """Done after ``spins`` calls of the robot's spin; may end with an error."""
+    """Done after ``spins`` calls of the robot's spin; may end with a failure (a bare message
+    is a fault)."""
 
     name: str
     spins: int
-    fail_with: str | None = None
+    fail_with: Failure | str | None = None
     cancelled: bool = False
     elapsed: int = 0
 
@@ -32,7 +34,15 @@ class FakeHandle:
 
     @property
     def error(self) -> str | None:
-        return self.fail_with if self.done else None
+        return self.failure.message if self.failure is not None else None
+
+    @property
+    def failure(self) -> Failure | None:
+        if not self.done or self.fail_with is None:
+            return None
+        if isinstance(self.fail_with, Failure):
+            return self.fail_with
+        return Failure(FailureKind.FAULT, self.fail_with)
 
     def cancel(self) -> None:
         self.cancelled = True
@@ -49,7 +59,7 @@ class FakeRobot:
     handles: list[FakeHandle] = field(default_factory=list)
     holding: dict = field(default_factory=lambda: {"left": False, "right": False})
     unreachable_below_x: float = -1.0
-    fail_next: dict = field(default_factory=dict)  # command name -> error text, once
+    fail_next: dict = field(default_factory=dict)  # command name -> Failure or text, once
     time: float = 0.0
     tcp: dict = field(default_factory=lambda: {"left": Pose(), "right": Pose()})
 
@@ -72,7 +82,10 @@ class FakeRobot:
     def move_poses(self, targets, *, linear=False):
         for arm, pose in targets.items():
             if pose.position[0] < self.unreachable_below_x:
-                raise RobotError(f"IK found no solution for {arm} at {pose.position.tolist()}")
+                raise RobotError(
+                    f"IK found no solution for {arm} at {pose.position.tolist()}",
+                    FailureKind.UNREACHABLE,
+                )
         self.log.append(("move_poses", dict(targets), linear))
         for arm, pose in targets.items():
             self.tcp[arm] = pose

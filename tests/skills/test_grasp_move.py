@@ -7,6 +7,7 @@ from tracer_bt.skills.grasp_move import Hang, Pull, PullOut
 
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
+from tracer_bt.failures import FailureKind
 
 Status = py_trees.common.Status
 
@@ -63,7 +64,9 @@ def test_lost_grasp_and_no_region_are_reasons(fake_robot, down_frame, blobs):
     )[0]
     skill = run(PullOut, robot, blobs([(40, 60)]))
     assert (skill.status, skill.reason) == (Status.FAILURE, "move: grasp lost (left) while moving")
+    assert skill.failure.kind is FailureKind.GRASP_LOST and skill.failure.parts == ("left",)
     skill = run(Hang, fake_robot(frame=down_frame()), np.zeros((120, 160), np.float32))
     assert skill.reason.startswith("no region found")
+    assert skill.failure.kind is FailureKind.NO_TARGET
     with pytest.raises(SkillError, match="did you mean 'pull_out'"):
         PullOut.Params(affordance="pullout")

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from tracer_bt.skills.grasp_points import (
+    ChoiceProblem,
     find_regions,
     left_arm_image_side,
     pixels_per_arm,
@@ -83,12 +84,15 @@ def test_failures_carry_reasons():
     empty[5, 5] = 0.3
     choice = pixels_per_arm(empty, ("left",))
     assert not choice.ok and "no region found" in choice.reason and "0.30" in choice.reason
+    assert choice.problem is ChoiceProblem.NO_REGION
     tiny = blob((50, 50), (25, 25), 3)  # ~29 px: kept, but too small to split for two arms
     choice = pixels_per_arm(tiny, ("left", "right"))
-    assert "too small to split" in choice.reason
+    assert "too small to split" in choice.reason and choice.problem is ChoiceProblem.TOO_SMALL
     close = blob((50, 100), (40, 25), 5) + blob((50, 100), (55, 25), 5)
     choice = pixels_per_arm(close, ("left", "right"), min_separation_px=30)
     assert "apart" in choice.reason and choice.pixels == {}
+    assert choice.problem is ChoiceProblem.TOO_CLOSE
+    assert pixels_per_arm(close, ("left",)).problem is ChoiceProblem.NONE
 
 
 def test_bad_arguments_name_the_value():

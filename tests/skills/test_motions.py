@@ -2,6 +2,7 @@
 
 from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step
 
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.geometry import Pose
 
 
@@ -34,13 +35,18 @@ def test_steps_run_in_order_one_after_the_other(fake_robot):
 def test_a_check_that_fails_stops_the_sequence_with_its_reason(fake_robot):
     robot = fake_robot(spins_per_motion=2)
     steps = [
-        Step("lift", lambda: robot.move_poses({"left": Pose()}), check=lambda: "grasp lost (left)"),
+        Step(
+            "lift",
+            lambda: robot.move_poses({"left": Pose()}),
+            check=lambda: Failure(FailureKind.GRASP_LOST, "grasp lost (left)", ("left",)),
+        ),
         Step("carry", lambda: robot.move_poses({"left": Pose()})),
     ]
     seq = MotionSequence(steps)
     run(seq, robot)
     assert seq.state is SequenceState.FAILED
     assert seq.reason == "lift: grasp lost (left)"
+    assert seq.failure.kind is FailureKind.GRASP_LOST and seq.failure.parts == ("left",)
     assert len(robot.log) == 1  # carry never started
 
 
@@ -49,9 +55,11 @@ def test_backend_errors_name_the_step(fake_robot):
     seq = MotionSequence([Step("close", lambda: robot.set_gripper("left", True))])
     run(seq, robot)
     assert (seq.state, seq.reason) == (SequenceState.FAILED, "close: gripper jammed")
+    assert seq.failure.kind is FailureKind.FAULT  # a handle's bare message reads as a fault
     robot = fake_robot(unreachable_below_x=0.1)
     seq = MotionSequence([Step("approach", lambda: robot.move_poses({"left": Pose()}))])
     assert seq.state is SequenceState.FAILED and "approach: IK found no solution" in seq.reason
+    assert seq.failure.kind is FailureKind.UNREACHABLE  # the raised RobotError's kind
 
 
 def test_instant_steps_and_cancel(fake_robot):
@@ -65,7 +73,7 @@ def test_instant_steps_and_cancel(fake_robot):
     assert marks == ["x"] and seq.step == "move"
     robot.spin(0.02)
     seq.cancel()
-    assert seq.state is SequenceState.CANCELLED
+    assert seq.state is SequenceState.CANCELLED and seq.failure.kind is FailureKind.CANCELLED
     assert robot.handles[-1].cancelled
 
 

@@ -8,6 +8,7 @@ from tracer_bt.skills.pick_place import PickPlace
 
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
+from tracer_bt.failures import Failure, FailureKind
 
 Status = py_trees.common.Status
 
@@ -35,7 +36,7 @@ class Journal:
 def make(robot, params, maps, tmp_path=None):
     ctx = RunContext(robot=robot, perception=ScriptedHeat(maps), journal=Journal())
     if tmp_path is not None:
-        ctx.settings["run_dir"] = str(tmp_path)
+        ctx.run_dir = tmp_path
     skill = PickPlace("fold sleeves", PickPlace.Params(**params))
     skill.setup(context=ctx)
     return skill, ctx
@@ -101,6 +102,7 @@ def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_fram
     assert skill.reason.startswith("pick: no region found")
     assert robot.log == []
     assert ctx.journal.events[-1][0] == "skill_failure"
+    assert ctx.journal.events[-1][1]["kind"] == "no_target"
 
 
 def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame, maps):
@@ -125,6 +127,7 @@ def test_a_slipped_grasp_is_retried_after_looking_again(fake_robot, down_frame, 
     assert names.count("grasp_retry") == 1 and names.count("pick_place_plan") == 2
     retry = next(d for e, d in ctx.journal.events if e == "grasp_retry")
     assert retry["reason"] == "lift: grasp lost (left) after the lift"
+    assert retry["kind"] == FailureKind.GRASP_LOST == "grasp_lost"
     assert ctx.perception.calls == ["grasp_sleeve", "put_hem"] * 2  # perceived again
 
 
@@ -144,6 +147,7 @@ def test_grasp_lost_twice_fails_after_the_attempts(fake_robot, down_frame, maps)
     tick_until_done(skill, robot)
     assert skill.status == Status.FAILURE
     assert skill.reason == "attempt 2: lift: grasp lost (right) after the lift"
+    assert skill.failure.kind is FailureKind.GRASP_LOST
 
 
 def test_unreachable_target_fails_naming_the_step(fake_robot, down_frame, maps):
@@ -201,7 +205,8 @@ def test_arms_that_would_meet_act_one_after_the_other(fake_robot, down_frame, bl
 
 def test_a_refused_two_arm_motion_is_redone_one_arm_at_a_time(fake_robot, down_frame, maps):
     reason = "motion of ['left', 'right'] refused: left_palm and right_palm would come within 0 mm"
-    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": reason})
+    refused = Failure(FailureKind.COLLISION, reason, ("left_palm", "right_palm"))
+    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": refused})
     skill, ctx = make(
         robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both", "attempts": 1}, maps
     )
@@ -211,3 +216,45 @@ def test_a_refused_two_arm_motion_is_redone_one_arm_at_a_time(fake_robot, down_f
     assert names.count("sequential_retry") == 1 and names.count("pick_place_plan") == 2
     plans = [d for e, d in ctx.journal.events if e == "pick_place_plan"]
     assert "sequential" not in plans[0] and plans[1]["sequential"] and plans[1]["attempt"] == 1
+    retry = next(d for e, d in ctx.journal.events if e == "sequential_retry")
+    assert retry["kind"] == "collision"
+
+
+def test_a_failure_is_retried_by_its_kind_not_its_words(fake_robot, down_frame, maps):
+    # the backend's handle says "grasp lost" but is a fault: nothing to retry
+    words = Failure(FailureKind.FAULT, "grasp lost: EGM feedback missing")
+    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": words})
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "left"}, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.FAILURE and skill.failure.kind is FailureKind.FAULT
+    assert skill.reason == "attempt 1: approach: grasp lost: EGM feedback missing"
+    names = [e for e, _ in ctx.journal.events]
+    assert "grasp_retry" not in names and names.count("pick_place_plan") == 1
+    failure = ctx.journal.events[-1]
+    assert failure[0] == "skill_failure" and failure[1]["kind"] == "fault"
+    # a slip the handle reports in other words is retried: its kind is grasp_lost
+    slip = Failure(FailureKind.GRASP_LOST, "the cloth fell", ("left",))
+    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": slip})
+    skill, ctx = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "left"}, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    retry = next(d for e, d in ctx.journal.events if e == "grasp_retry")
+    assert retry == {
+        "node": "fold sleeves",
+        "attempt": 1,
+        "reason": "approach: the cloth fell",
+        "kind": "grasp_lost",
+    }
+
+
+def test_a_table_collision_is_not_redone_one_arm_at_a_time(fake_robot, down_frame, maps):
+    table = Failure(
+        FailureKind.COLLISION, "left_finger_a would go below", ("left_finger_a", "table")
+    )
+    robot = fake_robot(frame=down_frame(), fail_next={"move_poses": table})
+    skill, ctx = make(
+        robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both", "attempts": 1}, maps
+    )
+    tick_until_done(skill, robot)
+    assert skill.status == Status.FAILURE and skill.failure.kind is FailureKind.COLLISION
+    assert "sequential_retry" not in [e for e, _ in ctx.journal.events]

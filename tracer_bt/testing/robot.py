@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from tracer_bt.failures import Failure
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, CameraIntrinsics, RobotState
 
@@ -23,7 +24,7 @@ class FakeMotion:
         self._goal = {arm: q.copy() for arm, q in self.targets.items()}
         self._start = {arm: robot.q[arm].copy() for arm in self.targets}
         self.cancelled = False
-        self._error: str | None = None
+        self._failure: Failure | None = None
 
     @property
     def done(self) -> bool:
@@ -41,7 +42,11 @@ class FakeMotion:
 
     @property
     def error(self) -> str | None:
-        return self._error
+        return self._failure.message if self._failure is not None else None
+
+    @property
+    def failure(self) -> Failure | None:
+        return self._failure
 
     def cancel(self) -> None:
         """Stop where the arm is now (the fake has no deceleration phase)."""
