@@ -34,7 +34,7 @@ FORMAT = 1
 
 
 class JournalError(TracerError):
-    """A journal file that is missing, empty or not a tracer-bt journal."""
+    """A journal file that is missing, empty, not a tracer-bt journal, or already there."""
 
 
 class _ArraySink:
@@ -121,7 +121,12 @@ class Journal:
     def __init__(self, path: str | Path, *, inline_limit: int = 64):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file: IO[str] | None = self.path.open("w", encoding="utf-8")
+        try:  # created, never reused: two runs must not write (or overwrite) one journal
+            self._file: IO[str] | None = self.path.open("x", encoding="utf-8")
+        except FileExistsError as exc:
+            raise JournalError(
+                f"{self.path} already exists: a journal holds one run (choose a new run folder)"
+            ) from exc
         self._lock = threading.Lock()
         self._sink = _ArraySink(self.path.parent / "arrays")
         self.inline_limit = inline_limit
@@ -181,11 +186,50 @@ class Journal:
         self.close()
 
 
-def read_journal(path: str | Path) -> Iterator[dict[str, Any]]:
-    """Yield the records of a journal; a torn last line (a crash mid-write) is skipped.
+def _record_problem(record: Any) -> str | None:
+    """Why a parsed line is not a record the readers can use (``None``: it is one)."""
+    if not isinstance(record, dict):
+        return f"a record is a JSON object, got {type(record).__name__}"
+    kind = record.get("type")
+    if not isinstance(kind, str):
+        return f"a record's 'type' is a string, got {kind!r}"
+    tick = record.get("tick", 0)
+    if isinstance(tick, bool) or not isinstance(tick, int) or tick < 0:
+        return f"'tick' is a whole number >= 0, got {tick!r}"
+    t = record.get("t", 0.0)
+    if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
+        return f"'t' is a finite number of seconds, got {t!r}"
+    return None
+
+
+def _check_header(record: Any, where: str) -> None:
+    if not isinstance(record, dict) or record.get("type") != "header":
+        kind = record.get("type") if isinstance(record, dict) else type(record).__name__
+        raise JournalError(f"{where}: the first record is {kind!r}, not a header")
+    version = record.get("format")
+    if isinstance(version, bool) or not isinstance(version, int) or version < 1:
+        raise JournalError(f"{where}: the header has no journal format version (got {version!r})")
+    if version > FORMAT:
+        raise JournalError(
+            f"{where}: journal format {version} is newer than this tracer-bt reads "
+            f"(format {FORMAT}); upgrade tracer-bt to replay it"
+        )
+
+
+def read_journal(path: str | Path, problems: list[str] | None = None) -> Iterator[dict[str, Any]]:
+    """Yield the records of a journal, skipping (and reporting) lines that are not records.
+
+    A line that is not JSON, or not a record (not an object, no string ``type``, a ``tick``
+    that is not a whole number, a ``t`` that is not finite), is skipped and described in
+    ``problems`` as ``file:line: why`` - a torn last line (a crash mid-write) says so.
+
+    Args:
+        path: the journal file, or the run folder holding ``journal.jsonl``.
+        problems: where the skipped lines are described (``None``: not reported).
 
     Raises:
-        JournalError: the file is missing or its first record is not a header.
+        JournalError: the file is missing or unreadable, its first record is not a header, or
+            the header's format version is missing or newer than :data:`FORMAT`.
     """
     path = Path(path)
     if path.is_dir():
@@ -194,21 +238,37 @@ def read_journal(path: str | Path) -> Iterator[dict[str, Any]]:
         raise JournalError(
             f"no journal at {str(path)!r} (expected runs/<tree>-<time>/journal.jsonl)"
         )
-    with path.open(encoding="utf-8") as f:
-        first = True
-        for number, line in enumerate(f, 1):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError as exc:
+    found = problems if problems is not None else []
+    try:
+        with path.open(encoding="utf-8", errors="replace") as f:
+            first, torn = True, None
+            for number, line in enumerate(f, 1):
+                line = line.strip()
+                if not line:
+                    continue
+                if torn is not None:  # a bad line with lines after it: corrupt, not torn
+                    found.append(f"{path}:{torn[0]}: not JSON ({torn[1]}); skipped")
+                    torn = None
+                try:
+                    record = json.loads(line)
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    if first:
+                        raise JournalError(f"{path}:{number}: not JSON ({exc})") from exc
+                    torn = (number, getattr(exc, "msg", "nested too deep"))
+                    continue
                 if first:
-                    raise JournalError(f"{path}:{number}: not JSON ({exc})") from exc
-                return  # only a last, half-written line can be torn
-            if first and record.get("type") != "header":
-                raise JournalError(f"{path}: first record is {record.get('type')!r}, not a header")
-            first = False
-            yield record
-        if first:
-            raise JournalError(f"{path}: empty journal")
+                    _check_header(record, f"{path}:{number}")
+                    first = False
+                    yield record
+                    continue
+                problem = _record_problem(record)
+                if problem:
+                    found.append(f"{path}:{number}: {problem}; skipped")
+                    continue
+                yield record
+    except OSError as exc:
+        raise JournalError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    if torn is not None:
+        found.append(f"{path}:{torn[0]}: a torn last line (the run stopped mid-write); skipped")
+    if first:
+        raise JournalError(f"{path}: empty journal")

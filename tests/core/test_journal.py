@@ -104,7 +104,9 @@ def test_every_tick_is_flushed_before_the_next(tmp_path):
 
 def test_a_torn_last_line_is_skipped_and_bad_files_are_named(tmp_path):
     path = tmp_path / "journal.jsonl"
-    path.write_text('{"type":"header","tree":"t"}\n{"type":"status","tick":0}\n{"type":"sta')
+    path.write_text(
+        '{"type":"header","format":1,"tree":"t"}\n{"type":"status","tick":0}\n{"type":"sta'
+    )
     assert [r["type"] for r in read_journal(path)] == ["header", "status"]
     with pytest.raises(JournalError, match="no journal"):
         list(read_journal(tmp_path / "missing.jsonl"))

@@ -8,7 +8,8 @@ scrolls), and fold_hoodie has over 100 nodes: the frame is cut to the terminal's
 the running leaf, with a line saying how much is hidden, and long lines are cut to its width.
 The final tree is drawn whole. When stdout is a pipe or a file, each status / label change is
 one plain line (``t=  1.24s  TA-CoT/Type layer: RUNNING -> SUCCESS``), which reads well in CI
-logs.
+logs. Names and messages are escaped (:func:`~tracer_bt.terminal.printable`): only this
+module's own cursor moves reach the terminal.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from typing import TYPE_CHECKING, TextIO
 from tracer_bt.render.model import TreeView
 from tracer_bt.render.text import render_text, running_marker
 from tracer_bt.tacot.states import DORMANT
+from tracer_bt.terminal import printable
 
 if TYPE_CHECKING:  # watch imports render.model; a runtime import here would be circular
     from tracer_bt.watch import TickChanges
@@ -107,7 +109,8 @@ class LiveDisplay:
                 continue  # implied by the status lines; the journal keeps them (fold_hoodie: 100+)
             else:
                 text = f"label {record['old'] or '-'} -> {record['new'] or '-'}"
-            self._write(f"t={time_s:7.2f}s  {record['node']}: {text}\n", flush=False)
+            line = printable(f"t={time_s:7.2f}s  {record['node']}: {text}")  # names from files
+            self._write(line + "\n", flush=False)
             self.draws += 1
         if changes.structural:
             self._write("")
@@ -118,6 +121,7 @@ class LiveDisplay:
         tree = render_text(view, style=self.style).splitlines()
         # the header stays; one row is left free so that the last newline cannot scroll
         tree = fit_to_height(tree, rows - 2, running_marker(self.style))
+        head = printable(head)  # the tree's name comes from a file; the tree is escaped already
         text = "".join(f"{line[: columns - 1]}{_CLEAR_LINE}\n" for line in [head, *tree])
         start = _HOME_CLEAR if self.draws == 0 else _HOME  # start on a clean screen
         self._write(start + text + _CLEAR_BELOW)

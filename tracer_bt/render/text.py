@@ -15,6 +15,7 @@ and needs a live tree; this draws a :class:`~tracer_bt.render.model.TreeView` (l
 from __future__ import annotations
 
 from tracer_bt.render.model import NodeInfo, TreeView
+from tracer_bt.terminal import printable
 
 __all__ = ["render_text", "running_marker"]
 
@@ -87,6 +88,8 @@ def render_text(view: TreeView, *, style: str = "ascii", messages: bool = True) 
 
     Raises:
         ValueError: an unknown style.
+
+    Control characters in names, labels and messages are escaped (:func:`printable`).
     """
     if style not in ("ascii", "unicode"):
         raise ValueError(f"unknown text style {style!r}; choose 'ascii' or 'unicode'")
@@ -94,8 +97,14 @@ def render_text(view: TreeView, *, style: str = "ascii", messages: bool = True) 
     by_path = {n.path: n for n in view.nodes}
     running = set(view.running_leaves())
     lines: list[str] = []
-
-    def walk(node: NodeInfo, prefix: str, connector: str) -> None:
+    seen: set[str] = set()
+    # an explicit stack, not recursion: a replayed journal's structure may be deep or cyclic
+    stack: list[tuple[NodeInfo, str, str]] = [(view.nodes[0], "", "")] if view.nodes else []
+    while stack:
+        node, prefix, connector = stack.pop()
+        if node.path in seen:
+            continue
+        seen.add(node.path)
         status = view.status.get(node.path, "INVALID")
         line = f"{prefix}{connector}{glyphs.get(status, '[?]')} {node.name}"
         label = _label(node, view)
@@ -105,16 +114,13 @@ def render_text(view: TreeView, *, style: str = "ascii", messages: bool = True) 
             line += f"  {glyphs['running']}" + (f": {message}" if message else "")
         elif message and status == "FAILURE":
             line += f"  -- {message}"
-        lines.append(line)
+        lines.append(printable(line))  # names and messages come from files: never obeyed
         children = [by_path[c] for c in node.children if c in by_path]
         if connector == glyphs["tee"]:
             prefix += glyphs["pipe"]
         elif connector == glyphs["elbow"]:
             prefix += glyphs["blank"]
-        for i, child in enumerate(children):
+        for i in reversed(range(len(children))):
             last = i == len(children) - 1
-            walk(child, prefix, glyphs["elbow"] if last else glyphs["tee"])
-
-    if view.nodes:
-        walk(view.nodes[0], "", "")
+            stack.append((children[i], prefix, glyphs["elbow"] if last else glyphs["tee"]))
     return "\n".join(lines)
