@@ -16,11 +16,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from tracer_bt.robots.models import CAMERA_NAME
 from tracer_bt.robots.mujoco.camera import MujocoCamera
+from tracer_bt.robots.mujoco.hooks import StepHook
 
 from tracer_bt.errors import RobotError
 
 if TYPE_CHECKING:
-    from tracer_bt.robots.mujoco.robot import MujocoRobot
+    import mujoco
 
 __all__ = ["Recorder"]
 
@@ -51,8 +52,12 @@ def _h264_writer(path: Path, size: tuple[int, int], fps: float):
     return writer
 
 
-class Recorder:
-    """Writes the named camera of a MuJoCo robot to ``path`` while the robot steps."""
+class Recorder(StepHook):
+    """Writes the named camera of a MuJoCo robot to ``path`` while the robot steps.
+
+    A step hook: ``MujocoRobot.record`` binds it to the robot's data and closes it with the
+    robot.
+    """
 
     def __init__(
         self,
@@ -75,7 +80,8 @@ class Recorder:
         self.period = 1.0 / fps
         self.fps = fps
         self._camera = MujocoCamera(model, camera, width=size[0], height=size[1])
-        self._next = None
+        self._next: float | None = None
+        self._data: mujoco.MjData | None = None
         self._frames: list[np.ndarray] = []
         self._writer = None
         if self.path.suffix.lower() == ".mp4":
@@ -85,14 +91,18 @@ class Recorder:
         self.frames_written = 0
         self.closed = False
 
-    def after_step(self, robot: MujocoRobot) -> None:
+    def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Record from ``data`` (the robot's)."""
+        self._data = data
+
+    def after_step(self) -> None:
         """Grab a frame when a period of simulated time has passed (called by the robot)."""
-        if self.closed:
+        if self.closed or self._data is None:
             return
-        t = robot.time
+        t = float(self._data.time)
         if self._next is None or t + 1e-9 >= self._next:
             self._next = (t if self._next is None else self._next) + self.period
-            self.add(self._camera.render(robot.data, depth=False, segmentation=False)[0])
+            self.add(self._camera.render(self._data, depth=False, segmentation=False)[0])
 
     def add(self, rgb: np.ndarray) -> None:
         """Append one RGB frame (H, W, 3) uint8."""
@@ -102,7 +112,7 @@ class Recorder:
             self._frames.append(np.ascontiguousarray(rgb[..., ::-1]))
         self.frames_written += 1
 
-    def close(self) -> Path:
+    def close(self) -> Path:  # type: ignore[override]  # the path, for callers that want it
         """Finish the file and return its path."""
         if self.closed:
             return self.path

@@ -36,6 +36,7 @@ from tracer_bt.robots.models import (
 )
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
+from tracer_bt.robots.mujoco.hooks import StepHook
 
 from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
@@ -73,8 +74,8 @@ class MujocoRobot:
 
     Args:
         model: compiled ``mujoco.MjModel`` holding the cell.
-        hooks: objects with ``bind(model, data)``, ``on_gripper(arm, closed)``, ``after_step()``
-            (the world: grasp attach and release). ``holding(arm) -> bool`` is used if present.
+        hooks: :class:`StepHook` s to bind (the world: grasp attach, slip and release;
+            ``holding(arm)`` feeds ``ArmState.holding``); :meth:`add_hook` adds more later.
         realtime: pace ``spin`` to the wall clock.
         camera_size: (width, height) of camera frames [px].
         hand_eye: hand-eye YAML giving ``camera_in_world`` of frames; ``None`` uses the
@@ -89,7 +90,7 @@ class MujocoRobot:
     def __init__(
         self,
         model,
-        hooks: Sequence[object] = (),
+        hooks: Sequence[StepHook] = (),
         *,
         realtime: bool = False,
         camera_size: tuple[int, int] = (640, 480),
@@ -135,15 +136,20 @@ class MujocoRobot:
         }
         self._faults: list[str] = []
         self._warned: dict[int, int] = {}
-        self._hooks = list(hooks)
+        self._hooks: list[StepHook] = []
         self._camera_size = camera_size
         self._camera: MujocoCamera | None = None
         self._hand_eye = hand_eye
         self._camera_pose: Pose | None = None
-        self._observers: list = []
         self._wall_anchor: tuple[float, float] | None = None
-        for h in self._hooks:
-            h.bind(model, self.data)
+        for h in hooks:
+            self.add_hook(h)
+
+    def add_hook(self, hook: StepHook) -> StepHook:
+        """Bind ``hook`` to this robot's model and data and call it from now on; returns it."""
+        hook.bind(self.model, self.data)
+        self._hooks.append(hook)
+        return hook
 
     # ------------------------------------------------------------------ state
     @property
@@ -170,9 +176,9 @@ class MujocoRobot:
 
     def _holding(self, arm: str) -> bool:
         for h in self._hooks:
-            fn = getattr(h, "holding", None)
-            if fn is not None:
-                return bool(fn(arm))
+            held = h.holding(arm)
+            if held is not None:
+                return bool(held)
         return self._closed[arm] and self.gripper_opening(arm) > 0.002
 
     # ------------------------------------------------------------------ commands
@@ -241,8 +247,6 @@ class MujocoRobot:
         self._check_physics()
         for h in self._hooks:
             h.after_step()
-        for r in self._observers:
-            r.after_step(self)
 
     def _advance_grippers(self) -> None:
         for arm, cmd in list(self._grippers.items()):
@@ -306,7 +310,7 @@ class MujocoRobot:
         from tracer_bt.robots.mujoco.recorder import Recorder
 
         rec = Recorder(self.model, path, fps=fps, size=size or self._camera_size)
-        self._observers.append(rec)
+        self.add_hook(rec)
         return rec
 
     def show(self, fps: float = 30.0) -> Viewer:
@@ -314,14 +318,14 @@ class MujocoRobot:
         from tracer_bt.robots.mujoco.viewer import Viewer
 
         viewer = Viewer(self.model, self.data, fps=fps)
-        self._observers.append(viewer)
+        self.add_hook(viewer)
         return viewer
 
     def close(self) -> None:
         self.motion.close()
-        for r in self._observers:
-            r.close()
-        self._observers.clear()
+        hooks, self._hooks = self._hooks, []
+        for h in hooks:
+            h.close()
         if self._camera is not None:
             self._camera.close()
             self._camera = None

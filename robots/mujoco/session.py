@@ -4,7 +4,8 @@
 ``tracer_bt.backends``: it edits a fresh cell spec, adds the task's object with
 ``tracer_bt.robots.world.make_world`` (placement, deformation, texture and lights all drawn
 from the seed), compiles it, binds a :class:`MujocoRobot` with the world as its step hook and
-lets the cloth settle. :class:`SimSession` implements :class:`tracer_bt.protocols.Session`. A run is repeatable from what ``describe()`` prints:
+lets the cloth settle. :class:`SimSession` implements :class:`tracer_bt.protocols.Session`.
+A run is repeatable from what ``describe()`` prints:
 the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the

@@ -8,12 +8,10 @@ from __future__ import annotations
 
 import os
 import time
-from typing import TYPE_CHECKING
+
+from tracer_bt.robots.mujoco.hooks import StepHook
 
 from tracer_bt.errors import RobotError
-
-if TYPE_CHECKING:
-    from tracer_bt.robots.mujoco.robot import MujocoRobot
 
 __all__ = ["Viewer", "display_available"]
 
@@ -23,10 +21,10 @@ def display_available() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-class Viewer:
+class Viewer(StepHook):
     """Mirror a MujocoRobot's data into MuJoCo's passive viewer, at most ``fps`` times a second.
 
-    ``MujocoRobot.show()`` creates one and calls ``after_step`` after each physics step.
+    ``MujocoRobot.show()`` creates one and adds it as a step hook.
     """
 
     def __init__(self, model, data, fps: float = 30.0):
@@ -38,7 +36,7 @@ class Viewer:
         self._period = 1.0 / fps
         self._last = 0.0
 
-    def after_step(self, robot: MujocoRobot) -> None:
+    def after_step(self) -> None:
         now = time.perf_counter()
         if now - self._last >= self._period and self._handle.is_running():
             self._handle.sync()

@@ -8,9 +8,10 @@ from tracer_bt.robots.world.fixture import fixture_spec
 from tracer_bt.robots.world.grasp import GraspOptions
 from tracer_bt.robots.world.measures import MEASURES
 from tracer_bt.robots.world.objects import OBJECTS
+from tracer_bt.robots.world.options import WorldOptions
 from tracer_bt.robots.world.regions import AFFORDANCES
 from tracer_bt.robots.world.render import render_frame
-from tracer_bt.robots.world.scene import WorldOptions, make_world
+from tracer_bt.robots.world.scene import make_world
 from tracer_bt.robots.world.textures import TEXTURES
 from tracer_bt.robots.world.world import World
 

@@ -1,4 +1,4 @@
-"""Building a scene: the randomisation options and ``make_world``.
+"""Building a scene: ``make_world`` (its options are ``robots/world/options.py``).
 
 ``make_world`` edits a cell spec (adds the object, its texture and fixtures, the grasp
 equalities) and returns the :class:`tracer_bt.robots.world.world.World` that the robot backend
@@ -9,13 +9,12 @@ binds after
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 from tracer_bt.robots.world.build import add_object
-from tracer_bt.robots.world.grasp import GraspOptions
 from tracer_bt.robots.world.objects import object_def
+from tracer_bt.robots.world.options import WorldOptions
 from tracer_bt.robots.world.randomise import sample_deformation, sample_placement
 from tracer_bt.robots.world.textures import make_texture, texture_kind
 from tracer_bt.robots.world.world import World
@@ -24,35 +23,6 @@ if TYPE_CHECKING:
     import mujoco
 
 __all__ = ["WorldOptions", "make_world"]
-
-
-@dataclass(frozen=True)
-class WorldOptions:
-    """Scene randomisation and grasp model (defaults: mild, the tasks can handle them).
-
-    Attributes:
-        max_yaw_deg: placement yaw range +- [deg].
-        jitter: placement offset range +- [m] around the workspace centre.
-        fold_probability: chance of a corner folded over at the start.
-        wrinkle_probability: chance of a wrinkle band at the start.
-        light_jitter: relative jitter of the lights' intensity and position.
-        camera_jitter: +- [m] offset of ``ego_camera`` (0: off; the hand-eye file stays nominal,
-            so a jittered camera also models a calibration error).
-        grasp: the grasp model.
-        heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
-        mesh_scale: multiplies the object's mesh spacing (0.7 gives about twice the vertices:
-            finer folds, slower physics).
-    """
-
-    max_yaw_deg: float = 12.0
-    jitter: float = 0.04
-    fold_probability: float = 0.2
-    wrinkle_probability: float = 0.5
-    light_jitter: float = 0.2
-    camera_jitter: float = 0.0
-    grasp: GraspOptions = field(default_factory=GraspOptions)
-    heatmap_tau_px: float = 3.0
-    mesh_scale: float = 1.0
 
 
 def _jitter_scene(spec: mujoco.MjSpec, options: WorldOptions, rng: np.random.Generator) -> None:

@@ -1,8 +1,8 @@
 """The World: one object in a simulated cell, with its ground truth, grasping and measures.
 
-Built by ``tracer_bt.robots.world.make_world`` (robots/world/scene.py). After ``spec.compile()``
-the robot
-backend calls ``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
+Built by ``tracer_bt.robots.world.make_world`` (robots/world/scene.py). It is a step hook of
+the MuJoCo robot (``tracer_bt.robots.mujoco.hooks.StepHook``): after ``spec.compile()`` the
+robot calls ``bind(model, data)`` once, ``on_gripper(arm, closed)`` at gripper commands and
 ``after_step()`` after every ``mj_step``. The World implements ``tracer_bt.protocols.World``.
 """
 
@@ -12,6 +12,7 @@ from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from tracer_bt.robots.mujoco.hooks import StepHook
 from tracer_bt.robots.world import gt
 from tracer_bt.robots.world.build import ARMS, PREFIX, BuiltObject, table_xy
 from tracer_bt.robots.world.grasp import Grasper, GraspEvent
@@ -23,12 +24,12 @@ from tracer_bt.protocols import CameraFrame, Measure
 
 if TYPE_CHECKING:
     import mujoco
-    from tracer_bt.robots.world.scene import WorldOptions
+    from tracer_bt.robots.world.options import WorldOptions
 
 __all__ = ["World"]
 
 
-class World:
+class World(StepHook):
     """Ground truth, grasping and measures of one object in a compiled, bound cell."""
 
     def __init__(

@@ -6,16 +6,18 @@ from tracer_bt.robots.kinematics import top_down_pose
 from tracer_bt.robots.limits import cell_limits
 from tracer_bt.robots.models import cell_spec
 from tracer_bt.robots.mujoco import MujocoRobot
+from tracer_bt.robots.mujoco.hooks import StepHook
 from tracer_bt.robots.trajectory import check_limits
 
 from tracer_bt.protocols import MotionHandle, Robot
 
 
-class RecordingHook:
+class RecordingHook(StepHook):
     def __init__(self):
         self.events = []
         self.steps = 0
         self.bound = None
+        self.closed = 0
 
     def bind(self, model, data):
         self.bound = (model, data)
@@ -25,6 +27,9 @@ class RecordingHook:
 
     def after_step(self):
         self.steps += 1
+
+    def close(self):
+        self.closed += 1
 
 
 STEP = np.array([1.0, 0.3, -0.5, 0.8, -0.6, 1.0])  # [rad], stays within limits from home
@@ -179,6 +184,23 @@ def test_gripper_closes_opens_and_calls_hooks(model):
     run(robot, h, limit_s=1.5)
     assert robot.gripper_opening("left") == pytest.approx(0.08, abs=1e-3)
     assert hook.steps > 0
+
+
+def test_one_step_hook_list_serves_world_recorder_and_late_hooks(model, tmp_path):
+    """Hooks added late are bound and stepped like the first; close() closes each once."""
+    first, late = RecordingHook(), RecordingHook()
+    robot = MujocoRobot(model, hooks=[first])
+    robot.spin(0.01)
+    assert robot.add_hook(late) is late and late.bound[1] is robot.data
+    gif = robot.record(tmp_path / "v.gif", fps=100, size=(32, 24))
+    steps = int(round(0.05 / robot.dt))
+    robot.spin(0.05)
+    assert late.steps == steps and first.steps == steps + int(round(0.01 / robot.dt))
+    assert gif.frames_written == 5  # one frame per 0.01 s of simulated time
+    assert robot.state().arms["left"].holding is False  # no hook tells: gripper open
+    robot.close()
+    assert (first.closed, late.closed, gif.closed) == (1, 1, True)
+    assert gif.path.is_file()
 
 
 def test_camera_frame(model):
