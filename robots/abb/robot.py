@@ -13,6 +13,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from tracer_bt.robots.abb.driver import EgmDriver
@@ -24,7 +25,7 @@ from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 from tracer_bt.robots.motion import MotionStreamer
 
 from tracer_bt.errors import RobotError
-from tracer_bt.failures import FailureKind
+from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.geometry import Pose
 from tracer_bt.protocols import ArmState, CameraFrame, RobotState
 
@@ -45,6 +46,9 @@ class AbbRobot:
         rt_priority: SCHED_FIFO priority for the EGM thread (None: normal scheduling).
         check_collisions: refuse motions in which the arms' capsules touch each other or go
             below the table top (robots.collision).
+        controller: ``(host, port)`` each arm's controller sends from; only its datagrams are
+            accepted (default 127.0.0.1, port 0: the first sender from it is latched).
+        bind_host: local address of the EGM sockets (default: the one facing the controller).
     """
 
     arms: tuple[str, ...] = ARMS
@@ -58,6 +62,8 @@ class AbbRobot:
         cycle_s: float = 0.004,
         rt_priority: int | None = None,
         check_collisions: bool = True,
+        controller: Mapping[str, tuple[str, int]] | None = None,
+        bind_host: str | None = None,
     ):
         # Build what the first commands need before the EGM thread runs: Pinocchio models and
         # Ruckig imports hold the GIL for tens of ms, which would stall the 4 ms loop.
@@ -67,6 +73,9 @@ class AbbRobot:
             arm_kinematics(a)
         checker = CollisionChecker() if check_collisions else None
         self._faults: list[str] = []
+        self._warnings: list[str] = []
+        #: where ``camera()`` frames come from (robots.cameras: RealSense, recorded frames)
+        self.camera_source: Any = None
         self._gripper_closed = dict.fromkeys(ARMS, False)
         self._grippers: dict[str, tuple[Handle, float]] = {}
         self._lock = threading.Lock()
@@ -80,6 +89,9 @@ class AbbRobot:
             missing_cycles=missing_cycles,
             cycle_s=cycle_s,
             rt_priority=rt_priority,
+            controller=controller,
+            bind_host=bind_host,
+            on_warning=self._warnings.append,
         )
         self.driver.start()
         try:
@@ -121,10 +133,11 @@ class AbbRobot:
                     del self._grippers[arm]
 
     def _fault(self, reason: str) -> None:
+        """Refuse new commands, then brake: the braked commands end with this fault."""
         self._faults.append(reason)
         if self.motion is not None:
-            self.motion.stop()
             self.motion.refusal = reason
+            self.motion.stop(Failure(FailureKind.FAULT, reason))
 
     # -- Robot protocol ------------------------------------------------------------------
     def state(self) -> RobotState:
@@ -162,15 +175,28 @@ class AbbRobot:
         return handle
 
     def stop(self) -> Handle:
+        """Brake both arms to rest (thread-safe, idempotent: the stop path may call it from
+        its own thread while the tick runs, and again).
+        """
+        if self.motion is None:  # still connecting: nothing moves
+            return failed("stop", "not connected", FailureKind.UNAVAILABLE)
         return self.motion.stop()
 
     def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
-        raise RobotError(
-            "the abb backend has no camera driver yet; use --backend mujoco for camera frames"
-        )
+        """A frame of the cell camera (``segmentation`` is always None: no ground truth here)."""
+        if self.camera_source is None:
+            raise RobotError(
+                "the abb backend has no camera configured: --set camera=realsense (a D435i), "
+                "camera=realsense:FILE.db3 (a recording) or camera=recorded:DIR (saved frames)"
+            )
+        return self.camera_source.read(depth=depth)
 
     def faults(self) -> tuple[str, ...]:
         return tuple(self._faults)
+
+    def warnings(self) -> tuple[str, ...]:
+        """Warnings about the EGM link so far (moderate loss, a clamped command)."""
+        return tuple(self._warnings)
 
     def reset_faults(self) -> None:
         """Clear faults once feedback flows again (the arms hold where they are)."""
@@ -190,3 +216,5 @@ class AbbRobot:
         if self.motion is not None:
             self.motion.close()
         self.driver.close()
+        if self.camera_source is not None:
+            self.camera_source.close()
