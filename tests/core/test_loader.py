@@ -321,10 +321,11 @@ def test_committed_schema_is_fresh_and_covers_every_kind():
     assert SCHEMA_PATH.read_text() == schema_text(), "run python -m tracer_bt.loader.jsonschema"
     schema = json.loads(SCHEMA_PATH.read_text())
     assert schema == generate_schema()
+    assert set(schema["$defs"]["node"]["properties"]) == set(NODE_KINDS)
     for kind, fields in NODE_KINDS.items():
-        properties = schema["$defs"][kind]["properties"][kind]["properties"]
+        properties = schema["$defs"][kind]["properties"]
         assert set(properties) == set(fields)
-    assert schema["$defs"]["sequence"]["properties"]["sequence"]["required"] == [
+    assert schema["$defs"]["sequence"]["required"] == [
         "memory",
         "children",
     ]

@@ -30,11 +30,9 @@ def test_installed_trees_match_the_schema(validator):
 @pytest.mark.parametrize(
     "name",
     ["unknown_kind", "memory_missing", "bad_layer_kind", "max_attempts_zero", "unknown_field",
-     "fields_not_indented", "wrong_answers_type", "many_errors", "bad_task_object"],
+     "fields_not_indented", "wrong_answers_type", "many_errors", "bad_task_object",
+     "bad_task_success", "task_success_of_another_object", "unknown_skill"],
 )  # fmt: skip
 def test_structural_mistakes_fail_the_schema_too(validator, name):
     document = yaml.safe_load((BROKEN / f"{name}.yaml").read_text())
-    if name == "bad_task_object":  # the object list is the loader's check, not the schema's
-        assert list(validator.iter_errors(document)) == []
-    else:
-        assert list(validator.iter_errors(document)), name
+    assert list(validator.iter_errors(document)), name

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from typing import Any
 
 from tracer_bt.cli.parser import nest_settings
+from tracer_bt.cli.schema import cmd_schema
 from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
 
 __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK"]
@@ -179,4 +180,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "skills": _cmd_skills,
     "replay": _cmd_replay,
     "import": _cmd_import,
+    "schema": cmd_schema,
 }

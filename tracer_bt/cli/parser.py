@@ -10,6 +10,7 @@ import argparse
 from collections.abc import Sequence
 from typing import Any
 
+from tracer_bt.cli.schema import add_schema_verb
 from tracer_bt.cli.verbs import load_verb, plugin_verbs
 
 __all__ = ["build_parser", "nest_settings"]
@@ -224,6 +225,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     _add_run(sub)
     _add_show(sub)
     _add_simple(sub)
+    add_schema_verb(sub)
     _add_import(sub)
     invoked = next((a for a in (argv or []) if not a.startswith("-")), None)
     for verb in plugin_verbs(set(sub.choices)).values():
