@@ -139,7 +139,7 @@ def test_run_exit_codes_success_and_failure(tmp_path, capsys):
     code = main([*args, "--run-dir", str(tmp_path / "no"), "--set", "vlm_answers.category=tissue"])
     out = capsys.readouterr().out
     assert code == 1
-    assert "measure moved = 0 (threshold 0.5): FAIL" in out
+    assert "measure final_fold = 0 (threshold 0.5): FAIL" in out
 
 
 def test_skills_lists_parameters(capsys):

@@ -168,7 +168,7 @@ def test_a_run_journals_statuses_gates_outcomes_blackboard_and_events(scripted_r
     assert {e["path"] for e in of("event", event="snapshot")} == {"before.png", "after.png"}
     assert (result.run_dir / "before.png").read_bytes().startswith(b"\x89PNG")
     summary = of("summary")[0]
-    assert summary["measure"]["name"] == "moved" and summary["measure"]["passed"] is True
+    assert summary["measure"]["name"] == "final_fold" and summary["measure"]["passed"] is True
     # ticks are non-decreasing through the file
     ticks = [r["tick"] for r in records[1:]]
     assert ticks == sorted(ticks)

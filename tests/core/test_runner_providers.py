@@ -49,7 +49,7 @@ def test_registered_callables_and_the_fake_backend_factory_contract():
     session = registry.resolve("mine")(None, None)
     assert isinstance(session, FakeSession)
     assert session.describe()["backend"] == "fake"
-    assert session.world.measure("moved").passed is False
+    assert session.world.measure("final_fold").passed is False
     registry.unregister("mine")
     assert "mine" not in registry.names()
 

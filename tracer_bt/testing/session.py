@@ -1,4 +1,9 @@
-"""The ``fake`` backend: a FakeRobot, a world with one measure, snapshots as real PNG files."""
+"""The ``fake`` backend: a FakeRobot, a world with one measure, snapshots as real PNG files.
+
+The fake world's one measure stands in for the task's success measure (the vocabulary's, for
+the task's object: ``final_fold`` of a towel), so trees written for the simulator validate and
+run against it unchanged.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +18,7 @@ import numpy as np
 
 from tracer_bt.protocols import CameraFrame, Measure
 from tracer_bt.testing.robot import FakeRobot
+from tracer_bt.vocabulary import OBJECT_SPECS
 
 __all__ = ["FakeSession", "FakeWorld", "open_fake", "write_png"]
 
@@ -52,12 +58,12 @@ class FakeWorld:
         return self._facts.get(topic)
 
 
-def _joint_measure(robot: FakeRobot, threshold: float = 0.5) -> Callable[[], Measure]:
-    """``moved``: how far [rad] the left arm's first joint is from zero, passing at 0.5 rad."""
+def _joint_measure(robot: FakeRobot, name: str, threshold: float = 0.5) -> Callable[[], Measure]:
+    """Measure ``name``: how far [rad] the left arm's first joint is from zero, passing at 0.5."""
 
     def measure() -> Measure:
         value = float(abs(robot.q["left"][0]))
-        return Measure("moved", value, threshold, value >= threshold)
+        return Measure(name, value, threshold, value >= threshold)
 
     return measure
 
@@ -93,15 +99,22 @@ class FakeSession:
 
 
 def open_fake(task: Any, options: Any) -> FakeSession:
-    """Backend factory ``fake``: a :class:`FakeRobot` and a world with the measure ``moved``.
+    """Backend factory ``fake``: a :class:`FakeRobot` and a world with one joint measure.
+
+    The measure is named after the object's success measure (``final_fold`` for a towel).
 
     ``options.extra["fake_speed"]`` sets the joint speed [rad/s] (default 1.0).
     """
     extra = getattr(options, "extra", {}) or {}
     robot = FakeRobot(max_speed=float(extra.get("fake_speed", 1.0)))
     obj = getattr(task, "object", None) or "towel"
-    world = FakeWorld(obj, {"moved": _joint_measure(robot)})
+    spec = OBJECT_SPECS.get(obj)
+    success = spec.success if spec is not None else "final_fold"
+    world = FakeWorld(obj, {success: _joint_measure(robot, success)})
     return FakeSession(robot=robot, world=world, seed=getattr(options, "seed", 0), options=options)
+
+
+open_fake.SETTINGS = {"fake_speed": float}  # type: ignore[attr-defined]  # tracer_bt.run_settings
 
 
 def write_png(path: str | Path, rgb: np.ndarray) -> None:

@@ -2,7 +2,7 @@
 # for the stop-path tests (Ctrl-C must brake at once and end the run, with the summary).
 tree: blocking_task
 description: Move the left arm while a broken leaf blocks the tick.
-task: {object: towel, success: moved}
+task: {object: towel, success: final_fold}
 root:
   parallel:
     name: both

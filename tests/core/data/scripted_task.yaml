@@ -1,7 +1,7 @@
 # A task made of tracer_bt.testing doubles: runs without a simulator (--backend fake).
 tree: scripted_task
 description: Ask the object, gate on it, move an arm, then a feedback loop until folded.
-task: {object: towel, success: moved}
+task: {object: towel, success: final_fold}
 blackboard:
   category: {type: str, default: null, enum: [towel, tissue]}
   folded: {type: str, default: null, enum: ["yes", "no"]}

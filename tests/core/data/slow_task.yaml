@@ -1,7 +1,7 @@
 # One long motion: 3 rad at 1 rad/s (3 s of tree time), for halting tests.
 tree: slow_task
 description: Move the left arm far, slowly.
-task: {object: towel, success: moved}
+task: {object: towel, success: final_fold}
 root:
   sequence:
     name: root
