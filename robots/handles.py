@@ -52,12 +52,14 @@ class Handle:
         """Why the command failed: kind and message (``None`` while fine or on success)."""
         return self._failure
 
-    def cancel(self) -> None:
-        """Brake to rest; the handle ends with kind ``cancelled`` once the arms stand still."""
+    def cancel(self, failure: Failure | None = None) -> None:
+        """Brake to rest; the handle ends with ``failure`` (default: kind ``cancelled``) once
+        the arms stand still (a backend's fault brakes with its own reason).
+        """
         if self._done:
             return
         if self._failure is None:
-            self._failure = Failure(FailureKind.CANCELLED, "cancelled")
+            self._failure = failure or Failure(FailureKind.CANCELLED, "cancelled")
         if self._on_cancel is not None:
             callback, self._on_cancel = self._on_cancel, None
             callback(self)

@@ -229,15 +229,19 @@ class MotionStreamer:
             self._drop_plans(_CANCELLED)
         self._plans.close()
 
-    def stop(self) -> Handle:
-        """Brake every moving arm to rest; the handle ends when all stand still."""
-        with self.lock:
-            return self._stop(self.clock())
+    def stop(self, failure: Failure | None = None) -> Handle:
+        """Brake every moving arm to rest; the handle ends when all stand still.
 
-    def _stop(self, now: float) -> Handle:
-        self._drop_plans(_CANCELLED)
+        The commands braked (and those still planning) end with ``failure``, default kind
+        ``cancelled``; a backend's fault passes its own, so the skills see why.
+        """
+        with self.lock:
+            return self._stop(self.clock(), failure or _CANCELLED)
+
+    def _stop(self, now: float, failure: Failure = _CANCELLED) -> Handle:
+        self._drop_plans(failure)
         for m in [m for m in self._motions if not m.brake]:
-            m.handle.cancel()  # -> _cancel: brake from the current setpoint
+            m.handle.cancel(failure)  # -> _cancel: brake from the current setpoint
         braking = list(self._motions)
         left = max((m.segment.duration - (now - m.start) for m in braking), default=0.0)
         handle = Handle("stop", left)

@@ -168,6 +168,9 @@ def run_task(
         if display is not None and runner.watch is not None:
             guarded(late, "display", display.final, runner.watch.view())
         _snapshot(session, run_dir / "after.png", journal)
+        warnings = getattr(session.robot, "warnings", None)  # the backend's, e.g. EGM loss
+        if callable(warnings):
+            late.extend(guarded(late, "robot", warnings) or ())
         guarded(late, "journal", journal.write, {"type": "summary", **dataclasses.asdict(result)})
         _warn(late, stream)
         return result

@@ -130,6 +130,7 @@ class Runner:
                 tree=self.name, options=self.options, structure=[n.to_dict() for n in watch.nodes]
             )
         stop = self.stop_path.start()
+        news: dict[str, int] = {}  # faults and warnings of the robot journalled so far
         robot = self.context.robot
         timeout = self.options.timeout_s
         ticks, slow, outcome, reason = 0, 0, "", ""
@@ -174,6 +175,8 @@ class Runner:
                     _wait_for_background(watch.last_ticked, lambda: stop.requested)
                 if robot is not None:
                     robot.spin(self.dt)
+                    if journal is not None:
+                        _journal_robot_news(robot, journal, news)
                 if status in (Status.SUCCESS, Status.FAILURE):
                     outcome = "success" if status == Status.SUCCESS else "failure"
                     if status == Status.FAILURE:
@@ -198,6 +201,8 @@ class Runner:
             self._halt(reason)
         finally:
             stop.close()
+        if robot is not None and journal is not None:  # a fault raised by the halt itself
+            guarded(stop.problems, "journal", _journal_robot_news, robot, journal, news)
         wall = time.monotonic() - start
         measure = None
         if self.measure is not None:
@@ -244,6 +249,20 @@ def _wait_for_background(
     deadline = time.monotonic() + BACKGROUND_WAIT_S
     while pending and not stopping() and time.monotonic() < deadline:
         _, pending = concurrent.futures.wait(pending, timeout=BACKGROUND_SLICE_S)
+
+
+def _journal_robot_news(robot: object, journal: object, seen: dict[str, int]) -> None:
+    """Journal each fault and warning the robot reports that is new since the last call (a
+    backend's own: lost EGM feedback, a clamped command); ``seen`` keeps the counts.
+    """
+    for event, getter in (("robot_fault", "faults"), ("robot_warning", "warnings")):
+        get = getattr(robot, getter, None)
+        items = tuple(get()) if callable(get) else ()
+        if len(items) < seen.get(event, 0):  # faults were reset
+            seen[event] = 0
+        for item in items[seen.get(event, 0) :]:
+            journal.event(event, reason=str(item))
+        seen[event] = len(items)
 
 
 def _failure_reason(watch: TreeWatch) -> str:

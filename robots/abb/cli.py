@@ -19,6 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of the ``abb-stub`` verb."""
     parser.add_argument("--left-port", type=int, default=6510, help="left arm sensor port (6510)")
     parser.add_argument("--right-port", type=int, default=6511, help="right arm sensor port (6511)")
+    add_src = parser.add_argument
+    add_src("--left-source-port", type=int, default=6610, help="left controller's port (6610)")
+    add_src("--right-source-port", type=int, default=6611, help="right controller's port (6611)")
     parser.add_argument("--cycle-ms", type=float, default=4.0, help="EGM cycle [ms] (4 = 250 Hz)")
     parser.add_argument(
         "--lag-ms", type=float, default=12.0, help="joint response time constant [ms]"
@@ -49,6 +52,7 @@ def main(args: argparse.Namespace) -> int:
         seed=args.seed,
         start_q=home_joints(),
         rt_priority=args.rt_priority,
+        source_ports={"left": args.left_source_port, "right": args.right_source_port},
     )
     stub = EgmControllerStub(config).start()
     sys.stdout.write(

@@ -1,12 +1,15 @@
 """EGM driver: stream joint setpoints to two ABB controllers and watch their feedback.
 
-One UDP channel per arm (abb_robot_client.egm.EGM, one port each). The controllers initiate:
-each sends an ``EgmRobot`` every cycle (4 ms), and the driver answers each with the arm's
-setpoint for that instant (``setpoint(arm, t)``), so the controller's clock paces the loop.
-Safety lives here, below every planner: a setpoint outside the joint limits, or a step larger
-than the datasheet speed allows since the previous one, is never sent; the driver faults
-instead. Feedback missing for ``missing_cycles`` cycles on either arm is a fault too. On a fault
-the driver calls ``on_fault(reason)`` once (the robot then brakes the arms that still listen).
+One UDP channel per arm (robots.abb.channel: bound to the address facing its controller,
+accepting only that controller's datagrams). The controllers initiate: each sends an
+``EgmRobot`` every cycle (4 ms), and the driver answers each with the arm's setpoint for that
+instant (``setpoint(arm, t)``), so the controller's clock paces the loop. Safety lives here,
+below every planner: a setpoint outside the joint limits, or a step larger than the datasheet
+speed allows since the previous one, is never sent; the driver faults instead. Feedback missing
+for ``missing_cycles`` cycles on either arm is a fault too, and so is an unhealthy link
+(robots.abb.health: loss, clamping, following error, the controller's own state). On a fault
+the driver calls ``on_fault(reason)`` once (the robot then brakes the arms that still listen);
+warnings (moderate loss, a clamped command) go to ``on_warning(message)``.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.abb.channel import EgmChannel, EgmFeedback
+from tracer_bt.robots.abb.health import FOLLOW_BOUND_RAD, LinkHealth
 from tracer_bt.robots.limits import JointLimits, arm_limits
 from tracer_bt.robots.models import ARMS
 
@@ -52,6 +57,11 @@ class EgmDriver:
         cycle_s: nominal EGM cycle [s].
         rt_priority: SCHED_FIFO priority of the loop thread (None: normal scheduling; on a
             loaded machine only real-time scheduling keeps the cycle jitter under 1 ms).
+        controller: ``(host, port)`` each arm's controller sends from (default 127.0.0.1 and
+            port 0: the first sender from that host is latched).
+        bind_host: local address of the sockets (default: the one facing the controller).
+        on_warning: called with each warning about the link (once per kind and arm).
+        follow_bound: following-error bound [rad] (None: not checked).
     """
 
     def __init__(
@@ -64,14 +74,26 @@ class EgmDriver:
         missing_cycles: int = 15,
         cycle_s: float = 0.004,
         rt_priority: int | None = None,
+        controller: Mapping[str, tuple[str, int]] | None = None,
+        bind_host: str | None = None,
+        on_warning: Callable[[str], None] = lambda message: None,
+        follow_bound: float | None = FOLLOW_BOUND_RAD,
     ):
-        from abb_robot_client.egm import EGM
-
         if missing_cycles < 1:
             raise RobotError(f"missing_cycles must be >= 1, got {missing_cycles}")
-        self._egm = {a: EGM(port=int(ports[a])) for a in ARMS}
-        self.ports = {a: self._egm[a].socket.getsockname()[1] for a in ARMS}
+        controller = controller or dict.fromkeys(ARMS, ("127.0.0.1", 0))
+        self.channels: dict[str, EgmChannel] = {}
+        try:
+            for a in ARMS:
+                self.channels[a] = EgmChannel(int(ports[a]), controller[a], bind_host)
+        except RobotError:
+            for ch in self.channels.values():
+                ch.close()
+            raise
+        self.ports = {a: self.channels[a].address[1] for a in ARMS}
+        self.health = {a: LinkHealth(a, follow_bound) for a in ARMS}
         self._setpoint, self._on_cycle, self._on_fault = setpoint, on_cycle, on_fault
+        self._on_warning = on_warning
         self.missing_cycles = missing_cycles
         self.cycle_s = cycle_s
         self.limits: dict[str, JointLimits] = {a: arm_limits(a) for a in ARMS}
@@ -134,15 +156,15 @@ class EgmDriver:
         if self._switch_interval is not None:
             sys.setswitchinterval(self._switch_interval)
             self._switch_interval = None
-        for e in self._egm.values():
-            e.socket.close()
+        for ch in self.channels.values():
+            ch.close()
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
         from tracer_bt.robots.abb.stub import try_realtime
 
         self.scheduling = try_realtime(self.rt_priority)
-        socks = {self._egm[a].socket: a for a in ARMS}
+        socks = {self.channels[a].sock: a for a in ARMS}
         while not self._stop.is_set():
             try:
                 ready, _, _ = select.select(list(socks), [], [], self.cycle_s)
@@ -157,41 +179,48 @@ class EgmDriver:
                 self._raise_fault(f"EGM driver error: {type(e).__name__}: {e}")
 
     def _serve(self, arm: str) -> None:
-        ok, state = self._egm[arm].receive_from_robot(0)
-        if not ok or state.joint_angles is None:
-            return
+        while True:  # everything queued: a burst after a stall must not lag the link
+            state = self.channels[arm].receive()
+            if state is None:
+                if not self._pending(arm):
+                    return
+                continue
+            self._answer(arm, state)
+
+    def _pending(self, arm: str) -> bool:
+        ready, _, _ = select.select([self.channels[arm].sock], [], [], 0)
+        return bool(ready)
+
+    def _answer(self, arm: str, state: EgmFeedback) -> None:
         now = time.perf_counter()
         self._rx_times[arm].append(now)
         if len(self._rx_times[arm]) > 100_000:
             del self._rx_times[arm][:50_000]
-        opening = 0.0
-        if state.rapid_from_robot is not None and len(state.rapid_from_robot):
-            opening = float(state.rapid_from_robot[0]) / 1000.0
+        opening = state.rapid[0] / 1000.0 if state.rapid else 0.0
         prev = self.feedback[arm]
-        planned = (
-            state.joint_angles_planned
-            if state.joint_angles_planned is not None
-            else state.joint_angles
-        )
+        planned = state.planned_deg if state.planned_deg is not None else state.joints_deg
+        q_fb = np.radians(state.joints_deg)
         self.feedback[arm] = ArmFeedback(
-            np.radians(state.joint_angles),
-            np.radians(planned),
-            opening,
-            now,
-            (prev.count + 1) if prev else 1,
+            q_fb, np.radians(planned), opening, now, (prev.count + 1) if prev else 1
         )
         t = now - self._t0
+        health = self.health[arm]
+        problem = health.on_feedback(state, q_fb, t)
+        while health.warnings:
+            self._on_warning(health.warnings.pop(0))
+        if problem:
+            self._raise_fault(problem)
         q, closed = self._setpoint(arm, t)
-        problem = self._unsafe(arm, t, np.asarray(q, dtype=float))
+        q = np.asarray(q, dtype=float)
+        problem = self._unsafe(arm, t, q)
         if problem:
             self.refused += 1
             self._raise_fault(problem)
             return
-        self._egm[arm].send_to_robot(
-            np.degrees(q), rapid_to_robot=np.array([1.0 if closed else 0.0])
-        )
-        self._last_sent[arm] = (t, np.asarray(q, dtype=float).copy())
-        self.sent[arm] += 1
+        if self.channels[arm].send(np.degrees(q), (1.0 if closed else 0.0,)):
+            self._last_sent[arm] = (t, q.copy())
+            health.on_sent(t, q.copy())
+            self.sent[arm] += 1
 
     def _unsafe(self, arm: str, t: float, q: np.ndarray) -> str:
         lim = self.limits[arm]
@@ -229,9 +258,17 @@ class EgmDriver:
         for a in ARMS:
             fb = self.feedback[a]
             if fb is not None and now - fb.received_at > limit:
+                ch = self.channels[a]
+                others = ""
+                if ch.foreign:
+                    host, port = ch.last_foreign or ("?", 0)
+                    others = (
+                        f"; {ch.foreign} datagrams from other senders ignored, last {host}:{port}"
+                    )
                 self._raise_fault(
                     f"EGM feedback from {a} (port {self.ports[a]}) missing for "
                     f"{(now - fb.received_at) * 1000:.0f} ms (> {self.missing_cycles} cycles)"
+                    f"{others}"
                 )
                 return
 
@@ -243,6 +280,14 @@ class EgmDriver:
         self._on_fault(reason)
 
     # ------------------------------------------------------------------ stats
+    def link_stats(self) -> dict[str, dict[str, float]]:
+        """Per arm: received, lost, clamps, worst following error, foreign and malformed."""
+        out = {}
+        for a in ARMS:
+            ch = self.channels[a]
+            out[a] = {**self.health[a].stats(), "foreign": ch.foreign, "malformed": ch.malformed}
+        return out
+
     def cycle_stats(self, arm: str = "left", skip: int = 10) -> dict[str, float]:
         """Feedback intervals of ``arm``: rate [Hz], mean, p50/p99 |interval - cycle| [ms]."""
         t = np.array(self._rx_times[arm][skip:])

@@ -9,9 +9,14 @@ the joint limits (a command beyond them is clamped and counted in ``limit_events
 is simulated too: ``RAPIDtoRobot.dnum[0]`` = 1 closes, 0 opens; ``RAPIDfromRobot.dnum[0]`` reports
 the opening [mm], as a RAPID program wired to the gripper would.
 
+Each controller sends from its own address (``addresses``: 127.0.0.1 and ``source_ports``, or
+free ports), numbers its messages (``header.seqno``, one per message generated, so lost ones
+show as gaps) and reports its cumulative count of clamped commands in ``RAPIDfromRobot.dnum[1]``.
+
 Faults to test the driver against: ``loss`` (probability of dropping each packet, both ways),
-``latency_s`` (extra delay of outgoing feedback), and ``kill()`` (the controller goes silent, as
-on a lost connection or an emergency stop).
+``latency_s`` (extra delay of outgoing feedback), ``kill()`` (the controller goes silent, as on
+a lost connection), ``block(arm)`` (the arm stops following, as against an obstacle) and
+``motors_off()`` (an emergency stop: the arms stop, the messages say MOTORS_OFF).
 """
 
 from __future__ import annotations
@@ -32,6 +37,8 @@ from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 __all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until", "try_realtime"]
 
 DEFAULT_PORTS = {"left": 6510, "right": 6511}
+#: Ports ``tracer-bt abb-stub`` sends from (what ``--backend abb`` trusts by default).
+STUB_SOURCE_PORTS = {"left": 6610, "right": 6611}
 
 
 @dataclass
@@ -49,6 +56,7 @@ class StubConfig:
         seed: random seed of packet loss.
         start_q: joints [rad] per arm at start (zeros when not given).
         rt_priority: SCHED_FIFO priority of the stub thread (None: normal scheduling).
+        source_ports: UDP port each controller sends from (None or 0: a free port).
     """
 
     ports: dict[str, int] = field(default_factory=lambda: dict(DEFAULT_PORTS))
@@ -61,6 +69,7 @@ class StubConfig:
     seed: int = 0
     start_q: dict[str, np.ndarray] | None = None
     rt_priority: int | None = None
+    source_ports: dict[str, int] | None = None
 
 
 class ArmSim:
@@ -78,6 +87,7 @@ class ArmSim:
         self.opening = GRIPPER_MAX_OPENING
         self.close_gripper = False
         self.limit_events = 0
+        self.blocked = False  # stops following (an obstacle): q stays where it is
 
     def command(self, q_cmd: np.ndarray) -> None:
         """Accept a commanded position; out-of-range values are clamped and counted."""
@@ -97,6 +107,8 @@ class ArmSim:
         dt = self._cycle if elapsed_s is None else min(max(elapsed_s, self._cycle), 4 * self._cycle)
         self._pipeline.append(self.planned.copy())
         target = self._pipeline.pop(0)
+        if self.blocked:
+            return
         dq = self._alpha * (target - self.q)
         vmax = self.limits.hard_velocity * dt
         if np.any(np.abs(dq) > vmax + 1e-12):
@@ -144,14 +156,17 @@ class EgmControllerStub:
         q0 = self.config.start_q or {}
         self.arms = {a: ArmSim(a, q0.get(a, np.zeros(6)), self.config) for a in ARMS}
         self._socks = {}
+        source = self.config.source_ports or {}
         for a in ARMS:
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            s.bind(("127.0.0.1", 0))  # loopback only; the sensor's port is where we send
+            s.bind(("127.0.0.1", int(source.get(a, 0))))  # loopback only; we send to the sensor
             s.setblocking(False)
             self._socks[a] = s
         self._rng = np.random.default_rng(self.config.seed)
         self._outbox: list[tuple[float, int, str, bytes]] = []
         self._seq = 0
+        self._seqno = dict.fromkeys(ARMS, 0)  # messages generated per arm (lost ones too)
+        self._motors_on = True
         self._alive = threading.Event()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -178,6 +193,21 @@ class EgmControllerStub:
     def revive(self) -> None:
         """Start talking again after ``kill()``."""
         self._alive.set()
+
+    def block(self, arm: str, blocked: bool = True) -> None:
+        """The arm stops following its commands (an obstacle), or follows again."""
+        self.arms[arm].blocked = blocked
+
+    def motors_off(self) -> None:
+        """An emergency stop: both arms stop where they are and report MOTORS_OFF."""
+        self._motors_on = False
+        for sim in self.arms.values():
+            sim.blocked = True
+
+    @property
+    def addresses(self) -> dict[str, tuple[str, int]]:
+        """``(host, port)`` each controller sends from (what the driver must trust)."""
+        return {a: self._socks[a].getsockname()[:2] for a in ARMS}
 
     @property
     def alive(self) -> bool:
@@ -256,7 +286,8 @@ class EgmControllerStub:
     def _message(self, arm: str) -> bytes:
         pb, sim = self._pb, self.arms[arm]
         m = pb.EgmRobot()
-        m.header.seqno = self.sent[arm]
+        self._seqno[arm] += 1
+        m.header.seqno = self._seqno[arm]
         m.header.tm = int((time.perf_counter() - self.started_at) * 1000) & 0xFFFFFFFF
         m.header.mtype = pb.EgmHeader.MessageType.Value("MSGTYPE_DATA")
         m.feedBack.joints.joints.extend(np.degrees(sim.q).tolist())
@@ -266,12 +297,13 @@ class EgmControllerStub:
         m.feedBack.time.usec = int((t % 1) * 1e6)
         m.planned.joints.joints.extend(np.degrees(sim.planned).tolist())
         _set_pose(m.planned.cartesian, arm, sim.planned)
-        m.motorState.state = pb.EgmMotorState.MotorStateType.Value("MOTORS_ON")
+        motors = "MOTORS_ON" if self._motors_on else "MOTORS_OFF"
+        m.motorState.state = pb.EgmMotorState.MotorStateType.Value(motors)
         m.mciState.state = pb.EgmMCIState.MCIStateType.Value("MCI_RUNNING")
         m.rapidExecState.state = pb.EgmRapidCtrlExecState.RapidCtrlExecStateType.Value(
             "RAPID_RUNNING"
         )
-        m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0])
+        m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0, float(sim.limit_events)])
         return m.SerializeToString()
 
 

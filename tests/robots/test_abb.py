@@ -36,7 +36,7 @@ def cell(request):
     missing = kwargs.pop("missing_cycles", 50)
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **kwargs)).start()
-    robot = AbbRobot(ports, missing_cycles=missing)
+    robot = AbbRobot(ports, missing_cycles=missing, controller=stub.addresses)
     yield robot, stub
     robot.close()
     stub.close()
@@ -110,7 +110,8 @@ def test_dead_stub_faults_and_stops_within_100ms(cell):
     assert 55 < fault_ms < 100  # 15 cycles of 4 ms, then the next pass of the loop
     assert "missing" in robot.faults()[0]
     wait(h, 2.0)
-    assert h.error == "cancelled"  # braked, not carried on
+    assert h.error == robot.faults()[0]  # braked, not carried on, and the skill sees why
+    assert h.failure.kind == "fault"
     assert robot.move_joints({"left": HOME["left"]}).error.startswith("robot is in fault")
 
 
@@ -195,10 +196,13 @@ def test_open_abb_session_describes_the_link():
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
     extra = {"left_port": ports["left"], "right_port": ports["right"], "missing_cycles": 5}
+    extra.update({f"{a}_controller_port": stub.addresses[a][1] for a in ("left", "right")})
     session = open_abb(None, RunOptions(backend="abb", extra=extra))
     try:
         info = session.describe()
         assert info["backend"] == "abb" and info["ports"] == ports and info["missing_cycles"] == 5
+        assert info["controllers"]["left"] == list(stub.addresses["left"])
+        assert info["bound"]["left"] == ["127.0.0.1", ports["left"]]  # loopback, not 0.0.0.0
         assert session.world is None and session.realtime
         with pytest.raises(RobotError, match="no camera"):
             session.robot.camera()
@@ -223,6 +227,10 @@ def test_stub_cli_runs_and_reports(capsys):
             str(ports["right"]),
             "--duration",
             "0.3",
+            "--left-source-port",
+            "0",
+            "--right-source-port",
+            "0",
         ]
     )
     assert cli.main(args) == 0
