@@ -34,6 +34,7 @@ import py_trees
 from tracer_bt.context import RunContext
 from tracer_bt.errors import SkillError
 from tracer_bt.failures import Failure, FailureKind
+from tracer_bt.node_kinds import NodeKind
 
 __all__ = ["Skill", "register_skill", "registered_skills"]
 
@@ -48,6 +49,7 @@ class Skill(py_trees.behaviour.Behaviour):
     """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things."""
 
     skill_name: ClassVar[str] = ""
+    node_kind: ClassVar[NodeKind] = NodeKind.SKILL  # how renderers and the runner see it
     #: Context providers the skill uses (``tracer_bt.providers.needed``); a run opens only those
     #: a tree needs. ``()`` for a skill that uses no affordance model.
     providers: ClassVar[tuple[str, ...]] = ("perception",)

@@ -27,6 +27,7 @@ import py_trees
 
 from tracer_bt.blackboard import TypedBlackboard
 from tracer_bt.context import RunContext
+from tracer_bt.node_kinds import NodeKind
 from tracer_bt.protocols import VLMQuery, camera_frame
 from tracer_bt.tacot._context import ContextMixin
 from tracer_bt.tacot.asking import AnswerCache, Attempt, UnusableReply, ask_checked
@@ -88,6 +89,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
     """
 
     providers: ClassVar[tuple[str, ...]] = ("vlm",)  # what a run must open for it
+    node_kind: ClassVar[NodeKind] = NodeKind.ASK
 
     def __init__(
         self,

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from tracer_bt.robots.world.objects.base import ObjectDef, box, disc
 
+from tracer_bt.vocabulary import object_spec
+
 __all__ = ["pants", "shorts"]
 
 
@@ -66,12 +68,7 @@ def _bottoms(
         regions=regions,
         affordances=affordances,
         keypoints=keypoints,
-        facts={
-            "category": name,
-            "hood": "no",
-            "sleeve": "none",
-            "leg": "long" if long else "short",
-        },
+        facts=object_spec(name).facts(),
         measures=measures,
         fold_pairs=(("leg_left", "waist_left"), ("leg_right", "waist_right")),
         coverage_band=(0.25, 0.65) if long else (0.3, 0.7),

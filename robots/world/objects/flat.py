@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 from tracer_bt.robots.world.objects.base import ObjectDef, band_u, box, disc
 
-__all__ = ["towel", "mask", "hat", "bag", "socks", "tie"]
+from tracer_bt.vocabulary import object_spec
 
-_NONE = {"hood": "no", "sleeve": "none", "leg": "none"}
+__all__ = ["towel", "mask", "hat", "bag", "socks", "tie"]
 
 
 def towel() -> ObjectDef:
@@ -49,7 +49,7 @@ def towel() -> ObjectDef:
             "near_left": (w2 - 0.01, 0.01),
             "near_right": (-w2 + 0.01, 0.01),
         },
-        facts={"category": "towel", **_NONE},
+        facts=object_spec("towel").facts(),
         measures=("final_fold",),
         fold_pairs=(("far_left", "near_left"), ("far_right", "near_right")),
         coverage_band=(0.3, 0.7),
@@ -75,7 +75,7 @@ def _single(
         spacing=spacing,
         regions=regions,
         affordances=affordances,
-        facts={"category": name, **_NONE},
+        facts=object_spec(name).facts(),
         measures=(measure,),
         mass=mass,
         scale_range=scale,

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 from tracer_bt.robots.world.objects.base import ObjectDef, box
 
-__all__ = ["tissue", "curtains", "TISSUE_BOX", "CURTAIN_ROD"]
+from tracer_bt.vocabulary import object_spec
 
-_NONE = {"hood": "no", "sleeve": "none", "leg": "none"}
+__all__ = ["tissue", "curtains", "TISSUE_BOX", "CURTAIN_ROD"]
 
 # Tissue box: outer half sizes (x, y) and height [m]; the slot is the inner gap along x.
 TISSUE_BOX = {"half_x": 0.05, "half_y": 0.11, "height": 0.08, "wall": 0.005, "slot": 0.012}
@@ -30,7 +30,7 @@ def tissue() -> ObjectDef:
         spacing=0.018,
         regions=regions,
         affordances={"pull_out": ("tip",), "pick": ("tip",)},
-        facts={"category": "tissue", **_NONE},
+        facts=object_spec("tissue").facts(),
         measures=("tissue_pulled",),
         mass=0.01,
         scale_range=(0.95, 1.05),
@@ -52,7 +52,7 @@ def curtains() -> ObjectDef:
         spacing=0.024,
         regions=regions,
         affordances={"pull": ("leading_edge",), "pick": ("leading_edge",)},
-        facts={"category": "curtains", **_NONE},
+        facts=object_spec("curtains").facts(),
         measures=("curtains_pulled",),
         mass=0.08,
         scale_range=(0.95, 1.05),

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 from tracer_bt.robots.world.objects.base import ObjectDef, band_u, box, disc
 
+from tracer_bt.vocabulary import object_spec
+
 __all__ = ["hoodie", "long_tshirt", "short_tshirt", "sleeveless", "dress"]
 
 
@@ -89,7 +91,7 @@ def _top(
         "hem_left": (hem2 - 0.01, 0.01),
         "hem_right": (-hem2 + 0.01, 0.01),
     }
-    facts = {"category": name, "hood": "yes" if hood else "no"}
+    facts = object_spec(name).facts()  # hood, sleeve length: the vocabulary's
     if strap is None:
         sh = np.array([w2 - 0.02, length - 0.02])
         regions["left_shoulder"] = disc(sh[0], sh[1], 0.04)
@@ -102,7 +104,6 @@ def _top(
             cuff_left=tuple(cuff_centre),
             cuff_right=(-cuff_centre[0], cuff_centre[1]),
         )
-        facts["sleeve"] = "long" if sleeve > 0.15 else "short"
     else:
         su = neck / 2 + strap / 2
         regions["left_strap"] = disc(su, length - 0.01, 0.035)
@@ -119,8 +120,6 @@ def _top(
         # (a diagonal drag that left the neckline unfolded). Wider than tall: two arms split it
         # left / right.
         regions["strap_center"] = box(-0.07, 0.07, length - 0.14, length - 0.07)
-        facts["sleeve"] = "sleeveless"
-    facts["leg"] = "none"
     shoulders = ("left_shoulder", "right_shoulder")
     affordances = {
         "grasp_shoulder": shoulders,
