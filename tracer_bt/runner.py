@@ -35,6 +35,7 @@ import py_trees
 
 from tracer_bt.context import RunContext
 from tracer_bt.halt import BRAKE_LIMIT_S, TICK_GRACE_S, StopPath, TickAborted, guarded
+from tracer_bt.node_kinds import NodeKind
 from tracer_bt.protocols import Measure
 from tracer_bt.providers import RunOptions
 from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunResult
@@ -280,10 +281,10 @@ def _failure_reason(watch: TreeWatch) -> str:
         return f"{node.name}: {message}" if message else f"{node.name} failed"
 
     for node in reversed(failed):
-        if node.kind == "skill" or node.cls == "Ask":
+        if node.kind in (NodeKind.SKILL, NodeKind.ASK):
             return describe(node)
     for node in reversed(failed):
-        if node.kind == "feedback":
+        if node.kind == NodeKind.FEEDBACK:
             return describe(node)
     for node in reversed(failed):
         if not node.children:

@@ -18,8 +18,8 @@ from typing import Any
 
 import py_trees
 
+from tracer_bt.node_kinds import NodeKind, kind_of
 from tracer_bt.registry import skill_info
-from tracer_bt.render.model import node_kind
 from tracer_bt.skill import Skill
 
 __all__ = ["to_btcpp_xml"]
@@ -31,6 +31,9 @@ _DECORATORS = {
     py_trees.decorators.OneShot: "RunOnce",
 }
 
+
+#: A TA-CoT layer's ID by the composite it is (``Layer.composite``).
+_LAYER_IDS = {"sequence": "LayerSequence", "selector": "LayerSelector"}
 
 #: A port of ``<TreeNodesModel>``: (direction "input" | "output", type, default, description).
 Port = tuple[str, str, str, str]
@@ -93,14 +96,14 @@ def _skill_element(node: Skill, model: _Model) -> ET.Element:
 
 
 def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
-    kind = node_kind(node)
+    kind = kind_of(node)
     name = {"name": node.name}
     children = node.children
-    if kind == "skill":
+    if kind is NodeKind.SKILL:
         assert isinstance(node, Skill)
         return _skill_element(node, model)
-    if kind == "layer":
-        layer_id = type(node).__name__  # LayerSequence | LayerSelector
+    if kind is NodeKind.LAYER:
+        layer_id = _LAYER_IDS[getattr(node, "composite", "sequence")]
         attrs = {**name, "kind": str(getattr(node, "layer_kind", ""))}
         attrs["memory"] = _port_text(getattr(node, "memory", True))
         model.add(
@@ -112,10 +115,10 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             },
         )
         el = ET.Element(layer_id, attrs)
-    elif kind == "gate":
+    elif kind is NodeKind.GATE:
         model.add("Gate", "Control", {})
         el = ET.Element("Gate", name)
-    elif kind == "feedback":
+    elif kind is NodeKind.FEEDBACK:
         attempts = str(getattr(node, "max_attempts", 3))
         model.add(
             "Feedback",
@@ -123,16 +126,16 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             {"max_attempts": ("input", "int", "3", "acts allowed before the node fails")},
         )
         el = ET.Element("Feedback", {**name, "max_attempts": attempts})
-    elif kind in ("sequence", "selector"):
+    elif kind in (NodeKind.SEQUENCE, NodeKind.SELECTOR):
         memory = bool(getattr(node, "memory", True))
         tag = {
-            ("sequence", True): "Sequence",
-            ("sequence", False): "ReactiveSequence",
-            ("selector", True): "Fallback",
-            ("selector", False): "ReactiveFallback",
+            (NodeKind.SEQUENCE, True): "Sequence",
+            (NodeKind.SEQUENCE, False): "ReactiveSequence",
+            (NodeKind.SELECTOR, True): "Fallback",
+            (NodeKind.SELECTOR, False): "ReactiveFallback",
         }[(kind, memory)]
         el = ET.Element(tag, name)
-    elif kind == "parallel":
+    elif kind is NodeKind.PARALLEL:
         n = len(children)
         on_all = isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnAll)
         el = ET.Element(
@@ -143,7 +146,7 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
                 "failure_count": str(1 if on_all else n),
             },
         )
-    elif kind == "decorator":
+    elif kind is NodeKind.DECORATOR:
         tag = next((t for cls, t in _DECORATORS.items() if type(node) is cls), type(node).__name__)
         attrs = dict(name)
         if tag == "RetryUntilSuccessful":
@@ -153,7 +156,7 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
         elif tag not in _DECORATORS.values():
             model.add(tag, "Decorator", {})
         el = ET.Element(tag, attrs)
-    elif hasattr(node, "question") and hasattr(node, "answers"):
+    elif kind is NodeKind.ASK:
         key = str(getattr(node, "key", ""))
         model.add(
             "Ask",
@@ -173,14 +176,14 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
                 "key": f"{{{key}}}",
             },
         )
-    elif hasattr(node, "source") and hasattr(node, "predicate"):
+    elif kind is NodeKind.CHECK:
         model.add(
             "Check",
             "Condition",
             {"expr": ("input", "str", "", "expression over blackboard keys (docs/trees.md)")},
         )
         return ET.Element("Check", {**name, "expr": str(node.source)})
-    else:
+    else:  # a node BT.CPP does not know: its class is its ID, declared in the model
         tag = type(node).__name__
         model.add(tag, "Control" if children else "Action", {})
         el = ET.Element(tag, name)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, TextIO
 
 from tracer_bt.render.model import TreeView
 from tracer_bt.render.text import render_text, running_marker
-from tracer_bt.tacot.states import DORMANT
+from tracer_bt.tacot.states import GateState
 from tracer_bt.terminal import printable
 
 if TYPE_CHECKING:  # watch imports render.model; a runtime import here would be circular
@@ -105,7 +105,7 @@ class LiveDisplay:
                 message = view.messages.get(record["node"], "")
                 if record["new"] == "FAILURE" and message and message != record.get("label"):
                     text += f" -- {message}"
-            elif DORMANT in (record["old"], record["new"]):
+            elif GateState.DORMANT in (record["old"], record["new"]):
                 continue  # implied by the status lines; the journal keeps them (fold_hoodie: 100+)
             else:
                 text = f"label {record['old'] or '-'} -> {record['new'] or '-'}"

@@ -14,7 +14,8 @@ from typing import Any
 
 import py_trees
 
-from tracer_bt.skill import Skill
+from tracer_bt.node_kinds import NodeKind
+from tracer_bt.node_kinds import kind_of as node_kind
 
 __all__ = [
     "NodeInfo",
@@ -26,12 +27,6 @@ __all__ = [
     "view_of",
 ]
 
-_COMPOSITES = {
-    py_trees.composites.Sequence: "sequence",
-    py_trees.composites.Selector: "selector",
-    py_trees.composites.Parallel: "parallel",
-}
-
 
 @dataclass(frozen=True)
 class NodeInfo:
@@ -41,8 +36,9 @@ class NodeInfo:
         path: ``root/child/...`` (unique in the tree).
         name: the node's own name.
         cls: its class name (``Sequence``, ``Gate``, ``PickPlace``...).
-        kind: ``sequence`` | ``selector`` | ``parallel`` | ``decorator`` | ``layer`` | ``gate`` |
-            ``feedback`` | ``skill`` | ``leaf``.
+        kind: a :class:`~tracer_bt.node_kinds.NodeKind` value (``sequence``, ``gate``,
+            ``skill``, ``ask``, ``check``, ``leaf``...); journals written before ``ask`` and
+            ``check`` were kinds of their own call them ``leaf``.
         depth: 0 for the root.
         children: the children's paths, in order.
         detail: small facts for drawing (``memory``, ``skill``, ``layer_kind``...).
@@ -104,28 +100,11 @@ class TreeView:
         return replace(self, status=dict(status), labels=dict(labels), messages=dict(messages))
 
 
-def node_kind(node: py_trees.behaviour.Behaviour) -> str:
-    """Classify a behaviour for drawing and export (duck-typed for TA-CoT nodes)."""
-    if isinstance(node, Skill):
-        return "skill"
-    if hasattr(node, "tacot_state"):
-        name = type(node).__name__.lower()
-        for kind in ("layer", "gate", "feedback"):
-            if kind in name:
-                return kind
-    for base, kind in _COMPOSITES.items():
-        if isinstance(node, base):
-            return kind
-    if isinstance(node, py_trees.decorators.Decorator):
-        return "decorator"
-    return "leaf"
-
-
-def _detail(node: py_trees.behaviour.Behaviour, kind: str) -> dict[str, Any]:
+def _detail(node: py_trees.behaviour.Behaviour, kind: NodeKind) -> dict[str, Any]:
     detail: dict[str, Any] = {}
     if hasattr(node, "memory"):
         detail["memory"] = bool(node.memory)
-    if kind == "skill":
+    if kind is NodeKind.SKILL:
         detail["skill"] = type(node).skill_name
     for attr in ("layer_kind", "max_attempts", "key", "question", "source"):
         value = getattr(node, attr, None)
@@ -133,7 +112,7 @@ def _detail(node: py_trees.behaviour.Behaviour, kind: str) -> dict[str, Any]:
             detail[attr] = value
         elif value is not None and hasattr(value, "source"):  # a parsed expression
             detail[attr] = str(value.source)
-    if kind == "layer" and "layer_kind" not in detail:
+    if kind is NodeKind.LAYER and "layer_kind" not in detail:
         kind_attr = getattr(node, "kind", None)
         if isinstance(kind_attr, str):
             detail["layer_kind"] = kind_attr
@@ -205,7 +184,7 @@ def tacot_labels(
         state = getattr(node, "tacot_state", None)
         if callable(state):
             value = state()
-            if not value and static and node_kind(node) == "feedback":
+            if not value and static and node_kind(node) is NodeKind.FEEDBACK:
                 value = f"max {getattr(node, 'max_attempts', '?')}"
             if value:
                 labels[node.id] = str(value)

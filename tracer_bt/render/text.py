@@ -61,7 +61,7 @@ def _describe(node: NodeInfo) -> str:
         return " (gate)"
     if node.kind in ("parallel", "decorator"):
         return f" ({node.cls.lower()})"
-    if node.kind == "leaf" and detail.get("source") not in (None, node.name):
+    if node.kind in ("check", "leaf") and detail.get("source") not in (None, node.name):
         return f" ({detail['source']})"
     return ""
 

@@ -9,27 +9,16 @@ from tracer_bt.tacot.check import Check
 from tracer_bt.tacot.feedback import Feedback
 from tracer_bt.tacot.gate import Gate
 from tracer_bt.tacot.layer import LAYER_KINDS, LayerSelector, LayerSequence, make_layer
-from tracer_bt.tacot.states import (
-    ACCEPT,
-    DORMANT,
-    EXHAUSTED,
-    MET,
-    REJECT,
-    TickTracker,
-    annotate,
-)
+from tracer_bt.tacot.states import FeedbackOutcome, GateState, TickTracker, annotate
 
 __all__ = [
-    "ACCEPT",
-    "DORMANT",
-    "EXHAUSTED",
     "LAYER_KINDS",
-    "MET",
-    "REJECT",
     "Ask",
     "Check",
     "Feedback",
+    "FeedbackOutcome",
     "Gate",
+    "GateState",
     "LayerSelector",
     "LayerSequence",
     "TickTracker",

@@ -7,9 +7,11 @@ nothing per tick but call one closure built at load time (tracer_bt.expr).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import py_trees
+
+from tracer_bt.node_kinds import NodeKind
 
 __all__ = ["Check"]
 
@@ -28,6 +30,8 @@ class Check(py_trees.behaviour.Behaviour):
             what the values were (``sleeve == "long" is false: sleeve = 'short'``); read only
             when someone asks for :attr:`reason`, never on the tick.
     """
+
+    node_kind: ClassVar[NodeKind] = NodeKind.CHECK
 
     def __init__(
         self,

@@ -8,10 +8,13 @@ fold may already meet the target.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import py_trees
 
+from tracer_bt.node_kinds import NodeKind
 from tracer_bt.tacot._context import ContextMixin
-from tracer_bt.tacot.states import EXHAUSTED, MET
+from tracer_bt.tacot.states import FeedbackOutcome, GateState
 
 __all__ = ["Feedback"]
 
@@ -24,9 +27,11 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
     Attributes:
         attempts: acts started in the current run of this node.
         max_attempts: the most acts allowed (>= 1).
-        outcome: ``"met"`` (verify held at once), ``"reached"`` (held after acts),
-            ``"exhausted"``, or ``None`` while working / not started.
+        outcome: a :class:`FeedbackOutcome` (``met``: verify held at once; ``reached``: held
+            after acts; ``exhausted``), or ``None`` while working / not started.
     """
+
+    node_kind: ClassVar[NodeKind] = NodeKind.FEEDBACK
 
     def __init__(
         self,
@@ -42,15 +47,15 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
         self.act = act
         self.max_attempts = max_attempts
         self.attempts = 0
-        self.outcome: str | None = None
+        self.outcome: FeedbackOutcome | None = None
         self._acting = False
 
     def tacot_state(self) -> str | None:
-        if self.outcome in (MET, EXHAUSTED):
+        if self.outcome in (FeedbackOutcome.MET, FeedbackOutcome.EXHAUSTED):
             return self.outcome
         if self.outcome is None and self.status == Status.INVALID and not self.attempts:
             return None
-        return f"feedback {self.attempts}/{self.max_attempts}"
+        return f"{GateState.FEEDBACK} {self.attempts}/{self.max_attempts}"
 
     def tick(self):  # noqa: D102 - py_trees' generator protocol
         if self.status != Status.RUNNING:
@@ -73,12 +78,14 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
             if verdict == Status.RUNNING:
                 break
             if verdict == Status.SUCCESS:
-                self._finish(MET if self.attempts == 0 else "reached", Status.SUCCESS)
+                met = self.attempts == 0
+                outcome = FeedbackOutcome.MET if met else FeedbackOutcome.REACHED
+                self._finish(outcome, Status.SUCCESS)
                 yield self
                 return
             if self.attempts >= self.max_attempts:
                 self.feedback_message = f"attempts exhausted ({self.attempts}/{self.max_attempts})"
-                self._finish(EXHAUSTED, Status.FAILURE)
+                self._finish(FeedbackOutcome.EXHAUSTED, Status.FAILURE)
                 yield self
                 return
             self.attempts += 1
@@ -89,7 +96,7 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
         self.status = Status.RUNNING
         yield self
 
-    def _finish(self, outcome: str, status: Status) -> None:
+    def _finish(self, outcome: FeedbackOutcome, status: Status) -> None:
         self.outcome = outcome
         self.context.record("feedback", node=self.name, outcome=outcome, attempts=self.attempts)
         self.stop(status)

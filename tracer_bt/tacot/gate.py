@@ -8,10 +8,13 @@ is not cut off by a condition flickering mid-motion) and taken afresh each time 
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import py_trees
 
+from tracer_bt.node_kinds import NodeKind
 from tracer_bt.tacot._context import ContextMixin
-from tracer_bt.tacot.states import ACCEPT, REJECT
+from tracer_bt.tacot.states import GateState
 
 __all__ = ["Gate"]
 
@@ -22,8 +25,11 @@ class Gate(ContextMixin, py_trees.composites.Composite):
     """Two children: ``condition`` (any node; often a check or an ask) and ``branch``.
 
     Attributes:
-        decision: ``"accept"``, ``"reject"`` or ``None`` while undecided / not yet started.
+        decision: ``GateState.ACCEPT``, ``GateState.REJECT`` or ``None`` while undecided /
+            not yet started.
     """
+
+    node_kind: ClassVar[NodeKind] = NodeKind.GATE
 
     def __init__(
         self,
@@ -34,9 +40,9 @@ class Gate(ContextMixin, py_trees.composites.Composite):
         super().__init__(name=name, children=[condition, branch])
         self.condition = condition
         self.branch = branch
-        self.decision: str | None = None
+        self.decision: GateState | None = None
 
-    def tacot_state(self) -> str | None:
+    def tacot_state(self) -> GateState | None:
         return self.decision
 
     def tick(self):  # noqa: D102 - py_trees' generator protocol
@@ -54,10 +60,10 @@ class Gate(ContextMixin, py_trees.composites.Composite):
                 self.status = Status.RUNNING
                 yield self
                 return
-            self.decision = ACCEPT if outcome == Status.SUCCESS else REJECT
+            self.decision = GateState.ACCEPT if outcome == Status.SUCCESS else GateState.REJECT
             self.feedback_message = self.decision
             self.context.record("gate", node=self.name, decision=self.decision)
-            if self.decision == REJECT:
+            if self.decision is GateState.REJECT:
                 self.stop(Status.FAILURE)
                 yield self
                 return

@@ -8,8 +8,11 @@ Finalization).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import ClassVar
 
 import py_trees
+
+from tracer_bt.node_kinds import NodeKind
 
 __all__ = ["LAYER_KINDS", "Layer", "LayerSelector", "LayerSequence", "make_layer"]
 
@@ -18,8 +21,13 @@ LAYER_KINDS: tuple[str, ...] = ("type", "structure", "attribute", "finalization"
 
 
 class Layer:
-    """Mixin: the layer's kind, shown as its TA-CoT state."""
+    """Mixin: the layer's kind, shown as its TA-CoT state.
 
+    ``composite`` says which py_trees composite the layer is (``sequence`` | ``selector``).
+    """
+
+    node_kind: ClassVar[NodeKind] = NodeKind.LAYER
+    composite: ClassVar[str] = ""
     layer_kind: str = ""
 
     def tacot_state(self) -> str | None:
@@ -29,9 +37,13 @@ class Layer:
 class LayerSequence(Layer, py_trees.composites.Sequence):
     """A layer whose children all must succeed, in order."""
 
+    composite = "sequence"
+
 
 class LayerSelector(Layer, py_trees.composites.Selector):
     """A layer that tries its children (typically gates) until one succeeds."""
+
+    composite = "selector"
 
 
 def make_layer(
@@ -50,7 +62,7 @@ def make_layer(
     """
     if kind not in LAYER_KINDS:
         raise ValueError(f"layer kind {kind!r} is not one of {list(LAYER_KINDS)}")
-    classes = {"sequence": LayerSequence, "selector": LayerSelector}
+    classes = {cls.composite: cls for cls in (LayerSequence, LayerSelector)}
     if composite not in classes:
         raise ValueError(f"layer composite {composite!r} is not one of {sorted(classes)}")
     layer = classes[composite](name=name, memory=memory, children=list(children))

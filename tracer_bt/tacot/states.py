@@ -1,7 +1,8 @@
 """TA-CoT display states: which nodes accepted, rejected, worked on feedback, or stayed dormant.
 
-The paper draws four gate states (accept, reject, dormant, feedback). accept / reject / feedback
-live on the nodes themselves (``tacot_state()``); "dormant" is a property of a whole run: a node
+The paper draws four gate states (:class:`GateState`: accept, reject, dormant, feedback). accept /
+reject / feedback live on the nodes themselves (``tacot_state()``: a gate's decision, a feedback
+node's attempts or its :class:`FeedbackOutcome`); "dormant" is a property of a whole run: a node
 under a rejected gate, or one never ticked. py_trees resets statuses to INVALID when composites
 restart, so "never ticked" is tracked by :class:`TickTracker`, a py_trees visitor that adds each
 ticked node's id to a set (one set insertion per ticked node per tick).
@@ -11,24 +12,35 @@ from __future__ import annotations
 
 import uuid
 from collections.abc import Collection
+from enum import StrEnum
 
 import py_trees
 
-__all__ = [
-    "ACCEPT",
-    "DORMANT",
-    "EXHAUSTED",
-    "MET",
-    "REJECT",
-    "TickTracker",
-    "annotate",
-]
+__all__ = ["FeedbackOutcome", "GateState", "TickTracker", "annotate"]
 
-ACCEPT = "accept"
-REJECT = "reject"
-DORMANT = "dormant"
-MET = "met"
-EXHAUSTED = "exhausted"
+
+class GateState(StrEnum):
+    """The paper's four display states of a TA-CoT node (the value is the label drawn)."""
+
+    #: The gate's condition held: its branch runs.
+    ACCEPT = "accept"
+    #: The condition failed: the gate fails at once, its branch stays dormant.
+    REJECT = "reject"
+    #: Under a rejected gate, or never ticked in this run.
+    DORMANT = "dormant"
+    #: A feedback node working (drawn with its attempts: ``feedback 2/3``).
+    FEEDBACK = "feedback"
+
+
+class FeedbackOutcome(StrEnum):
+    """How a feedback node ended (journalled as the ``feedback`` event's ``outcome``)."""
+
+    #: The target held at the first verify: no act ran.
+    MET = "met"
+    #: The target held after one or more acts.
+    REACHED = "reached"
+    #: The target did not hold after ``max_attempts`` acts.
+    EXHAUSTED = "exhausted"
 
 
 class TickTracker(py_trees.visitors.VisitorBase):
@@ -78,8 +90,8 @@ def annotate(
         state_of = getattr(node, "tacot_state", None)
         state = state_of() if state_of is not None else None
         dormant = dormant or never
-        labels[node.id] = DORMANT if dormant else (state or "")
-        rejected = state == REJECT
+        labels[node.id] = GateState.DORMANT if dormant else (state or "")
+        rejected = state == GateState.REJECT
         branch = getattr(node, "branch", None) if rejected else None
         for child in node.children:
             stack.append((child, dormant or (rejected and child is branch)))
