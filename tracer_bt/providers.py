@@ -17,6 +17,7 @@ The factories' contracts (docs/architecture.md "Seams"):
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,10 @@ __all__ = [
     "needed",
     "no_provider",
 ]
+
+
+#: Fastest tick rate a run accepts [Hz] (EGM runs at 250 Hz; faster only burns ticks).
+MAX_RATE_HZ = 1000.0
 
 
 class ProviderError(TracerError):
@@ -72,10 +77,12 @@ class RunOptions:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not self.rate_hz > 0:
-            raise ProviderError(f"rate_hz must be > 0, got {self.rate_hz!r}")
-        if self.timeout_s is not None and not self.timeout_s > 0:
-            raise ProviderError(f"timeout_s must be > 0 (or None), got {self.timeout_s!r}")
+        if not 0 < self.rate_hz <= MAX_RATE_HZ:  # also refuses nan and inf (a run never ends)
+            raise ProviderError(f"rate_hz must be in (0, {MAX_RATE_HZ}] Hz, got {self.rate_hz!r}")
+        if self.timeout_s is not None and not 0 < self.timeout_s < math.inf:
+            raise ProviderError(
+                f"timeout_s must be a finite number > 0 (None: no limit), got {self.timeout_s!r}"
+            )
         if self.run_dir is not None:
             self.run_dir = Path(self.run_dir)
 
@@ -146,12 +153,11 @@ class ProviderRegistry:
         module_name, _, attr = target.partition(":")
         try:
             module = importlib.import_module(module_name)
-        except Exception as exc:
-            missing = getattr(exc, "name", None) or module_name
+        except Exception as exc:  # a plug-in's import-time failure: any exception
             hint = f"; {self.install_hint}" if self.install_hint and not by else ""
             raise ProviderError(
                 f"{self.kind} {name!r}{by} needs module {module_name!r}, which failed to import "
-                f"({type(exc).__name__}: {exc}; missing: {missing!r}){hint}"
+                f"({type(exc).__name__}: {exc}){hint}"
             ) from exc
         try:
             obj = module
@@ -169,6 +175,9 @@ class ProviderRegistry:
 def no_provider(session: Any) -> None:
     """The ``none`` perception / VLM: for trees that need none (leaves that ask for one fail)."""
     return None
+
+
+no_provider.SETTINGS = {}  # type: ignore[attr-defined]  # reads no --set (run_settings)
 
 
 _SIM_HINT = "install the simulation extras: pip install 'tracer-bt[sim]'"

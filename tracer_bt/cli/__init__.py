@@ -9,6 +9,7 @@ mistake (a bad tree file, an unknown provider or skill, a missing journal) ends 
 
 from __future__ import annotations
 
+import logging
 import signal
 import sys
 import threading
@@ -37,6 +38,8 @@ def _print_error(exc: BaseException) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``tracer-bt``; returns the exit code (see ``tracer-bt run --help``)."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    if not logging.getLogger().handlers:  # library warnings (a broken plug-in) reach stderr
+        logging.basicConfig(format="%(levelname)s: %(message)s")
     from tracer_bt.cli.verbs import VerbError, load_verb
 
     try:

@@ -10,6 +10,7 @@ import importlib.util
 from collections.abc import Mapping
 from typing import Any
 
+from tracer_bt import plugins
 from tracer_bt.errors import did_you_mean
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.params import build_params
@@ -43,6 +44,7 @@ def build_skill(
         hint = did_you_mean(skill_name, skills) or (
             f"registered skills: {', '.join(sorted(skills)) or 'none'}"
         )
+        hint += plugins.broken_hint("tracer_bt.skills")  # its skills may be the missing one
         out.error(body.marks["skill"], f"{path}.skill", f"unknown skill {skill_name!r}", hint)
         return None
     params = build_params(skill_name, cls.Params, raw_params, f"{path}.params", out)
