@@ -1,15 +1,27 @@
-"""MuJoCo backend: the robot, its camera and a recorder (mujoco is imported on first use)."""
+"""MuJoCo backend: the robot, its step hooks (camera recorder, viewer, the world), its camera and
+the simulated session (``--backend mujoco``); mujoco is imported on first use.
+"""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-__all__ = ["MujocoCamera", "MujocoRobot", "Recorder", "camera_in_world"]
+__all__ = [
+    "MujocoCamera",
+    "MujocoRobot",
+    "Recorder",
+    "SimSession",
+    "StepHook",
+    "camera_in_world",
+    "open_sim",
+]
 
 if TYPE_CHECKING:
     from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
+    from tracer_bt.robots.mujoco.hooks import StepHook
     from tracer_bt.robots.mujoco.recorder import Recorder
     from tracer_bt.robots.mujoco.robot import MujocoRobot
+    from tracer_bt.robots.mujoco.session import SimSession, open_sim
 
 
 def __getattr__(name: str):
@@ -25,4 +37,12 @@ def __getattr__(name: str):
         from tracer_bt.robots.mujoco.robot import MujocoRobot
 
         return MujocoRobot
+    if name == "StepHook":
+        from tracer_bt.robots.mujoco.hooks import StepHook
+
+        return StepHook
+    if name in ("SimSession", "open_sim"):
+        from tracer_bt.robots.mujoco import session
+
+        return getattr(session, name)
     raise AttributeError(f"module 'tracer_bt.robots.mujoco' has no attribute {name!r}")
