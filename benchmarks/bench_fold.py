@@ -1,0 +1,239 @@
+"""How fast a fold simulates: physics cost per step by solver and timestep, and whole folds.
+
+Two parts, each measured side by side in one run (the machine is shared and noisy: compare
+only the ratios of one run):
+
+- ``physics``: ms per ``mj_step`` and ms per simulated second for the full cell (arms, table,
+  the hoodie at rest) and for the cloth alone (the world's test fixture, during a scripted
+  fold step, so contacts and grasps are live), for each (solver, timestep) variant, with
+  MuJoCo's own stage timers (collision, constraint build, solver) and contact/row counts.
+- ``fold``: ``tracer-bt run fold_hoodie --seed S`` end to end, wall and simulated time and the
+  success measure, for this checkout and, with ``--baseline-python`` / ``--baseline-dir``,
+  another one (e.g. the previous main in a git worktree with its own venv), alternating.
+
+    python benchmarks/bench_fold.py physics
+    python benchmarks/bench_fold.py fold --seeds 1 2 \
+        --baseline-python ../base/.venv/bin/python --baseline-dir ../base
+    python benchmarks/bench_fold.py all --json fold.json
+
+A baseline checkout: ``git worktree add ../base REV && cp -a .venv ../base/.venv &&
+../base/.venv/bin/pip install -e ../base --no-deps``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from tracer_bt.robots.gl import headless_gl
+
+headless_gl()  # before mujoco is imported below
+
+import mujoco  # noqa: E402
+
+#: (label, solver, timestep [s]); the first is the reference of the ratios.
+VARIANTS = (
+    ("newton 2 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.002),
+    ("cg 2 ms", mujoco.mjtSolver.mjSOL_CG, 0.002),
+    ("newton 4 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.004),
+    ("cg 4 ms", mujoco.mjtSolver.mjSOL_CG, 0.004),
+)
+_STAGES = ("POS_COLLISION", "POS_MAKE", "CONSTRAINT")
+
+
+def _timers(data: mujoco.MjData) -> dict[str, tuple[float, int]]:
+    """MuJoCo's accumulated stage timers: stage -> (seconds, calls)."""
+    out = {}
+    for stage in _STAGES:
+        timer = data.timer[getattr(mujoco.mjtTimer, f"mjTIMER_{stage}")]
+        out[stage.lower()] = (float(timer.duration), int(timer.number))
+    return out
+
+
+def _stage_ms(before: dict, after: dict) -> dict[str, float]:
+    """ms per call of each stage between two :func:`_timers` readings."""
+    return {
+        f"{k}_ms": 1e3 * (after[k][0] - before[k][0]) / max(1, after[k][1] - before[k][1])
+        for k in after
+    }
+
+
+def _full_cell(solver: int, dt: float, seed: int):
+    from tracer_bt.robots.models import cell_spec
+    from tracer_bt.robots.world import make_world
+
+    spec = cell_spec()
+    make_world(spec, "cloth_hat", seed=seed, texture="plaid")
+    spec.option.solver, spec.option.timestep = solver, dt
+    model = spec.compile()
+    return model, mujoco.MjData(model), None
+
+
+def _fixture(solver: int, dt: float, seed: int):
+    from tracer_bt.robots.world import fixture_spec, make_world
+
+    spec = fixture_spec(timestep=dt)
+    world = make_world(spec, "cloth_hat", seed=seed, texture="plaid")
+    spec.option.solver = solver
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    world.bind(model, data)
+    return model, data, world
+
+
+def _time_steps(model, data, seconds: float) -> dict:
+    n = max(1, int(round(seconds / model.opt.timestep)))
+    for _ in range(min(n, 25)):  # warm up (and let the cloth touch down)
+        mujoco.mj_step(model, data)
+    before = _timers(data)
+    start = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(model, data)
+    wall = time.perf_counter() - start
+    step_ms = 1e3 * wall / n
+    return {
+        "ms_per_step": round(step_ms, 3),
+        "wall_s_per_sim_s": round(wall / (n * model.opt.timestep), 3),
+        "ncon": int(data.ncon),
+        "nefc": int(data.nefc),
+        "solver_iter": int(data.solver_niter[0]),
+        **{k: round(v, 3) for k, v in _stage_ms(before, _timers(data)).items()},
+    }
+
+
+def _time_fold_step(model, data, world) -> dict:
+    from tracer_bt.robots.world.scripted import fold_step
+
+    mujoco.mj_step(model, data)
+    before = _timers(data)
+    start = time.perf_counter()
+    t0 = data.time
+    fold_step(world, "hood_folded")
+    wall = time.perf_counter() - start
+    sim = data.time - t0
+    steps = sim / model.opt.timestep
+    measure = world.measure("hood_folded")
+    return {
+        "ms_per_step": round(1e3 * wall / max(steps, 1), 3),
+        "wall_s_per_sim_s": round(wall / max(sim, 1e-9), 3),
+        "ncon": int(data.ncon),
+        "nefc": int(data.nefc),
+        "hood_folded": bool(measure.passed),
+        **{k: round(v, 3) for k, v in _stage_ms(before, _timers(data)).items()},
+    }
+
+
+def bench_physics(seconds: float, seed: int) -> dict:
+    """Both scenes for every variant, the variants interleaved scene by scene."""
+    rows = {}
+    for label, solver, dt in VARIANTS:
+        model, data, _ = _full_cell(solver, dt, seed)
+        rows.setdefault(label, {})["full_cell_rest"] = _time_steps(model, data, seconds)
+    for label, solver, dt in VARIANTS:
+        model, data, world = _fixture(solver, dt, seed)
+        rows[label]["cloth_only_fold_step"] = _time_fold_step(model, data, world)
+    ref = rows[VARIANTS[0][0]]
+    for label in rows:
+        for scene, row in rows[label].items():
+            row["speedup_vs_ref"] = round(
+                ref[scene]["wall_s_per_sim_s"] / max(row["wall_s_per_sim_s"], 1e-9), 2
+            )
+    return rows
+
+
+_MEASURE = re.compile(r"measure (\w+)[^\n]*?(pass|PASS|fail|FAIL)")
+_TIME = re.compile(r"time ([\d.]+) s simulated, ([\d.]+) s wall")
+
+
+def _run_fold(python: str, cwd: str | None, seed: int, tree: str) -> dict:
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    with tempfile.TemporaryDirectory() as run_dir:
+        command = [python, "-m", "tracer_bt", "run", tree, "--seed", str(seed)]
+        command += ["--run-dir", str(Path(run_dir) / "run")]
+        start = time.perf_counter()
+        done = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True)
+        wall = time.perf_counter() - start
+    out = done.stdout + done.stderr
+    measure, timing = _MEASURE.search(out), _TIME.search(out)
+    return {
+        "seed": seed,
+        "exit": done.returncode,
+        "wall_s": round(wall, 1),
+        "sim_s": float(timing.group(1)) if timing else None,
+        "passed": bool(measure and measure.group(2).lower() == "pass"),
+    }
+
+
+def bench_fold(args: argparse.Namespace) -> dict:
+    """Whole folds of this checkout and the baseline, alternating seed by seed."""
+    sides = {"current": (sys.executable, None)}
+    if args.baseline_python:
+        sides["baseline"] = (args.baseline_python, args.baseline_dir)
+    runs: dict[str, list[dict]] = {side: [] for side in sides}
+    for seed in args.seeds:
+        for side, (python, cwd) in sides.items():
+            row = _run_fold(python, cwd, seed, args.tree)
+            runs[side].append(row)
+            print(f"  {side:8s} seed {seed}: {row}", file=sys.stderr, flush=True)
+    summary = {}
+    for side, rows in runs.items():
+        walls = [r["wall_s"] for r in rows]
+        sims = [r["sim_s"] or 0.0 for r in rows]
+        summary[side] = {
+            "median_wall_s": statistics.median(walls),
+            "sim_over_wall": round(sum(sims) / max(sum(walls), 1e-9), 3),
+            "passed": f"{sum(r['passed'] for r in rows)}/{len(rows)}",
+        }
+    if "baseline" in summary:
+        summary["speedup"] = round(
+            summary["baseline"]["median_wall_s"] / max(summary["current"]["median_wall_s"], 1e-9), 2
+        )
+    return {"tree": args.tree, "runs": runs, "summary": summary}
+
+
+def _print_physics(rows: dict) -> None:
+    print(
+        f"{'variant':14s} {'scene':22s} {'ms/step':>8s} {'wall/sim':>9s} {'x ref':>6s}  ncon nefc"
+    )
+    for label, scenes in rows.items():
+        for scene, r in scenes.items():
+            print(
+                f"{label:14s} {scene:22s} {r['ms_per_step']:8.2f} {r['wall_s_per_sim_s']:9.2f}"
+                f" {r['speedup_vs_ref']:6.2f}  {r['ncon']:4d} {r['nefc']:4d}"
+            )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("part", choices=("physics", "fold", "all"), nargs="?", default="all")
+    parser.add_argument("--seconds", type=float, default=0.6, help="simulated s per scene")
+    parser.add_argument("--seed", type=int, default=1, help="scene seed of the physics part")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2], help="fold seeds")
+    parser.add_argument("--tree", default="fold_hoodie")
+    parser.add_argument("--baseline-python", help="the baseline checkout's venv python")
+    parser.add_argument("--baseline-dir", help="the baseline checkout (its working directory)")
+    parser.add_argument("--json", help="also write the results here")
+    args = parser.parse_args(argv)
+    results: dict = {"machine": f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}"}
+    if args.part in ("physics", "all"):
+        results["physics"] = bench_physics(args.seconds, args.seed)
+        _print_physics(results["physics"])
+    if args.part in ("fold", "all"):
+        results["fold"] = bench_fold(args)
+        print(json.dumps(results["fold"]["summary"], indent=1))
+    print(json.dumps(results))
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
