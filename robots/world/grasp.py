@@ -6,21 +6,25 @@ the TCP are attached: the slot is retargeted to the vertex body (``eq_obj2id``) 
 keep the current offset (no jump), and activated. Nothing within reach means a missed grasp.
 A grasp can slip, so the trees' feedback loops are exercised: with ``slip_probability`` (drawn
 per grasp from the scene's generator) it lets go after a random hold time, and it always lets
-go when the pull on the cloth exceeds ``slip_force`` [N].
+go when the pull on the cloth exceeds ``slip_force`` [N]. A missed grasp and a slip are failures
+(:attr:`GraspEvent.failure`: kinds ``grasp_missed`` and ``grasp_lost``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import TYPE_CHECKING
 
 import numpy as np
 from tracer_bt.robots.world.build import ARMS, BuiltObject
 
+from tracer_bt.failures import Failure, FailureKind
+
 if TYPE_CHECKING:
     import mujoco
 
-__all__ = ["GraspOptions", "Grasper", "GraspEvent"]
+__all__ = ["GraspEvent", "GraspEventKind", "GraspOptions", "Grasper"]
 
 
 @dataclass(frozen=True)
@@ -34,15 +38,39 @@ class GraspOptions:
     slip_force: float | None = 25.0
 
 
+class GraspEventKind(StrEnum):
+    """What happened to a gripper."""
+
+    GRASPED = "grasped"
+    MISSED = "missed"
+    RELEASED = "released"
+    SLIPPED = "slipped"
+
+
+#: The failure each event kind is (the others are none).
+_FAILURES = {
+    GraspEventKind.MISSED: FailureKind.GRASP_MISSED,
+    GraspEventKind.SLIPPED: FailureKind.GRASP_LOST,
+}
+
+
 @dataclass(frozen=True)
 class GraspEvent:
-    """What happened to a gripper: ``grasped``, ``missed``, ``released`` or ``slipped``."""
+    """What happened to a gripper (``kind``), when [s], which vertices, and why (``detail``)."""
 
     arm: str
-    kind: str
+    kind: GraspEventKind
     time: float
     vertices: tuple[int, ...] = ()
     detail: str = ""
+
+    @property
+    def failure(self) -> Failure | None:
+        """A miss (``grasp_missed``) or a slip (``grasp_lost``) as a failure of the arm."""
+        kind = _FAILURES.get(self.kind)
+        if kind is None:
+            return None
+        return Failure(kind, f"{self.arm} grasp {self.kind}: {self.detail}", (self.arm,))
 
 
 @dataclass
@@ -102,7 +130,9 @@ class Grasper:
     def close(self, arm: str) -> GraspEvent:
         """Attach the nearest vertices within reach of the TCP; a miss attaches nothing."""
         if self._holds[arm].vertices:
-            return GraspEvent(arm, "grasped", float(self.data.time), self.holding(arm), "already")
+            return GraspEvent(
+                arm, GraspEventKind.GRASPED, float(self.data.time), self.holding(arm), "already"
+            )
         tcp = self.tcp_position(arm)
         pos = self._positions()
         dist = np.linalg.norm(pos - tcp, axis=1)
@@ -116,7 +146,7 @@ class Grasper:
         if not chosen:
             event = GraspEvent(
                 arm,
-                "missed",
+                GraspEventKind.MISSED,
                 float(self.data.time),
                 detail=f"nearest vertex {dist.min():.3f} m > {self.options.radius} m",
             )
@@ -133,11 +163,13 @@ class Grasper:
         hold.vertices = chosen
         if self.rng.random() < self.options.slip_probability:
             hold.slip_at = float(self.data.time + self.rng.uniform(*self.options.slip_delay))
-        event = GraspEvent(arm, "grasped", float(self.data.time), tuple(chosen))
+        event = GraspEvent(arm, GraspEventKind.GRASPED, float(self.data.time), tuple(chosen))
         self.events.append(event)
         return event
 
-    def open(self, arm: str, kind: str = "released", detail: str = "") -> GraspEvent | None:
+    def open(
+        self, arm: str, kind: GraspEventKind = GraspEventKind.RELEASED, detail: str = ""
+    ) -> GraspEvent | None:
         """Release whatever the arm holds."""
         hold = self._holds[arm]
         if not hold.vertices:
@@ -165,8 +197,9 @@ class Grasper:
             if not hold.vertices:
                 continue
             if hold.slip_at is not None and self.data.time >= hold.slip_at:
-                self.open(arm, "slipped", "drawn slip")
+                self.open(arm, GraspEventKind.SLIPPED, "drawn slip")
             elif self.options.slip_force is not None:
                 force = self.pull_force(arm)
                 if force > self.options.slip_force:
-                    self.open(arm, "slipped", f"pull {force:.1f} N > {self.options.slip_force} N")
+                    why = f"pull {force:.1f} N > {self.options.slip_force} N"
+                    self.open(arm, GraspEventKind.SLIPPED, why)

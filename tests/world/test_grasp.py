@@ -7,6 +7,8 @@ import numpy as np
 from tracer_bt.robots.world import GraspOptions
 from tracer_bt.robots.world.scripted import carry
 
+from tracer_bt.failures import FailureKind
+
 from .conftest import FLAT, build
 
 
@@ -56,6 +58,7 @@ def test_grasp_out_of_reach_misses():
     event = world.on_gripper("left", True)
     assert event.kind == "missed" and not world.holding("left")
     assert "nearest vertex" in event.detail
+    assert event.failure.kind is FailureKind.GRASP_MISSED and event.failure.parts == ("left",)
 
 
 def test_drawn_slip_releases_and_is_seeded():
@@ -69,6 +72,9 @@ def test_drawn_slip_releases_and_is_seeded():
         start = world.region_points("far_left").mean(axis=0)
         result = carry(world, {"left": (start, start + [-0.1, 0, 0])}, settle=0.0)
         assert result["left"] == "slipped"
+        slip = world.grasper.events[-1]
+        assert slip.failure.kind is FailureKind.GRASP_LOST and "drawn slip" in slip.failure.message
+        assert world.grasper.events[0].failure is None  # the grasp itself was no failure
         events.append([(e.kind, round(e.time, 4)) for e in world.grasper.events])
     assert events[0] == events[1]
     assert ("slipped", events[0][1][1]) == events[0][1]
