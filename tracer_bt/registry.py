@@ -180,6 +180,9 @@ def get_skill(name: str) -> type[Skill]:
 def _type_name(tp: Any) -> str:
     if isinstance(tp, str):
         return tp
+    if typing.get_origin(tp) is typing.Annotated:  # a vocabulary name: "affordance"
+        kind = next((getattr(m, "kind", "") for m in tp.__metadata__ if hasattr(m, "kind")), "")
+        return kind or _type_name(typing.get_args(tp)[0])
     if isinstance(tp, type):
         return tp.__name__
     return str(tp).replace("typing.", "")
@@ -193,8 +196,19 @@ def param_docs(params_cls: type) -> dict[str, str]:
     """Each documented field of a ``Params`` class: its Google-style ``Attributes:`` entry.
 
     Continuation lines are joined with spaces; a blank line or an unindented line ends the
-    section. Fields without an entry are left out.
+    section. Fields without an entry are left out. A field inherited from a base ``Params``
+    keeps the entry of the base that documents it (the class's own entry wins).
     """
+    out: dict[str, str] = {}
+    for base in reversed(params_cls.__mro__[1:]):
+        if base is not object and "__doc__" in base.__dict__:
+            out.update(_own_param_docs(base))
+    out.update(_own_param_docs(params_cls))
+    return out
+
+
+def _own_param_docs(params_cls: type) -> dict[str, str]:
+    """The ``Attributes:`` entries of one class's own docstring."""
     out: dict[str, str] = {}
     inside, current = False, None
     for line in inspect.cleandoc(params_cls.__dict__.get("__doc__") or "").splitlines():
@@ -219,7 +233,7 @@ def skill_info(cls: type[Skill]) -> SkillInfo:
         cls: a registered :class:`Skill` subclass.
     """
     try:
-        hints = typing.get_type_hints(cls.Params)
+        hints = typing.get_type_hints(cls.Params, include_extras=True)
     except Exception:  # unresolvable forward references: fall back to the annotation text
         hints = {}
     params = []

@@ -9,6 +9,7 @@ import json
 import textwrap
 
 import pytest
+import tracer_bt.skills  # noqa: F401  (registered now: other tests swap the registry)
 import yaml
 
 from tracer_bt.cli import main

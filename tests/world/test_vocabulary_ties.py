@@ -9,6 +9,7 @@ universal tree's gates route to that skill.
 import typing
 
 import pytest
+import tracer_bt.skills  # noqa: F401  (registered now: other tests swap the registry)
 import yaml
 from tracer_bt.robots.world.objects import OBJECTS, object_def
 

@@ -103,9 +103,7 @@ def params_schema(params_cls: type, names: dict[str, Names] | None = None) -> di
     from tracer_bt.registry import param_docs  # noqa: PLC0415 - the registry loads plug-ins
 
     hints = typing.get_type_hints(params_cls, include_extras=True)
-    docs: dict[str, str] = {}
-    for cls in reversed(params_cls.__mro__):  # a field documented by the base that declares it
-        docs.update(param_docs(cls) if dataclasses.is_dataclass(cls) else {})
+    docs = param_docs(params_cls)
     properties: dict[str, Any] = {}
     required: list[str] = []
     for f in dataclasses.fields(params_cls):
