@@ -45,8 +45,8 @@ SCHEMA_PATH = pathlib.Path(__file__).resolve().parent.parent / "schema.json"
 _NODE = {"$ref": "#/$defs/node"}
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # The vocabularies every schema lists (a skill's own are added as its params use them).
-OBJECT_NAMES, MEASURES, AFFORDANCE_NAMES = (
-    vocabulary_names(t) for t in (ObjectName, MeasureName, Affordance)
+_VOCABULARIES: tuple[Names, ...] = tuple(
+    names for t in (ObjectName, MeasureName, Affordance) if (names := vocabulary_names(t))
 )
 
 
@@ -210,7 +210,7 @@ def generate_schema(skills: Mapping[str, type[Skill]] | None = None) -> dict[str
     skills = dict(sorted((shipped_skills() if skills is None else skills).items()))
     kinds = {kind: _object(fields) for kind, fields in NODE_KINDS.items()}
     skill_params: dict[str, Any] = {}
-    names = {n.kind: n for n in (OBJECT_NAMES, MEASURES, AFFORDANCE_NAMES)}
+    names = {n.kind: n for n in _VOCABULARIES}
     kinds["skill"] = _skill_node(skills, skill_params, names)
     kinds["ask"] = _ask_node()
     trees = [name for name in list_trees() if _IDENTIFIER.match(name)]  # not x.prompts.yaml

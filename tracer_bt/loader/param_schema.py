@@ -111,8 +111,9 @@ def params_schema(params_cls: type, names: dict[str, Names] | None = None) -> di
             continue
         typed = annotation_schema(hints.get(f.name, Any), names)
         # a plain string already accepts a "$param"; anything else needs the reference beside it
-        prop = typed if typed in ({}, {"type": "string"}) else {"anyOf": [typed, _REFERENCE]}
-        prop = dict(prop)
+        prop: dict[str, Any] = (
+            dict(typed) if typed in ({}, {"type": "string"}) else {"anyOf": [typed, _REFERENCE]}
+        )
         if docs.get(f.name):
             prop["description"] = docs[f.name]
         if f.default is not dataclasses.MISSING:

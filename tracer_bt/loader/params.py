@@ -56,10 +56,10 @@ def convert(value: Any, annotation: Any) -> Any:
     args = typing.get_args(annotation)
     if origin is typing.Annotated:
         converted = convert(value, args[0])
-        names = vocabulary_names(annotation)
-        if names is not None and converted not in names:
-            expected = f"one of the {names.kind}s ({', '.join(names.values)})"
-            raise _Mismatch(expected, names.problem(value)[1])
+        vocabulary = vocabulary_names(annotation)
+        if vocabulary is not None and converted not in vocabulary:
+            allowed = f"one of the {vocabulary.kind}s ({', '.join(vocabulary.values)})"
+            raise _Mismatch(allowed, vocabulary.problem(value)[1])
         return converted
     if origin is typing.Literal:
         if value in args and all(type(value) is type(a) or value != a for a in args):
@@ -130,7 +130,7 @@ def _hints(params_cls: type) -> dict[str, Any]:
 
 
 def build_params(
-    skill_name: str, params_cls: type, raw: YMap | dict, path: str, out: Collector
+    skill_name: str, params_cls: type, raw: YMap | dict[str, Any], path: str, out: Collector
 ) -> Any | None:
     """``params_cls(**converted raw)``, or ``None`` after reporting every problem to ``out``."""
     fields = {f.name: f for f in dataclasses.fields(params_cls) if f.init}
