@@ -1,0 +1,94 @@
+"""Stage 1's SCBR loss and stage 2's ICRF flow target (the paper's equations, section by section).
+
+SCBR: L = L_sup + lambda_con(t) L_con + lambda_grad(t) L_grad with
+- L_sup = BCE(P_img, G) + BCE(P_sem, G) (both streams supervised by the soft GT);
+- L_con = (KL(P_img || P_sem) + KL(P_sem || P_img)) / 2 over each map as a spatial
+  distribution (sum-normalised);
+- L_grad = mean over the GT boundary band M of (|Sobel_x P| M)^2 + (|Sobel_y P| M)^2, P the
+  probabilities of each stream;
+- lambda(t) = c / (L_sup(t) + eps), L_sup detached (c_con 0.1, c_grad 0.05 as the public code):
+  small while supervision dominates, growing as it is learned.
+
+ICRF: x_t = (1 - t) x0 + t x1, v_tau = (1 - tau) v0 + tau (x1 - x0), a = (x1 - x0) - v0, with
+x0 the stage-1 logits, x1 the GT as logits clamped to [-5, 5], v0 ~ 0.1 N(0, 1).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch.nn import functional as F
+
+__all__ = ["boundary_band", "flow_sample", "gradient_penalty", "scbr_loss", "symmetric_kl"]
+
+_SOBEL_X = torch.tensor([[-1.0, 0.0, 1.0], [-2.0, 0.0, 2.0], [-1.0, 0.0, 1.0]])[None, None] / 8
+
+
+def boundary_band(gt: torch.Tensor, width: int = 2) -> torch.Tensor:
+    """1 on the GT region's border (``gt > 0.5``, dilated minus eroded by ``width`` px), else 0."""
+    region = (gt > 0.5).float()
+    k = 2 * width + 1
+    dilated = F.max_pool2d(region, k, 1, width)
+    eroded = -F.max_pool2d(-region, k, 1, width)
+    return dilated - eroded
+
+
+def gradient_penalty(prob: torch.Tensor, band: torch.Tensor) -> torch.Tensor:
+    """E[(|d/dx P| M)^2 + (|d/dy P| M)^2] with Sobel derivatives, over the band's pixels."""
+    gx = F.conv2d(prob, _SOBEL_X.to(prob), padding=1)
+    gy = F.conv2d(prob, _SOBEL_X.transpose(2, 3).to(prob), padding=1)
+    return ((gx * band) ** 2 + (gy * band) ** 2).sum() / band.sum().clamp(min=1.0)
+
+
+def symmetric_kl(p_logits: torch.Tensor, q_logits: torch.Tensor) -> torch.Tensor:
+    """Mean over the batch of the symmetric KL of two maps as spatial distributions."""
+    eps = 1e-8
+    p = torch.sigmoid(p_logits).flatten(1)
+    q = torch.sigmoid(q_logits).flatten(1)
+    p = p / (p.sum(1, keepdim=True) + eps) + eps
+    q = q / (q.sum(1, keepdim=True) + eps) + eps
+    kl_pq = (p * (p / q).log()).sum(1)
+    kl_qp = (q * (q / p).log()).sum(1)
+    return (0.5 * (kl_pq + kl_qp)).mean()
+
+
+def scbr_loss(
+    p_img: torch.Tensor,
+    p_sem: torch.Tensor,
+    gt: torch.Tensor,
+    *,
+    scbr: bool = True,
+    c_con: float = 0.1,
+    c_grad: float = 0.05,
+    eps: float = 1e-3,
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """Stage-1 loss of both streams' logits against the soft GT; ``scbr=False``: L_sup only."""
+    sup = F.binary_cross_entropy_with_logits(p_img, gt) + F.binary_cross_entropy_with_logits(
+        p_sem, gt
+    )
+    parts = {"sup": float(sup.detach())}
+    if not scbr:
+        return sup, parts
+    con = symmetric_kl(p_img, p_sem)
+    band = boundary_band(gt)
+    grad = gradient_penalty(torch.sigmoid(p_img), band) + gradient_penalty(
+        torch.sigmoid(p_sem), band
+    )
+    scale = 1.0 / (sup.detach() + eps)
+    total = sup + c_con * scale * con + c_grad * scale * grad
+    parts.update(con=float(con.detach()), grad=float(grad.detach()), lam=float(scale))
+    return total, parts
+
+
+def flow_sample(
+    x0: torch.Tensor, gt: torch.Tensor, generator: torch.Generator | None = None
+) -> tuple[torch.Tensor, ...]:
+    """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 detached stage-1 logits."""
+    b = x0.shape[0]
+    x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-5.0, 5.0)
+    t = torch.rand(b, generator=generator)
+    tau = torch.rand(b, generator=generator)
+    v0 = 0.1 * torch.randn(x0.shape, generator=generator)
+    tt, tt_tau = t[:, None, None, None], tau[:, None, None, None]
+    x_t = (1 - tt) * x0 + tt * x1
+    v_tau = (1 - tt_tau) * v0 + tt_tau * (x1 - x0)
+    return v_tau, tau, x_t, t, (x1 - x0) - v0

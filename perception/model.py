@@ -1,0 +1,146 @@
+"""The affordance network: a compact conditioned UNet run on two streams, and the ICRF refiner.
+
+Why a compact net trained here rather than a frozen ImageNet backbone: on 2 CPU cores the whole
+stage 1 must run twice per frame (image stream and mask-guided stream) and the refiner N x M
+times within ~50 ms; a 0.3 M-parameter UNet at 128 x 128 takes a few ms per stream and trains
+in minutes on the rendered data, while a frozen pretrained encoder's early blocks alone cost
+about as much as the whole budget at this size (docs/perception.md has the figures).
+
+``AffordanceNet`` maps an image (3, 128, 128) to heatmap logits (1, 128, 128), conditioned on
+the affordance and the object class (embeddings that scale and shift the bottleneck and each
+decoder stage, FiLM). Stage 1 runs it on the image (``P_img``) and on the image times the camera
+mask (``P_sem``, the mask-guided stream) with shared weights; the output is the mean of the
+two logits. ``Refiner`` is ICRF's acceleration field a_theta(v_tau, tau, x_t, t, features).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+__all__ = ["AffordanceNet", "Refiner", "icrf_integrate"]
+
+
+def _block(cin: int, cout: int) -> nn.Sequential:
+    return nn.Sequential(
+        nn.Conv2d(cin, cout, 3, padding=1, bias=False),
+        nn.BatchNorm2d(cout),
+        nn.ReLU(inplace=True),
+        nn.Conv2d(cout, cout, 3, padding=1, bias=False),
+        nn.BatchNorm2d(cout),
+        nn.ReLU(inplace=True),
+    )
+
+
+class AffordanceNet(nn.Module):
+    """Conditioned UNet (channels ``widths``), shared by the image and mask-guided streams."""
+
+    def __init__(
+        self, n_affordances: int, n_objects: int, widths: tuple[int, ...] = (16, 32, 64, 96)
+    ):
+        super().__init__()
+        self.widths = widths
+        self.enc = nn.ModuleList(
+            _block(cin, cout) for cin, cout in zip((3, *widths[:-1]), widths, strict=True)
+        )
+        self.up = nn.ModuleList(
+            nn.Conv2d(widths[i + 1], widths[i], 1) for i in range(len(widths) - 1)
+        )
+        self.dec = nn.ModuleList(_block(2 * widths[i], widths[i]) for i in range(len(widths) - 1))
+        cond = 32
+        self.aff = nn.Embedding(n_affordances, cond)
+        self.obj = nn.Embedding(n_objects, cond)
+        self.film = nn.ModuleList(nn.Linear(cond, 2 * w) for w in widths)
+        self.head = nn.Conv2d(widths[0], 1, 1)
+
+    def _cond(self, h: torch.Tensor, c: torch.Tensor, level: int) -> torch.Tensor:
+        gamma, beta = self.film[level](c).chunk(2, dim=1)
+        return h * (1 + gamma[..., None, None]) + beta[..., None, None]
+
+    def forward(
+        self, image: torch.Tensor, affordance: torch.Tensor, obj: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(logits (B, 1, H, W), last decoder features (B, widths[0], H, W))."""
+        c = self.aff(affordance) + self.obj(obj)
+        skips, h = [], image
+        for i, block in enumerate(self.enc):
+            h = block(h if i == 0 else F.max_pool2d(h, 2))
+            skips.append(h)
+        h = self._cond(h, c, len(self.widths) - 1)
+        for i in reversed(range(len(self.dec))):
+            h = F.interpolate(self.up[i](h), scale_factor=2, mode="bilinear", align_corners=False)
+            h = self._cond(self.dec[i](torch.cat([h, skips[i]], 1)), c, i)
+        return self.head(h), h
+
+    def streams(
+        self, image: torch.Tensor, mask: torch.Tensor, affordance: torch.Tensor, obj: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(P_img logits, P_sem logits, features of the fused map): both streams in one batch."""
+        b = image.shape[0]
+        logits, feats = self(torch.cat([image, image * mask]), affordance.repeat(2), obj.repeat(2))
+        return logits[:b], logits[b:], 0.5 * (feats[:b] + feats[b:])
+
+
+class Refiner(nn.Module):
+    """ICRF's acceleration a_theta(v_tau, tau, x_t, t, features), at half resolution."""
+
+    def __init__(self, feature_channels: int = 16, width: int = 24):
+        super().__init__()
+        self.net = nn.Sequential(
+            nn.Conv2d(4 + feature_channels, width, 3, padding=1),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(width, width, 3, padding=2, dilation=2),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(width, width, 3, padding=4, dilation=4),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(width, 1, 3, padding=1),
+        )
+
+    def forward(
+        self,
+        v: torch.Tensor,
+        tau: torch.Tensor,
+        x: torch.Tensor,
+        t: torch.Tensor,
+        features: torch.Tensor,
+    ) -> torch.Tensor:
+        """Acceleration (B, 1, H, W); ``tau``, ``t`` (B,) in [0, 1], the rest (B, C, H, W)."""
+        size = x.shape[-2:]
+        half = (size[0] // 2, size[1] // 2)
+        planes = [
+            F.interpolate(v, half, mode="bilinear", align_corners=False),
+            F.interpolate(x, half, mode="bilinear", align_corners=False),
+            tau[:, None, None, None].expand(-1, 1, *half),
+            t[:, None, None, None].expand(-1, 1, *half),
+            F.interpolate(features, half, mode="bilinear", align_corners=False),
+        ]
+        a = self.net(torch.cat(planes, 1))
+        return F.interpolate(a, size, mode="bilinear", align_corners=False)
+
+
+@torch.no_grad()
+def icrf_integrate(
+    refiner: Refiner,
+    x0: torch.Tensor,
+    features: torch.Tensor,
+    outer: int = 2,
+    inner: int = 2,
+    seed: int = 0,
+) -> torch.Tensor:
+    """Refined logits: the nested Euler integration of ICRF (``outer`` N x ``inner`` M).
+
+    The inner loop integrates dv/dtau = a_theta from v_0 (0.1 randn, the training's v_0) to
+    v_{tau=1} at the current state; the outer loop moves the state x += v_{tau=1} / N.
+    """
+    gen = torch.Generator().manual_seed(seed)
+    v0 = 0.1 * torch.randn(x0.shape, generator=gen)
+    x = x0.clone()
+    b = x0.shape[0]
+    for i in range(outer):
+        t = torch.full((b,), i / outer)
+        v = v0.clone()
+        for j in range(inner):
+            v = v + refiner(v, torch.full((b,), j / inner), x, t, features) / inner
+        x = x + v / outer
+    return x

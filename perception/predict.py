@@ -1,0 +1,75 @@
+"""Running a trained checkpoint: crops in, heatmaps out, with or without ICRF.
+
+``Predictor.load(path)`` reads a ``model.pt`` written by ``perception.train`` (float16 weights
+back to float32). ``heatmaps(rgb, cmask, affordances, objects, icrf=(N, M))`` returns
+probabilities at the network's size: stage 1 is the mean of the image stream's and the
+mask-guided stream's logits; with ``icrf`` the refiner integrates those logits N x M times
+(``icrf=None`` or ``(0, 0)``: stage 1 alone).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from tracer_bt.perception.model import AffordanceNet, Refiner, icrf_integrate
+from tracer_bt.perception.trainset import to_input
+
+__all__ = ["DEFAULT_ICRF", "Predictor"]
+
+DEFAULT_ICRF = (2, 2)
+
+
+class Predictor:
+    """A loaded affordance model (stage 1 net and ICRF refiner) in eval mode."""
+
+    def __init__(self, net: AffordanceNet, refiner: Refiner, ck: dict):
+        self.net, self.refiner = net.eval(), refiner.eval()
+        self.size = int(ck["config"]["size"])
+        self.affordances: list[str] = list(ck["affordances"])
+        self.objects: list[str] = list(ck["objects"])
+        self.info = ck.get("info", {})
+        self.has_refiner = int(ck["config"].get("stage2_steps", 0)) > 0
+
+    @classmethod
+    def load(cls, path: str | Path) -> Predictor:
+        """Load ``path``; a clear error when it is missing or not a model checkpoint."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"{path}: no checkpoint (train one with `tracer-bt train-affordance`)"
+            )
+        ck = torch.load(path, map_location="cpu", weights_only=False)
+        if not isinstance(ck, dict) or "net" not in ck or "config" not in ck:
+            raise ValueError(f"{path}: not an affordance model checkpoint (no 'net' / 'config')")
+        widths = tuple(ck["config"]["widths"])
+        net = AffordanceNet(len(ck["affordances"]), len(ck["objects"]), widths)
+        net.load_state_dict(
+            {k: v.float() if v.is_floating_point() else v for k, v in ck["net"].items()}
+        )
+        refiner = Refiner(widths[0])
+        refiner.load_state_dict({k: v.float() for k, v in ck["refiner"].items()})
+        return cls(net, refiner, ck)
+
+    @torch.no_grad()
+    def heatmaps(
+        self,
+        rgb: np.ndarray,
+        cmask: np.ndarray,
+        affordances: np.ndarray,
+        objects: np.ndarray,
+        icrf: tuple[int, int] | None = DEFAULT_ICRF,
+    ) -> np.ndarray:
+        """Probabilities (B, S, S) float32 for uint8 RGB (B, S, S, 3) and 0/1 masks (B, S, S).
+
+        ``affordances`` / ``objects`` are indices into ``self.affordances`` / ``self.objects``.
+        """
+        image, mask = to_input(rgb, cmask)
+        aff = torch.as_tensor(np.asarray(affordances)).long()
+        obj = torch.as_tensor(np.asarray(objects)).long()
+        p_img, p_sem, feats = self.net.streams(image, mask, aff, obj)
+        logits = 0.5 * (p_img + p_sem)
+        if icrf and icrf[0] > 0 and icrf[1] > 0 and self.has_refiner:
+            logits = icrf_integrate(self.refiner, logits, feats, icrf[0], icrf[1])
+        return torch.sigmoid(logits)[:, 0].numpy()

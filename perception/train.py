@@ -1,0 +1,163 @@
+"""Training the affordance model: stage 1 (both streams, BCE or SCBR), then stage 2 (ICRF).
+
+``train(data, out, config)`` writes ``out/last.pt`` every ``checkpoint_every`` steps and at each
+stage's end (``resume=True`` continues from it: same steps, same data order, as the generator
+state is saved too) and ``out/model.pt`` at the end: what the ``model`` provider loads.
+Stage 2 freezes the stage-1 net and trains only the refiner on its detached logits; the GT
+enters only the loss and the flow interpolants, never a module's input during stage 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tracer_bt.perception.losses import flow_sample, scbr_loss
+from tracer_bt.perception.model import AffordanceNet, Refiner
+from tracer_bt.perception.progress import Progress
+from tracer_bt.perception.trainset import Samples, load_samples
+
+from tracer_bt.vocabulary import AFFORDANCES, OBJECT_NAMES
+
+__all__ = ["TrainConfig", "build_models", "save_model", "train"]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Steps, batch, learning rates and the stage-1 loss (``scbr`` False: BCE only)."""
+
+    stage1_steps: int = 1500
+    stage2_steps: int = 500
+    batch: int = 8
+    lr1: float = 2e-3
+    lr2: float = 1e-3
+    scbr: bool = True
+    seed: int = 0
+    size: int = 64
+    widths: tuple[int, ...] = (12, 24, 48, 64)
+    checkpoint_every: int = 100
+    threads: int = 1  # 2 threads on 2 busy shared cores ran 5-10x slower than 1
+
+
+def build_models(config: TrainConfig) -> tuple[AffordanceNet, Refiner]:
+    """Fresh stage-1 net and refiner for ``config``."""
+    torch.manual_seed(config.seed)
+    net = AffordanceNet(len(AFFORDANCES), len(OBJECT_NAMES), tuple(config.widths))
+    return net, Refiner(config.widths[0])
+
+
+def save_model(path: Path, net: AffordanceNet, refiner: Refiner, config: TrainConfig, **info):
+    """The shipped checkpoint: weights (float16), vocabulary, config and training info."""
+    half = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
+    ref = {k: v.half() for k, v in refiner.state_dict().items()}
+    torch.save(
+        {
+            "net": half,
+            "refiner": ref,
+            "config": dataclasses.asdict(config),
+            "affordances": list(AFFORDANCES),
+            "objects": list(OBJECT_NAMES),
+            "info": info,
+        },
+        path,
+    )
+
+
+def _lr(step: int, total: int, base: float) -> float:
+    warm = max(1, total // 20)
+    if step < warm:
+        return base * (step + 1) / warm
+    return base * 0.5 * (1 + np.cos(np.pi * (step - warm) / max(1, total - warm)))
+
+
+def _state(net, refiner, opt, step, stage, rng, config, seconds) -> dict:
+    return {
+        "net": net.state_dict(),
+        "refiner": refiner.state_dict(),
+        "opt": opt.state_dict(),
+        "step": step,
+        "stage": stage,
+        "rng": rng.bit_generator.state,
+        "torch_rng": torch.get_rng_state(),
+        "config": dataclasses.asdict(config),
+        "seconds": seconds,
+    }
+
+
+def train(
+    data: str | Path, out: str | Path, config: TrainConfig, *, resume: bool = False,
+    quiet: bool = False, samples: Samples | None = None,
+) -> dict:  # fmt: skip
+    """Train both stages on the ``train`` split of ``data``; a summary dict (also summary.json)."""
+    torch.set_num_threads(config.threads)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    samples = samples or load_samples(data, ["train"], config.size)
+    net, refiner = build_models(config)
+    rng = np.random.default_rng(config.seed)
+    stage, step, seconds = 1, 0, {"stage1": 0.0, "stage2": 0.0}
+    opt = torch.optim.Adam(net.parameters(), lr=config.lr1)
+    last = out / "last.pt"
+    if resume and last.is_file():
+        ck = torch.load(last, weights_only=False)
+        net.load_state_dict(ck["net"])
+        refiner.load_state_dict(ck["refiner"])
+        stage, step, seconds = ck["stage"], ck["step"], ck["seconds"]
+        if stage == 2:
+            opt = torch.optim.Adam(refiner.parameters(), lr=config.lr2)
+        opt.load_state_dict(ck["opt"])
+        rng.bit_generator.state = ck["rng"]
+        torch.set_rng_state(ck["torch_rng"])
+    log = []
+    for s in (1, 2):
+        if s < stage:
+            continue
+        total = config.stage1_steps if s == 1 else config.stage2_steps
+        if s == 2 and stage == 1:  # entering stage 2
+            step, opt = 0, torch.optim.Adam(refiner.parameters(), lr=config.lr2)
+        stage = s
+        bar = None if quiet else Progress(total, f"stage {s}")
+        if bar:
+            bar.done = step
+        net.train(s == 1)
+        start = time.monotonic() - seconds[f"stage{s}"]
+        while step < total:
+            for group in opt.param_groups:
+                group["lr"] = _lr(step, total, config.lr1 if s == 1 else config.lr2)
+            idx = rng.integers(len(samples), size=config.batch)
+            image, mask, aff, obj, gt = samples.batch(idx, rng)
+            if s == 1:
+                p_img, p_sem, _ = net.streams(image, mask, aff, obj)
+                loss, parts = scbr_loss(p_img, p_sem, gt, scbr=config.scbr)
+            else:
+                with torch.no_grad():
+                    p_img, p_sem, feats = net.streams(image, mask, aff, obj)
+                v, tau, x_t, t, target = flow_sample(0.5 * (p_img + p_sem), gt)
+                loss = torch.mean((refiner(v, tau, x_t, t, feats) - target) ** 2)
+                parts = {"mse": float(loss.detach())}
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            step += 1
+            seconds[f"stage{s}"] = time.monotonic() - start
+            if step % 20 == 0:
+                log.append({"stage": s, "step": step, **parts})
+            if bar:
+                bar.update(**{k: v for k, v in parts.items() if k in ("sup", "mse")})
+            if step % config.checkpoint_every == 0 or step == total:
+                torch.save(_state(net, refiner, opt, step, s, rng, config, seconds), last)
+    summary = {
+        "samples": len(samples),
+        "frames": len(samples.meta),
+        "seconds": {k: round(v, 1) for k, v in seconds.items()},
+        "config": dataclasses.asdict(config),
+        "log": log,
+    }
+    save_model(out / "model.pt", net, refiner, config, seconds=summary["seconds"])
+    (out / "summary.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
+    return summary

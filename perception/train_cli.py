@@ -1,0 +1,67 @@
+"""``tracer-bt train-affordance``: train the affordance model (stage 1, then ICRF stage 2).
+
+Example: ``tracer-bt train-affordance --data data/aff --out runs/scbr --ship`` trains on the
+dataset's ``train`` split with the SCBR loss, writes ``runs/scbr/last.pt`` (resumable with
+``--resume``), ``model.pt`` and ``summary.json``, and with ``--ship`` copies the model into the
+package (``tracer_bt/perception/weights/affordance.pt``) where ``--perception model`` finds it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+
+__all__ = ["HELP", "add_arguments", "main"]
+
+HELP = "train the affordance model (SCBR stage 1, ICRF stage 2) on a rendered dataset"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of the ``train-affordance`` verb."""
+    from tracer_bt.perception.train import TrainConfig
+
+    d = TrainConfig()
+    parser.add_argument("--data", required=True, help="dataset folder (tracer-bt dataset --out)")
+    parser.add_argument("--out", default="runs/affordance", help="run folder (runs/affordance)")
+    parser.add_argument("--loss", choices=("scbr", "bce"), default="scbr", help="stage-1 loss")
+    parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps)
+    parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
+    parser.add_argument("--batch", type=int, default=d.batch)
+    parser.add_argument("--size", type=int, default=d.size, help="network input size [px]")
+    parser.add_argument("--seed", type=int, default=d.seed)
+    parser.add_argument("--threads", type=int, default=d.threads, help="torch threads")
+    parser.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
+    parser.add_argument("--ship", action="store_true", help="copy model.pt into the package")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Train; 0 on success, 2 on a bad dataset or arguments."""
+    from tracer_bt.perception.provider import SHIPPED
+    from tracer_bt.perception.train import TrainConfig, train
+
+    if min(args.stage1_steps, args.batch, args.size) < 1 or args.stage2_steps < 0:
+        print("tracer-bt train-affordance: steps, batch and size must be positive")
+        return 2
+    if args.size % 8:
+        print(f"tracer-bt train-affordance: --size must be a multiple of 8, got {args.size}")
+        return 2
+    config = TrainConfig(
+        stage1_steps=args.stage1_steps, stage2_steps=args.stage2_steps, batch=args.batch,
+        scbr=args.loss == "scbr", seed=args.seed, size=args.size, threads=args.threads,
+    )  # fmt: skip
+    try:
+        summary = train(args.data, args.out, config, resume=args.resume, quiet=args.quiet)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"tracer-bt train-affordance: {e}")
+        return 2
+    print(
+        f"trained on {summary['samples']} samples ({summary['frames']} frames): "
+        f"stage 1 {summary['seconds']['stage1']} s, stage 2 {summary['seconds']['stage2']} s; "
+        f"model {args.out}/model.pt"
+    )
+    if args.ship:
+        SHIPPED.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(f"{args.out}/model.pt", SHIPPED)
+        print(f"shipped: {SHIPPED}")
+    return 0

@@ -1,0 +1,135 @@
+"""Losses, ICRF integration, model shapes, dataset plan and crops: the maths by hand."""
+
+import numpy as np
+import pytest
+import torch
+from tracer_bt.perception.dataset import HELD_OUT_FAMILIES, plan
+from tracer_bt.perception.losses import (
+    boundary_band,
+    flow_sample,
+    gradient_penalty,
+    scbr_loss,
+    symmetric_kl,
+)
+from tracer_bt.perception.model import AffordanceNet, Refiner, icrf_integrate
+from tracer_bt.perception.provider import _paste
+from tracer_bt.perception.samples import crop, crop_box
+
+
+def _square(size=16, lo=4, hi=12):
+    g = torch.zeros(1, 1, size, size)
+    g[..., lo:hi, lo:hi] = 1.0
+    return g
+
+
+def test_boundary_band_is_the_border_ring():
+    band = boundary_band(_square(), width=1)
+    # dilated 6..13 (10 x 10 = 100 px) minus eroded 5..11 (6 x 6 = 36 px)
+    assert band.sum().item() == 100 - 36
+    assert band[0, 0, 8, 8] == 0 and band[0, 0, 4, 8] == 1 and band[0, 0, 3, 8] == 1
+
+
+def test_gradient_penalty_zero_for_flat_maps_and_positive_on_edges():
+    band = boundary_band(_square())
+    assert gradient_penalty(torch.full((1, 1, 16, 16), 0.7), band).item() == pytest.approx(0.0)
+    assert gradient_penalty(_square(), band).item() > 0.0
+
+
+def test_symmetric_kl():
+    a = torch.randn(2, 1, 8, 8)
+    assert symmetric_kl(a, a).item() == pytest.approx(0.0, abs=1e-6)
+    b = torch.randn(2, 1, 8, 8)
+    assert symmetric_kl(a, b).item() == pytest.approx(symmetric_kl(b, a).item(), rel=1e-5)
+    assert symmetric_kl(a, b).item() > 0
+
+
+def test_scbr_weights_are_inverse_to_supervision():
+    gt = _square()
+    logits = torch.randn(1, 1, 16, 16)
+    bce, parts_bce = scbr_loss(logits, logits * 0.5, gt, scbr=False)
+    assert set(parts_bce) == {"sup"}
+    total, parts = scbr_loss(logits, logits * 0.5, gt, eps=1e-3)
+    assert parts["lam"] == pytest.approx(1 / (parts["sup"] + 1e-3), rel=1e-5)
+    expected = parts["sup"] + parts["lam"] * (0.1 * parts["con"] + 0.05 * parts["grad"])
+    assert total.item() == pytest.approx(expected, rel=1e-5)
+    assert bce.item() == pytest.approx(parts["sup"], rel=1e-6)
+
+
+def test_flow_sample_matches_the_paper():
+    gen = torch.Generator().manual_seed(0)
+    x0 = torch.randn(3, 1, 8, 8)
+    gt = torch.rand(3, 1, 8, 8)
+    v_tau, tau, x_t, t, a = flow_sample(x0, gt, gen)
+    x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-5, 5)
+    tt, ta = t[:, None, None, None], tau[:, None, None, None]
+    assert torch.allclose(x_t, (1 - tt) * x0 + tt * x1, atol=1e-6)
+    v0 = (x1 - x0) - a  # a = (x1 - x0) - v0
+    assert torch.allclose(v_tau, (1 - ta) * v0 + ta * (x1 - x0), atol=1e-5)
+    assert v0.std().item() == pytest.approx(0.1, rel=0.3)
+
+
+class _ExactField(torch.nn.Module):
+    """Returns the true acceleration for a known x0, x1 and the integrator's v0 (seed 0)."""
+
+    def __init__(self, x0, x1):
+        super().__init__()
+        v0 = 0.1 * torch.randn(x0.shape, generator=torch.Generator().manual_seed(0))
+        self.a = (x1 - x0) - v0
+        self.calls = 0
+
+    def forward(self, v, tau, x, t, features):
+        self.calls += 1
+        return self.a
+
+
+@pytest.mark.parametrize("n, m", [(1, 1), (2, 2), (4, 3)])
+def test_icrf_integration_reaches_the_target_with_the_exact_field(n, m):
+    x0, x1 = torch.zeros(1, 1, 4, 4), torch.full((1, 1, 4, 4), 3.0)
+    field = _ExactField(x0, x1)
+    out = icrf_integrate(field, x0, torch.zeros(1, 2, 4, 4), outer=n, inner=m)
+    assert torch.allclose(out, x1, atol=1e-5)
+    assert field.calls == n * m
+
+
+def test_model_shapes_and_size():
+    net, ref = AffordanceNet(15, 15, (8, 16, 32)), Refiner(8)
+    img, mask = torch.randn(2, 3, 32, 32), torch.ones(2, 1, 32, 32)
+    p_img, p_sem, feats = net.streams(img, mask, torch.tensor([0, 3]), torch.tensor([1, 2]))
+    assert p_img.shape == p_sem.shape == (2, 1, 32, 32) and feats.shape == (2, 8, 32, 32)
+    a = ref(p_img, torch.rand(2), p_img, torch.rand(2), feats)
+    assert a.shape == (2, 1, 32, 32)
+    # the mask-guided stream sees image x mask: a zero mask gives a different map
+    z = net.eval().streams(img, torch.zeros_like(mask), torch.tensor([0, 3]), torch.tensor([1, 2]))
+    assert not torch.allclose(z[1], net.streams(img, mask, torch.tensor([0, 3]),
+                                                torch.tensor([1, 2]))[1])  # fmt: skip
+
+
+def test_plan_holds_out_texture_families_and_seeds():
+    specs = plan(120, seed=1)
+    assert {s.object_name for s in specs} == {s.object_name for s in plan(15)}  # all 15
+    assert len({s.object_name for s in specs}) == 15
+    train = [s for s in specs if s.split == "train"]
+    assert train and not {s.family for s in train} & set(HELD_OUT_FAMILIES)
+    held = [s for s in specs if s.split == "test_texture"]
+    assert held and {s.family for s in held} <= set(HELD_OUT_FAMILIES)
+    seeds = {s.seed for s in specs if s.split == "test_seed"}
+    assert seeds and not seeds & {s.seed for s in train}
+    assert plan(120, seed=1) == specs  # deterministic
+
+
+def test_plan_rejects_bad_names():
+    with pytest.raises(ValueError, match="did you mean 'towel'"):
+        plan(3, objects=["towl"])
+    with pytest.raises(ValueError, match="no such image file"):
+        plan(3, textures=["/nonexistent.png"])
+
+
+def test_crop_and_paste_round_trip():
+    mask = np.zeros((48, 64), bool)
+    mask[10:20, 30:50] = True
+    box = crop_box(mask, margin=0.25, min_size=4)
+    x0, y0, s = box
+    assert s == 30 and x0 <= 30 and x0 + s >= 50 and y0 <= 10 and y0 + s >= 20
+    heat = crop(mask.astype(np.float32), box, s)
+    back = _paste(heat, box, mask.shape)
+    assert np.array_equal(back > 0.5, mask)
