@@ -18,7 +18,7 @@ import json, sys, io, contextlib
 import tracer_bt.testing
 from tracer_bt.cli import main
 with contextlib.redirect_stdout(io.StringIO()):
-    codes = [main(["validate", sys.argv[1]]), main(["show", sys.argv[1], "--format", "xml"])]
+    codes = [main(["validate", sys.argv[1]]), main(["show", sys.argv[1], "--style", "xml"])]
 heavy = [m for m in {heavy!r} if m in sys.modules]
 print(json.dumps({{"codes": codes, "heavy": heavy}}))
 """
@@ -51,13 +51,15 @@ def test_listing_plugin_verbs_imports_none_of_their_packages():
     """``--help`` finds ``tracer_bt.robots.world.cli`` on disk; importing robots.world costs tens
     of ms."""
     code = (
-        "import sys\n"
+        "import os, sys\n"
+        "os.environ['COLUMNS'] = '400'  # one help line per verb\n"
         "from tracer_bt.cli import build_parser\n"
         "from tracer_bt.cli.verbs import plugin_verbs\n"
         "text = build_parser([]).format_help()\n"
         "verbs = plugin_verbs()\n"
         "assert {'scene', 'abb-stub', 'bench'} <= set(verbs), verbs\n"
-        "assert all(v.help in text for v in verbs.values())\n"
+        "words = ' '.join(text.split())\n"
+        "assert all(' '.join(v.help.split()) in words for v in verbs.values()), text\n"
         "modules = {m for v in verbs.values() for m in (v.module, v.module.rpartition('.')[0])}\n"
         "print(sorted(m for m in modules if m in sys.modules))\n"
     )
