@@ -14,7 +14,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -45,6 +45,7 @@ class BenchRun:
     wall_time_s: float
     actions: int
     run_dir: str
+    figures: dict[str, float] = field(default_factory=dict)  # the success measure's figures
 
 
 def object_for(task: str, seed: int) -> str | None:
@@ -89,6 +90,7 @@ def run_one(
         wall_time_s=round(result.wall_time_s, 2),
         actions=result.actions,
         run_dir=str(run_dir),
+        figures={} if result.measure is None else dict(result.measure.detail),
     )
 
 
@@ -137,6 +139,8 @@ def summarise(runs: Sequence[BenchRun], bar: float = 0.9) -> dict[str, Any]:
         out[task] = {
             "runs": len(rs),
             "passed": passes,
+            # the former coverage-band + keypoint check on the same final states
+            "band_check_passed": sum(r.figures.get("band_pass") == 1.0 for r in rs),
             "success_rate": passes / len(rs),
             "meets_bar": passes / len(rs) >= bar,
             "wall_s_mean": round(statistics.fmean(r.wall_time_s for r in rs), 1),
@@ -173,7 +177,8 @@ def print_progress(stream: TextIO = sys.stdout) -> Callable[[BenchRun, int, int]
         verdict = "pass" if run.passed else "FAIL"
         print(
             f"[{done:>3}/{total}] {run.task:<12} seed {run.seed:<3} {run.object:<14} "
-            f"{verdict} measure={run.measure} actions={run.actions} wall={run.wall_time_s:.0f}s "
+            f"{verdict} measure={run.measure} band={run.figures.get('band_pass')} "
+            f"actions={run.actions} wall={run.wall_time_s:.0f}s "
             f"(elapsed {time.monotonic() - start:.0f}s)"
             + (f"  {run.reason}" if not run.passed else ""),
             file=stream,

@@ -18,11 +18,21 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
+import numpy as np
+
 from tracer_bt.errors import TracerError
 from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.protocols import MotionHandle, Robot
 
-__all__ = ["AllHandles", "MotionSequence", "SequenceState", "Step", "Wait", "handle_failure"]
+__all__ = [
+    "AllHandles",
+    "MotionSequence",
+    "SequenceState",
+    "Step",
+    "Wait",
+    "handle_failure",
+    "laying_points",
+]
 
 
 def handle_failure(handle: MotionHandle) -> Failure | None:
@@ -209,3 +219,18 @@ class MotionSequence:
                 self.handle.cancel()
             self.state = SequenceState.CANCELLED
             self.failure = Failure(FailureKind.CANCELLED, f"{self.step}: cancelled")
+
+
+def laying_points(start: np.ndarray, goal: np.ndarray, top: float) -> tuple[np.ndarray, ...]:
+    """The lift, carry and lower points (3,) [m] of a place that lays the cloth down.
+
+    Three points on the laying arc (``tracer_bt.robots.world.laying.lay_path``) from ``start``
+    (the grasp) to ``goal`` (the release), ``top`` [m] above their line at its middle: a third
+    of the way with two thirds of the height gained (the lift), two thirds of the way over the
+    fold line (the carry) and the release (the lower, still moving forward). Lifting straight
+    up, carrying at the top and lowering straight down drags the layer below and drops the edge.
+    """
+    from tracer_bt.robots.world.laying import lay_path  # lazy: the world's package imports MuJoCo
+
+    path = lay_path(start, goal, height=top, points=6)
+    return path[2], path[4], path[6]

@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 import py_trees
-from tracer_bt.skills.motions import AllHandles, Step, Wait
+from tracer_bt.skills.motions import AllHandles, Step, Wait, laying_points
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
@@ -55,6 +55,10 @@ class PickPlace(PipelineSkill):
             lift_ratio: carry height as a fraction of the carry distance (a fold lifts the
                 edge about half the distance it travels), when that is higher.
             place_height: TCP height above the place point when the gripper opens.
+            lay: lift, carry and lower along the laying arc
+                (:func:`~tracer_bt.skills.motions.laying_points`, its top ``lay_rise`` times
+                the carry distance, at least ``lift_height``) instead of straight up, across
+                at ``lift_ratio`` and straight down (which drags the layer below).
             attempts: grasp attempts (a lost grasp re-perceives and tries again).
             min_arm_gap: two arms whose TCPs would pass closer than this [m] while carrying
                 (e.g. both cuffs to one centre line) act one after the other instead.
@@ -68,6 +72,8 @@ class PickPlace(PipelineSkill):
         lift_height: float = 0.08
         lift_ratio: float = 0.5
         place_height: float = 0.02
+        lay: bool = True
+        lay_rise: float = 0.3
         attempts: int = 2
         min_arm_gap: float = 0.12
 
@@ -189,6 +195,13 @@ class PickPlace(PipelineSkill):
             "release": above(plan.place_world, p.place_height),
             "retreat": above(plan.place_world, p.approach_height),
         }
+        if p.lay:
+            top = max(p.lift_height, p.lay_rise * plan.carry_distance_m)
+            for a in arms:
+                start = poses["grasp"][a].position
+                points = laying_points(start, poses["release"][a].position, top)
+                for key, point in zip(("lift", "carry", "release"), points, strict=True):
+                    poses[key][a] = Pose(point, poses["grasp"][a].quaternion)
         home = home_joints(self.context)
 
         def grippers(close: bool):

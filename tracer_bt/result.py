@@ -13,7 +13,14 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from tracer_bt.protocols import Measure
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK", "RunResult"]
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_FAILURE",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "RunResult",
+    "measure_line",
+]
 
 #: The run succeeded (tree and success measure), or a verb did its job.
 EXIT_OK = 0
@@ -24,6 +31,21 @@ EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
 #: Interrupted by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
 EXIT_INTERRUPTED = 130
+
+
+def measure_line(m: Measure) -> str:
+    """``final_fold: error 0.043 < 0.1 and iou 0.86 >= 0.8: pass``, from the measure's criterion.
+
+    A measure the vocabulary does not know (a test's own) prints its value and threshold.
+    """
+    from tracer_bt.vocabulary.measures import CRITERIA, verdict_line
+
+    figures = {"value": m.value, **m.detail}
+    criterion = CRITERIA.get(m.name)
+    if criterion is not None and all(f in figures for f in criterion.figures):
+        return verdict_line(m.name, figures, m.passed)
+    verdict = "pass" if m.passed else "FAIL"
+    return f"{m.name} = {m.value:.4g} (threshold {m.threshold:.4g}): {verdict}"
 
 
 @dataclass(frozen=True)
@@ -65,11 +87,7 @@ class RunResult:
             f"{self.tree}: {self.outcome.upper()}" + (f" ({self.reason})" if self.reason else "")
         ]
         if self.measure is not None:
-            m = self.measure
-            verdict = "pass" if m.passed else "FAIL"
-            lines.append(
-                f"  measure {m.name} = {m.value:.4g} (threshold {m.threshold:.4g}): {verdict}"
-            )
+            lines.append(f"  measure {measure_line(self.measure)}")
         speed = self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
         lines.append(
             f"  time {self.sim_time_s:.2f} s simulated, {self.wall_time_s:.2f} s wall"

@@ -38,7 +38,14 @@ from tracer_bt.halt import BRAKE_LIMIT_S, TICK_GRACE_S, StopPath, TickAborted, g
 from tracer_bt.node_kinds import NodeKind
 from tracer_bt.protocols import Measure
 from tracer_bt.providers import RunOptions
-from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunResult
+from tracer_bt.result import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    RunResult,
+    measure_line,
+)
 from tracer_bt.watch import TreeWatch
 
 __all__ = [
@@ -210,10 +217,7 @@ class Runner:
             measure = guarded(stop.problems, "measure", self.measure)
         if outcome == "success" and measure is not None and not measure.passed:
             outcome = "failure"
-            reason = (
-                f"measure {measure.name} = {measure.value:.4g} fails"
-                f" (threshold {measure.threshold:.4g})"
-            )
+            reason = f"measure {measure_line(measure)}"
         if stop.problems:
             reason += ("; " if reason else "") + "on the stop path: " + "; ".join(stop.problems)
         codes = {"success": EXIT_OK, "interrupted": EXIT_INTERRUPTED}

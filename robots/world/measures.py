@@ -1,30 +1,21 @@
 """State measures of the object: the trees' checks and the tasks' success criteria.
 
-Each measure is computed from the current vertex positions (world, metres) and the object's flat
-reference, and returns a :class:`tracer_bt.protocols.Measure` with its value, the threshold and
-pass / fail. Distances are normalised by the flat garment's size so thresholds carry across
-sizes. Thresholds (stated once, here):
+Each measure reads the current vertex positions (world, metres) and the object's flat reference,
+computes its figures and judges them by its one criterion in ``tracer_bt.vocabulary.measures``
+(the same criterion prints the run's line and documents the measure):
 
-- ``hood_folded``: fraction of hood vertices lying over the body's footprint (xy convex hull of
-  the body vertices) >= 0.7.
-- ``sleeves_at_center``: mean distance of the cuff (or strap) vertices to the body's centre line,
-  / flat body width, < 0.25 for cuffs (they start near 0.7; two grippers placing both cuffs at
-  once cannot bring them under about 0.2), < 0.15 for straps (they start near 0.27).
-- ``cuffs_at_hem``: mean over cuffs of the cuff centroid's distance to the nearest hem vertex,
-  / flat body length, < 0.2.
-- ``legs_folded``: the same for leg-end centroids to the waist band, / flat length, < 0.25.
-- ``final_fold``: coverage (table-projected area now / flat area) inside the object's band
-  (UniGarmentManip: final over initial coverage 0.25 .. 0.5-0.7) AND mean distance of the fold's
-  keypoint pairs (e.g. shoulder to hem corner) / flat length < 0.3. Value = coverage. A pair's
-  second name may be a region: the distance is then to its nearest vertex (a strap folded onto
-  the centre line lands anywhere on the hem, not on a hem corner). Objects with
-  ``fold_pairs_each`` take the worst pair instead of the mean (strap tops: both straps and the
-  neck must reach the hem).
-- ``tissue_pulled``: fraction of tissue vertices out of the box volume >= 0.95.
-- ``curtains_pulled``: fraction of the window (the hung curtain's y span) no longer covered
-  >= 0.35.
-- ``lifted``: fraction of vertices higher than 2 cm above the table >= 0.9 (picked or hung).
-- ``rolled``: extent of the tie along its flat axis / flat length < 0.6.
+- The fold steps (``hood_folded``, ``sleeves_at_center``, ``cuffs_at_hem``, ``legs_folded``,
+  ``final_fold``) compare the cloth with the step's analytic goal (``robots.world.goals``):
+  ``error`` = mean vertex distance to the goal after a rigid fit in the table plane
+  (``robots.world.alignment``), over the vertices the step folds (all of them for
+  ``final_fold``), / sqrt(flat area); ``iou`` = the top-down silhouette IoU of the whole cloth
+  with the step's goal. ``coverage`` (table-projected area / flat area) and, for ``final_fold``,
+  the keypoint figure and the verdict of the former coverage-band check (``band_pass``) are
+  reported beside them, not judged.
+- ``tissue_pulled``: ``out_of_box``, the fraction of tissue vertices out of the box volume.
+- ``curtains_pulled``: ``opened``, the fraction of the window no longer covered.
+- ``lifted``: ``lifted``, the fraction of vertices higher than 2 cm above the table.
+- ``rolled``: ``extent``, the tie's extent along its flat axis / flat length.
 """
 
 from __future__ import annotations
@@ -33,13 +24,23 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from tracer_bt.robots.world.alignment import align, mesh_area, silhouette, silhouette_iou
 from tracer_bt.robots.world.build import BuiltObject
-from tracer_bt.robots.world.mesh import points_in_polygon
+from tracer_bt.robots.world.goals import FOLD_STEPS, StepGoal, build_goals, goal_configuration
 from tracer_bt.robots.world.objects import TISSUE_BOX
 
 from tracer_bt.protocols import Measure
+from tracer_bt.vocabulary.measures import CRITERIA, judge
 
-__all__ = ["MEASURES", "MeasureInput", "compute", "coverage"]
+__all__ = [
+    "MEASURES",
+    "MeasureInput",
+    "FoldGoal",
+    "compute",
+    "coverage",
+    "fold_goal",
+    "fold_measure",
+]
 
 
 @dataclass(frozen=True)
@@ -57,125 +58,103 @@ def _pts(m: MeasureInput, region: str) -> np.ndarray:
     return m.positions[m.built.regions[region]]
 
 
-def _hull(points_xy: np.ndarray) -> np.ndarray:
-    import cv2
-
-    return cv2.convexHull(points_xy.astype(np.float32)).reshape(-1, 2).astype(float)
-
-
-def _length(m: MeasureInput) -> float:
-    return m.built.odef.extent[1] * m.scale
-
-
-def _body_length(m: MeasureInput) -> float:
-    uv = m.built.flat_uv[m.built.regions.get("body", np.arange(len(m.built.flat_uv)))]
-    return float(np.ptp(uv[:, 1]))
-
-
-def _body_width(m: MeasureInput) -> float:
-    uv = m.built.flat_uv[m.built.regions.get("body", np.arange(len(m.built.flat_uv)))]
-    return float(np.ptp(uv[:, 0]))
-
-
-def hood_folded(m: MeasureInput) -> Measure:
-    hood = _pts(m, "hood")[:, :2]
-    frac = float(points_in_polygon(hood, [_hull(_pts(m, "body")[:, :2])]).mean())
-    return Measure("hood_folded", frac, 0.7, frac >= 0.7)
-
-
-def _cuffs(m: MeasureInput) -> tuple[str, str]:
-    return (
-        ("left_cuff", "right_cuff")
-        if "left_cuff" in m.built.regions
-        else ("left_strap", "right_strap")
-    )
-
-
-def sleeves_at_center(m: MeasureInput) -> Measure:
-    line = _pts(m, "body_center")[:, :2]
-    centre = line.mean(axis=0)
-    direction = np.linalg.svd(line - centre)[2][0]
-    normal = np.array([-direction[1], direction[0]])
-    per = {}
-    for region in _cuffs(m):
-        per[region] = float(np.abs((_pts(m, region)[:, :2] - centre) @ normal).mean())
-    value = float(np.mean(list(per.values())) / _body_width(m))
-    # Cuffs start about 0.7 body widths out; two grippers (palms 13 cm long) placing both at
-    # once cannot bring them closer than about 0.2, hence 0.25. Straps start at about 0.27.
-    threshold = 0.25 if _cuffs(m)[0] == "left_cuff" else 0.15
-    return Measure("sleeves_at_center", value, threshold, value < threshold, per)
-
-
-def _to_nearest(
-    m: MeasureInput, regions: tuple[str, str], target: str, norm: float, name: str, threshold: float
-) -> Measure:
-    goal = _pts(m, target)[:, :2]
-    per = {}
-    for region in regions:
-        c = _pts(m, region)[:, :2].mean(axis=0)
-        per[region] = float(np.linalg.norm(goal - c, axis=1).min() / norm)
-    value = float(np.mean(list(per.values())))
-    return Measure(name, value, threshold, value < threshold, per)
-
-
-def cuffs_at_hem(m: MeasureInput) -> Measure:
-    return _to_nearest(m, ("left_cuff", "right_cuff"), "hem", _body_length(m), "cuffs_at_hem", 0.2)
-
-
-def legs_folded(m: MeasureInput) -> Measure:
-    return _to_nearest(
-        m, ("left_leg_end", "right_leg_end"), "waist_band", _length(m), "legs_folded", 0.25
-    )
+def _measure(name: str, figures: dict[str, float]) -> Measure:
+    """The Measure of ``figures`` judged by ``name``'s criterion; value = its first figure."""
+    criterion = CRITERIA[name]
+    first = criterion.figures[0]
+    part = criterion.parts[0] if hasattr(criterion, "parts") else criterion
+    limit = getattr(part, "limit", getattr(part, "high", float("nan")))
+    return Measure(name, float(figures[first]), float(limit), judge(name, figures), figures)
 
 
 def coverage(positions: np.ndarray, triangles: np.ndarray, cell: float = 0.004) -> float:
     """Area [m^2] the cloth covers on the table: its triangles projected on xy, rasterised."""
-    import cv2
-
     xy = positions[:, :2]
     lo = xy.min(axis=0) - 2 * cell
     size = np.ceil((xy.max(axis=0) - lo) / cell).astype(int) + 4
-    grid = np.zeros((size[1], size[0]), np.uint8)
-    pix = np.round((xy - lo) / cell * 16).astype(np.int32)
-    for tri in triangles:
-        cv2.fillConvexPoly(grid, pix[tri], 1, lineType=cv2.LINE_8, shift=4)
-    return float(grid.sum() * cell * cell)
+    return float(silhouette(xy, triangles, lo, (size[1], size[0]), cell).sum() * cell * cell)
 
 
-def _pair_distance(m: MeasureInput, keypoint: str, target: str) -> float:
-    """Table-plane distance [m] from ``keypoint`` to keypoint or region ``target``."""
-    kp = m.built.keypoints
-    here = m.positions[kp[keypoint], :2]
-    goal = m.positions[[kp[target]], :2] if target in kp else _pts(m, target)[:, :2]
-    return float(np.linalg.norm(goal - here, axis=1).min())
+@dataclass(frozen=True)
+class FoldGoal:
+    """A fold measure's goal on the table (n, 3) [m], its left-right mirror, measured vertices."""
+
+    goal: np.ndarray
+    mirror: np.ndarray
+    measured: np.ndarray
 
 
-def final_fold(m: MeasureInput) -> Measure:
-    flat = coverage(
-        np.column_stack([m.built.flat_uv, np.zeros(len(m.built.flat_uv))]), m.built.mesh.triangles
-    )
-    ratio = coverage(m.positions, m.built.mesh.triangles) / flat
-    lo, hi = m.built.odef.coverage_band
-    dists = [_pair_distance(m, a, b) for a, b in m.built.odef.fold_pairs]
-    reduce = np.max if m.built.odef.fold_pairs_each else np.mean
-    keypoint = float(reduce(dists) / _length(m)) if dists else 0.0
-    ok = lo <= ratio <= hi and keypoint < 0.3
-    return Measure(
-        "final_fold",
-        ratio,
-        hi,
-        ok,
-        {
-            "coverage": ratio,
-            "band_low": lo,
-            "band_high": hi,
-            "keypoint": keypoint,
-            "keypoint_threshold": 0.3,
-        },
-    )
+_GOALS: dict[int, tuple[BuiltObject, dict[str, FoldGoal]]] = {}
+
+
+def fold_goal(built: BuiltObject, name: str) -> FoldGoal:
+    """The goal of fold measure ``name`` for ``built`` (cached per built object).
+
+    Raises:
+        KeyError: ``name`` is not a fold step of this object.
+    """
+    cached = _GOALS.get(id(built))
+    if cached is None or cached[0] is not built:
+        steps = FOLD_STEPS.get(built.odef.name, ())
+        goals: list[StepGoal] = build_goals(built.flat_uv, built.regions, built.keypoints, steps)
+        table = {}
+        for g in goals:
+            mirror = g.uvh * [-1.0, 1.0, 1.0]  # left and right swapped (u -> -u)
+            measured = np.arange(len(g.uvh)) if g.measure == "final_fold" else g.moved
+            table[g.measure] = FoldGoal(
+                goal_configuration(g.uvh, built.flat_uv, built.rest),
+                goal_configuration(mirror, built.flat_uv, built.rest),
+                measured,
+            )
+        cached = _GOALS[id(built)] = (built, table)
+    return cached[1][name]
+
+
+def _flat_area(built: BuiltObject) -> float:
+    return mesh_area(built.flat_uv, built.mesh.triangles)
+
+
+def fold_measure(name: str, m: MeasureInput) -> Measure:
+    """Fold step ``name`` judged against its goal: error and silhouette IoU (module doc)."""
+    goal = fold_goal(m.built, name)
+    fit = align(m.positions, goal.goal, _flat_area(m.built), goal.mirror)
+    tris = m.built.mesh.triangles
+    figures = {
+        "error": fit.error,
+        "region_error": fit.region_error(goal.measured),
+        "iou": silhouette_iou(fit.aligned, fit.goal, tris),
+        "coverage": coverage(m.positions, tris) / coverage(_flat3(m.built), tris),
+        "inliers": fit.inliers,
+        "mirrored": float(fit.mirrored),
+    }
+    if name == "final_fold":
+        figures.update(_band_check(m, figures["coverage"]))
+    return _measure(name, figures)
+
+
+def _flat3(built: BuiltObject) -> np.ndarray:
+    return np.column_stack([built.flat_uv, np.zeros(len(built.flat_uv))])
+
+
+def _band_check(m: MeasureInput, ratio: float) -> dict[str, float]:
+    """The former final-fold check, reported only: coverage band and fold-pair distances.
+
+    UniGarmentManip's test (final/flat coverage inside the object's band, mean keypoint pair
+    distance / flat length < 0.3): a crumple can pass it, hence no longer the criterion.
+    """
+    odef, kp = m.built.odef, m.built.keypoints
+    dists = []
+    for a, b in odef.fold_pairs:
+        goal = m.positions[[kp[b]], :2] if b in kp else _pts(m, b)[:, :2]
+        dists.append(float(np.linalg.norm(goal - m.positions[kp[a], :2], axis=1).min()))
+    reduce = np.max if odef.fold_pairs_each else np.mean
+    keypoint = float(reduce(dists) / (odef.extent[1] * m.scale)) if dists else 0.0
+    lo, hi = odef.coverage_band
+    return {"keypoint": keypoint, "band_pass": float(lo <= ratio <= hi and keypoint < 0.3)}
 
 
 def tissue_pulled(m: MeasureInput) -> Measure:
+    """Fraction of tissue vertices out of the box volume."""
     b, (x0, y0) = TISSUE_BOX, m.box_centre
     p = m.positions
     inside = (
@@ -183,49 +162,61 @@ def tissue_pulled(m: MeasureInput) -> Measure:
         & (np.abs(p[:, 1] - y0) < b["half_y"])
         & (p[:, 2] < b["height"])
     )
-    value = float(1.0 - inside.mean())
-    return Measure("tissue_pulled", value, 0.95, value >= 0.95)
+    return _measure("tissue_pulled", {"out_of_box": float(1.0 - inside.mean())})
 
 
 def curtains_pulled(m: MeasureInput) -> Measure:
+    """Fraction of the window (the hung curtain's y span) no longer covered."""
     rest_y, now_y = m.built.rest[:, 1], m.positions[:, 1]
     width = float(np.ptp(rest_y))
     overlap = max(0.0, min(now_y.max(), rest_y.max()) - max(now_y.min(), rest_y.min()))
-    value = float(1.0 - overlap / width)  # fraction of the window the curtain no longer spans
     shift = np.zeros(1) if m.ring_shift is None else np.asarray(m.ring_shift)
-    return Measure(
+    return _measure(
         "curtains_pulled",
-        value,
-        0.35,
-        value >= 0.35,
-        {"ring_mean_shift": float(shift.mean()), "span": float(np.ptp(now_y))},
+        {
+            "opened": float(1.0 - overlap / width),
+            "ring_mean_shift": float(shift.mean()),
+            "span": float(np.ptp(now_y)),
+        },
     )
 
 
 def lifted(m: MeasureInput) -> Measure:
-    value = float((m.positions[:, 2] > 0.02).mean())
-    return Measure("lifted", value, 0.9, value >= 0.9)
+    """Fraction of vertices higher than 2 cm above the table (picked or hung)."""
+    return _measure("lifted", {"lifted": float((m.positions[:, 2] > 0.02).mean())})
 
 
 def rolled(m: MeasureInput) -> Measure:
+    """Extent of the tie along its flat axis / flat length."""
     rest = m.built.rest[:, :2]
     axis = rest[m.built.regions["narrow_end"]].mean(0) - rest[m.built.regions["wide_end"]].mean(0)
     axis /= np.linalg.norm(axis)
-    value = float(np.ptp(m.positions[:, :2] @ axis) / np.ptp(rest @ axis))
-    return Measure("rolled", value, 0.6, value < 0.6)
+    extent = float(np.ptp(m.positions[:, :2] @ axis) / np.ptp(rest @ axis))
+    return _measure("rolled", {"extent": extent})
+
+
+def _fold(name: str) -> Callable[[MeasureInput], Measure]:
+    def measure(m: MeasureInput) -> Measure:
+        return fold_measure(name, m)
+
+    measure.__name__ = name
+    measure.__doc__ = f"Fold step ``{name}`` against its goal: {CRITERIA[name].text()}."
+    return measure
 
 
 MEASURES: dict[str, Callable[[MeasureInput], Measure]] = {
-    "hood_folded": hood_folded,
-    "sleeves_at_center": sleeves_at_center,
-    "cuffs_at_hem": cuffs_at_hem,
-    "legs_folded": legs_folded,
-    "final_fold": final_fold,
+    **{
+        n: _fold(n)
+        for n in ("hood_folded", "sleeves_at_center", "cuffs_at_hem", "legs_folded", "final_fold")
+    },
     "tissue_pulled": tissue_pulled,
     "curtains_pulled": curtains_pulled,
     "lifted": lifted,
     "rolled": rolled,
 }
+for _name, _fn in MEASURES.items():  # each docstring ends with the criterion it is judged by
+    if "Fold step" not in (_fn.__doc__ or ""):
+        _fn.__doc__ = f"{_fn.__doc__} Passes when {CRITERIA[_name].text()}."
 
 
 def compute(name: str, m: MeasureInput) -> Measure:

@@ -1,0 +1,201 @@
+"""Goal configurations of the fold steps, built analytically from the flat mesh.
+
+A fold step is one or two moves, each taking a pick point (a keypoint, or a region's centroid) onto
+a place point, as the tree's pick-and-place does. A move's fold line is the perpendicular
+bisector of its pick and place points: the vertices on the pick side are reflected across it,
+``p' = p - 2((p - o) . n) n``, and land upside down (a folded stack flips) one layer thickness
+above the cloth they land on. Steps compose: each starts from the goal of the step before (hood
+onto the body, sleeves in, then shoulders to hem), so a later fold carries the earlier layers.
+
+The steps per object, and the measure that checks each, are :data:`FOLD_STEPS`; ``final_fold``
+is the goal after the last step. Goals are built in the flat frame (u across, v along) and
+placed on the table like the flat cloth (:func:`goal_configuration`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "FOLD_STEPS",
+    "FoldMove",
+    "FoldStep",
+    "StepGoal",
+    "build_goals",
+    "goal_configuration",
+    "on_table",
+]
+
+LAYER = 0.006  # [m] one cloth layer: twice the flex vertex radius (robots.world.build.RADIUS)
+
+
+@dataclass(frozen=True)
+class FoldMove:
+    """One arm's move of a fold step, in the flat frame.
+
+    Attributes:
+        pick: a keypoint or a region (its centroid) that is picked.
+        place: the region it is placed on (its centroid, unless overridden below).
+        u: the place point's u: ``None`` the region centroid's, ``"pick"`` the pick point's, a
+            number: that fraction of the place region's half-width, on the pick's side.
+        v: the place point's v: ``None`` the region centroid's, ``"pick"`` the pick point's.
+        keep: a region that stays put although it lies on the pick side (a T-shirt's body when
+            its sleeve folds in: an arm laying the cuff at the centre folds the sleeve along
+            the shoulder, it does not fold the body's side along the bisector).
+    """
+
+    pick: str
+    place: str
+    u: float | str | None = None
+    v: str | None = None
+    keep: str | None = None
+
+
+@dataclass(frozen=True)
+class FoldStep:
+    """A fold step: the measure that checks it and the moves that make it."""
+
+    measure: str
+    moves: tuple[FoldMove, ...]
+
+
+def _pair(pick: str, place: str, **kw: float | str | None) -> tuple[FoldMove, FoldMove]:
+    """The move of both arms: ``left_*`` / ``*_left`` names and their right twins."""
+
+    def right(name: str) -> str:
+        return name.replace("left", "right")
+
+    return FoldMove(pick, place, **kw), FoldMove(right(pick), right(place), **kw)
+
+
+_TOP_FINAL = FoldStep("final_fold", _pair("shoulder_left", "hem_left"))
+_STRAP_FINAL = FoldStep("final_fold", _pair("left_strap", "hem", u="pick"))
+_HOOD = FoldStep("hood_folded", (FoldMove("hood_tip", "put_hood"),))
+
+#: The fold steps of each object, in the order its tree folds them.
+FOLD_STEPS: dict[str, tuple[FoldStep, ...]] = {
+    "towel": (FoldStep("final_fold", _pair("far_left", "near_left")),),
+    "cloth_hat": (
+        _HOOD,
+        FoldStep("cuffs_at_hem", _pair("left_cuff", "hem", u=0.5, keep="body")),
+        _TOP_FINAL,
+    ),
+    "long_T-shirt": (
+        FoldStep("cuffs_at_hem", _pair("left_cuff", "hem", u=0.5, keep="body")),
+        _TOP_FINAL,
+    ),
+    "short_T-shirt": (
+        FoldStep(
+            "sleeves_at_center", _pair("left_cuff", "body_center", u=0.85, v="pick", keep="body")
+        ),
+        _TOP_FINAL,
+    ),
+    "cloth_sleeveless": (
+        FoldStep("sleeves_at_center", _pair("left_strap", "strap_center", u=0.5)),
+        _STRAP_FINAL,
+    ),
+    "dress": (
+        FoldStep("sleeves_at_center", _pair("left_strap", "body_center", u=0.5, v="pick")),
+        _STRAP_FINAL,
+    ),
+    "pants": (
+        FoldStep("legs_folded", _pair("leg_left", "waist_left")),
+        FoldStep("final_fold", ()),  # the leg fold is the half fold
+    ),
+    "shorts": (FoldStep("final_fold", _pair("waist_left", "leg_left")),),
+}
+
+
+@dataclass(frozen=True)
+class StepGoal:
+    """The goal after one step: flat-frame positions (n, 3) [m] and the vertices the step moved."""
+
+    measure: str
+    uvh: np.ndarray  # (u, v, height above the flat cloth)
+    moved: np.ndarray  # indices of the vertices this step folded
+    places: tuple[tuple[str, np.ndarray], ...] = ()  # (pick name, flat place point (2,)) a move
+
+
+def _point(uvh: np.ndarray, name: str, regions: dict, keypoints: dict) -> np.ndarray:
+    if name in keypoints:
+        return uvh[keypoints[name], :2]
+    return uvh[regions[name], :2].mean(axis=0)
+
+
+def _place(move: FoldMove, uvh: np.ndarray, pick: np.ndarray, regions: dict, keypoints: dict):
+    place = _point(uvh, move.place, regions, keypoints).copy()
+    if move.u == "pick":
+        place[0] = pick[0]
+    elif move.u is not None:
+        half = np.abs(uvh[regions[move.place], 0] - place[0]).max()
+        place[0] += np.sign(pick[0] - place[0]) * float(move.u) * half
+    if move.v == "pick":
+        place[1] = pick[1]
+    return place
+
+
+def _landed_heights(before: np.ndarray, landed: np.ndarray, folded: np.ndarray) -> np.ndarray:
+    """Heights of folded vertices: upside down, one layer above what they land on.
+
+    The folded stack flips (its top layer lands lowest); it rests one layer above the highest
+    cloth that stayed within about 2 cm of where each vertex lands (on the table if none).
+    """
+    flipped = before[folded, 2].max() - before[folded, 2]
+    stay = before[~folded]
+    if not len(stay):
+        return flipped
+    cell = 0.02
+    keys = {}
+    for (i, j), z in zip(np.floor(stay[:, :2] / cell).astype(int).tolist(), stay[:, 2]):
+        keys[(i, j)] = max(keys.get((i, j), 0.0), z)
+    base = np.zeros(len(landed))
+    for k, (i, j) in enumerate(np.floor(landed / cell).astype(int).tolist()):
+        near = [keys.get((i + a, j + b)) for a in (-1, 0, 1) for b in (-1, 0, 1)]
+        base[k] = max((z for z in near if z is not None), default=-LAYER)
+    return base + LAYER + flipped
+
+
+def build_goals(
+    flat_uv: np.ndarray, regions: dict, keypoints: dict, steps: tuple[FoldStep, ...]
+) -> list[StepGoal]:
+    """The goal after each step, from the flat (scaled) mesh ``flat_uv`` (n, 2) [m]."""
+    uvh = np.column_stack([flat_uv, np.zeros(len(flat_uv))])
+    out = []
+    for step in steps:
+        before = uvh.copy()
+        folded = np.zeros(len(uvh), bool)
+        places = []
+        for move in step.moves:
+            pick = _point(before, move.pick, regions, keypoints)
+            place = _place(move, before, pick, regions, keypoints)
+            n = (pick - place) / np.linalg.norm(pick - place)
+            o = 0.5 * (pick + place)
+            side = ((before[:, :2] - o) @ n > 0) & ~folded
+            if move.keep is not None:
+                side[regions[move.keep]] = False
+            d = (before[side, :2] - o) @ n
+            uvh[side, :2] = before[side, :2] - 2 * d[:, None] * n
+            folded |= side
+            places.append((move.pick, place))
+        if folded.any():
+            uvh[folded, 2] = _landed_heights(before, uvh[folded, :2], folded)
+        out.append(StepGoal(step.measure, uvh.copy(), np.flatnonzero(folded), tuple(places)))
+    return out
+
+
+def on_table(uv: np.ndarray, flat_uv: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """Flat-frame points (k, 2) on the table (k, 2) [m], where the flat cloth ``rest`` lies.
+
+    The flat frame maps to the table by the affine map that takes ``flat_uv`` onto ``rest``'s xy
+    (a rotation with the frame's handedness flip, and a shift).
+    """
+    design = np.column_stack([flat_uv, np.ones(len(flat_uv))])
+    affine, *_ = np.linalg.lstsq(design, rest[:, :2], rcond=None)
+    return np.column_stack([uv, np.ones(len(uv))]) @ affine
+
+
+def goal_configuration(uvh: np.ndarray, flat_uv: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """Flat-frame goal (n, 3) placed on the table (:func:`on_table`); heights add to the rest's."""
+    return np.column_stack([on_table(uvh[:, :2], flat_uv, rest), rest[:, 2] + uvh[:, 2]])
