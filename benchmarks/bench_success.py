@@ -10,7 +10,7 @@ alternate by seed) and fold_hoodie. Prints one line per run, then JSON and a tab
 import argparse
 import sys
 
-from tracer_bt.skills.bench_cli import add_arguments, main  # noqa: E402
+from tracer_bt.bench.cli import add_arguments, main  # noqa: E402
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

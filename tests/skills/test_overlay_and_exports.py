@@ -41,7 +41,8 @@ def test_faint_heat_is_still_visible():
     "module",
     [f"tracer_bt.{name}" for name in (
         "skills", "skills.grasp_points", "skills.motions", "skills.pick_place", "skills.grasp_move",
-        "skills.planning", "skills.targets", "skills.overlay", "skills.bench", "skills.bench_cli",
+        "skills.planning", "skills.targets", "skills.overlay", "skills.pipeline", "bench",
+        "bench.harness", "bench.cli",
         "perception.oracle", "perception.vlm.oracle", "robots.mujoco.session")],
 )  # fmt: skip
 def test_every_exported_name_exists(module):

@@ -20,7 +20,17 @@ from typing import Any, TextIO
 
 from tracer_bt.vocabulary import object_spec
 
-__all__ = ["BenchRun", "DEFAULT_TASKS", "bench_table", "run_bench", "run_one", "summarise"]
+__all__ = [
+    "DEFAULT_TASKS",
+    "BenchRun",
+    "bench_table",
+    "object_for",
+    "print_progress",
+    "run_bench",
+    "run_one",
+    "summarise",
+    "to_json",
+]
 
 #: Tasks of the bar, and the object each seed uses (``None``: the tree's own object).
 DEFAULT_TASKS: tuple[str, ...] = ("fold_towel", "fold_tshirt", "fold_hoodie")

@@ -1,5 +1,5 @@
 """``tracer-bt bench``: the success-rate bench of the simulated tasks (see
-:mod:`tracer_bt.skills.bench`).
+:mod:`tracer_bt.bench.harness`).
 
 Example::
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tracer_bt.skills.bench import (
+from tracer_bt.bench.harness import (
     DEFAULT_TASKS,
     bench_table,
     print_progress,
@@ -21,9 +21,12 @@ from tracer_bt.skills.bench import (
     to_json,
 )
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "benchmark skills and trees in simulation"
+EXAMPLES = """examples:
+  tracer-bt bench                                 every task, 10 seeds each
+  tracer-bt bench fold_towel --seeds 3 --jobs 2 --json towel.json"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -1,6 +1,6 @@
 """The success-rate bench's bookkeeping (the runs themselves are the end-to-end tests)."""
 
-from tracer_bt.skills.bench import BenchRun, bench_table, object_for, summarise
+from tracer_bt.bench import BenchRun, bench_table, object_for, summarise
 
 
 def run(task, seed, passed, wall=10.0):
