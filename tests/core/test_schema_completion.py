@@ -107,6 +107,20 @@ def test_an_ask_on_a_topic_completes_and_checks_its_answers(validator, schema):
     assert list(errors(validator, bad)) == ["blackboard/sleeve/enum/1"]
 
 
+def test_a_subtree_of_an_installed_tree_completes_and_checks_its_params(validator, schema):
+    tree = """
+    tree: t
+    root:
+      subtree: {tree: tacot, params: %s}
+    """
+    assert errors(validator, tree % "{arms: left}") == {}
+    assert errors(validator, tree % "{arms: $arms}") == {}
+    assert list(errors(validator, tree % "{arms: four}")) == ["root/subtree/params/arms"]
+    assert list(errors(validator, tree % "{arm: left}")) == ["root/subtree/params"]
+    assert errors(validator, tree.replace("tacot", "../my/own.yaml") % "{anything: 1}") == {}
+    assert "tacot" in schema["$defs"]["subtree"]["properties"]["tree"]["anyOf"][0]["enum"]
+
+
 def test_a_mistake_deep_in_the_tree_points_at_its_node_not_at_root(validator):
     tree = """
     tree: t

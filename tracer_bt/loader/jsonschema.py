@@ -24,7 +24,12 @@ import sys
 from collections.abc import Mapping
 from typing import Any
 
-from tracer_bt.loader.param_schema import PARAM_REFERENCE, names_schema, params_schema
+from tracer_bt.loader.param_schema import (
+    PARAM_REFERENCE,
+    names_schema,
+    params_schema,
+    tree_params_schema,
+)
 from tracer_bt.loader.params import vocabulary_names
 from tracer_bt.loader.resolve import list_trees
 from tracer_bt.loader.schema import DECLARATION_FIELDS, FILE_FIELDS, NODE_KINDS, TASK_FIELDS, Field
@@ -126,6 +131,14 @@ def _suggest(names: Any, doc: str) -> dict[str, Any]:
     return {"anyOf": [{"enum": list(names)}, {"type": "string"}], "description": doc}
 
 
+def _params_then(params: dict[str, Any], required: bool) -> dict[str, Any]:
+    """The node's ``params`` follow ``params`` (and must be given when some are required)."""
+    then: dict[str, Any] = {"properties": {"params": params}}
+    if required:
+        then["required"] = ["params"]
+    return then
+
+
 def _skill_node(
     skills: Mapping[str, type[Skill]], defs: dict[str, Any], names: dict[str, Names]
 ) -> dict[str, Any]:
@@ -142,10 +155,7 @@ def _skill_node(
             schema = {"type": "object"}
         ref = f"#/$defs/skill_params/{_pointer(name)}"
         defs[name] = schema
-        then: dict[str, Any] = {"properties": {"params": {"$ref": ref}}}
-        if "required" in schema:
-            then["required"] = ["params"]
-        branches.append(_keyed("skill", name, then))
+        branches.append(_keyed("skill", name, _params_then({"$ref": ref}, "required" in schema)))
     if branches:
         body["allOf"] = branches
     return body
@@ -186,6 +196,22 @@ def _blackboard() -> dict[str, Any]:
     }
 
 
+def _subtree_node() -> dict[str, Any]:
+    """``subtree``: the installed trees' names, and each one's own ``params``."""
+    body = _object(NODE_KINDS["subtree"])
+    trees = {
+        name: params
+        for name, path in list_trees().items()
+        if _IDENTIFIER.match(name) and (params := tree_params_schema(path)) is not None
+    }
+    body["properties"]["tree"] = _suggest(trees, NODE_KINDS["subtree"]["tree"].doc)
+    body["allOf"] = [
+        _keyed("tree", name, _params_then(params, "required" in params))
+        for name, params in trees.items()
+    ]
+    return body
+
+
 def _task() -> dict[str, Any]:
     """``task``: a vocabulary object and a measure that applies to it."""
     task = _object(TASK_FIELDS)
@@ -213,8 +239,7 @@ def generate_schema(skills: Mapping[str, type[Skill]] | None = None) -> dict[str
     names = {n.kind: n for n in _VOCABULARIES}
     kinds["skill"] = _skill_node(skills, skill_params, names)
     kinds["ask"] = _ask_node()
-    trees = [name for name in list_trees() if _IDENTIFIER.match(name)]  # not x.prompts.yaml
-    kinds["subtree"]["properties"]["tree"] = _suggest(trees, NODE_KINDS["subtree"]["tree"].doc)
+    kinds["subtree"] = _subtree_node()
     node = {
         "type": "object",
         "description": "one node: a single key naming its kind (docs/trees.md)",

@@ -1,11 +1,12 @@
-"""JSON Schema of one skill's ``params``, read from its ``Params`` dataclass.
+"""JSON Schema of a skill's ``params`` (from its ``Params`` dataclass) and of a subtree's.
 
 The same annotations that :mod:`tracer_bt.loader.params` checks at load time become, for an
 editor, a property per field with its type, its allowed values (``Literal``, enums and the
 vocabulary's names such as :data:`~tracer_bt.vocabulary.Affordance`), its default and its
 docstring entry, so yaml-language-server completes a skill's parameters and flags a wrong one
 while the tree is typed. A ``$param`` reference is accepted wherever a value is (a subtree's
-parameter fills it in when the tree loads).
+parameter fills it in when the tree loads). A ``subtree`` of an installed tree gets the
+same for the params that tree declares (type, enum, default, description).
 """
 
 from __future__ import annotations
@@ -13,14 +14,24 @@ from __future__ import annotations
 import collections.abc
 import dataclasses
 import enum
+import pathlib
 import types
 import typing
 from typing import Any
 
+import yaml
+
 from tracer_bt.loader.params import vocabulary_names
 from tracer_bt.vocabulary import Names
 
-__all__ = ["PARAM_REFERENCE", "annotation_schema", "names_schema", "params_schema"]
+__all__ = [
+    "PARAM_REFERENCE",
+    "REFERENCE",
+    "annotation_schema",
+    "names_schema",
+    "params_schema",
+    "tree_params_schema",
+]
 
 #: A value written as ``$name`` / ``${name}`` (or holding one): a tree param substituted at load.
 PARAM_REFERENCE: dict[str, Any] = {
@@ -28,7 +39,8 @@ PARAM_REFERENCE: dict[str, Any] = {
     "pattern": r"\$",
     "description": "a tree parameter ($name), substituted when the tree loads",
 }
-_REFERENCE = {"$ref": "#/$defs/param_reference"}
+#: Where the schema keeps :data:`PARAM_REFERENCE`.
+REFERENCE: dict[str, Any] = {"$ref": "#/$defs/param_reference"}
 
 
 def names_schema(names: Names) -> dict[str, Any]:
@@ -112,7 +124,7 @@ def params_schema(params_cls: type, names: dict[str, Names] | None = None) -> di
         typed = annotation_schema(hints.get(f.name, Any), names)
         # a plain string already accepts a "$param"; anything else needs the reference beside it
         prop: dict[str, Any] = (
-            dict(typed) if typed in ({}, {"type": "string"}) else {"anyOf": [typed, _REFERENCE]}
+            dict(typed) if typed in ({}, {"type": "string"}) else {"anyOf": [typed, REFERENCE]}
         )
         if docs.get(f.name):
             prop["description"] = docs[f.name]
@@ -136,4 +148,39 @@ def params_schema(params_cls: type, names: dict[str, Names] | None = None) -> di
     summary = (params_cls.__dict__.get("__doc__") or "").strip().split("\n\n", 1)[0]
     if summary and not summary.startswith(f"{params_cls.__name__}("):
         out["description"] = " ".join(summary.split())
+    return out
+
+
+_JSON_TYPES = {"str": "string", "int": "integer", "float": "number", "bool": "boolean"}
+_JSON_TYPES.update(list="array", dict="object")
+
+
+def tree_params_schema(path: pathlib.Path) -> dict[str, Any] | None:
+    """The schema of a tree file's ``params`` declarations (None: not a readable tree file)."""
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return None
+    if not isinstance(document, dict) or "root" not in document:
+        return None
+    declared = document.get("params")
+    declared = declared if isinstance(declared, dict) else {}
+    properties: dict[str, Any] = {}
+    for name, spec in declared.items():
+        spec = spec if isinstance(spec, dict) else {}
+        typed: dict[str, Any] = {}
+        if spec.get("type") in _JSON_TYPES:
+            typed["type"] = _JSON_TYPES[spec["type"]]
+        if isinstance(spec.get("enum"), list):
+            typed["enum"] = spec["enum"]
+        prop: dict[str, Any] = {"anyOf": [typed, REFERENCE]} if typed else {}
+        for key in ("description", "default"):
+            if key in spec:
+                prop[key] = spec[key]
+        properties[str(name)] = prop
+    out: dict[str, Any] = {"type": "object", "properties": properties}
+    out["additionalProperties"] = False
+    required = [str(name) for name, spec in declared.items() if "default" not in (spec or {})]
+    if required:
+        out["required"] = required
     return out
