@@ -2,19 +2,21 @@
 
 Top-down, in the flat frame's table placement: the flat garment in light grey, the step's goal
 in blue (darker where layers stack), the cloth as it lies now (aligned onto the goal, as the
-measure fits it) outlined in red when given. For checking a goal by eye and for the docs
-(``tracer-bt scene <object> --goals``).
+measure fits it) outlined in red when given. For checking a goal by eye and for the docs::
+
+    python -m tracer_bt.robots.world.goal_images towel cloth_hat --out goals/
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
 from tracer_bt.robots.world.alignment import silhouette
 from tracer_bt.robots.world.build import BuiltObject
 
-__all__ = ["draw_goal", "save_goal_images"]
+__all__ = ["draw_goal", "main", "save_goal_images"]
 
 _CELL = 0.002  # [m] per pixel
 
@@ -68,3 +70,29 @@ def save_goal_images(
         cv2.imwrite(str(path), cv2.cvtColor(draw_goal(built, measure, current), cv2.COLOR_RGB2BGR))
         paths.append(path)
     return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Save the goal images of the named objects (flat, default pose); 0, or 2 on a bad name."""
+    from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world
+    from tracer_bt.robots.world.goals import FOLD_STEPS
+
+    parser = argparse.ArgumentParser(description="Draw each fold step's goal over the garment.")
+    parser.add_argument("names", nargs="+", help=f"objects: {', '.join(FOLD_STEPS)}")
+    parser.add_argument("--out", type=Path, default=Path("goals"), help="folder (goals/)")
+    args = parser.parse_args(argv)
+    flat = WorldOptions(fold_probability=0.0, wrinkle_probability=0.0, max_yaw_deg=0.0, jitter=0.0)
+    for name in args.names:
+        if name not in FOLD_STEPS:
+            from tracer_bt.errors import did_you_mean
+
+            print(f"goal_images: no fold goals for {name!r} {did_you_mean(name, FOLD_STEPS)}")
+            return 2
+        world = make_world(fixture_spec(), name, seed=0, texture="solid", options=flat)
+        for path in save_goal_images(world.built, args.out):
+            print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -44,6 +44,8 @@ class FoldMove:
         keep: a region that stays put although it lies on the pick side (a T-shirt's body when
             its sleeve folds in: an arm laying the cuff at the centre folds the sleeve along
             the shoulder, it does not fold the body's side along the bisector).
+        above: only vertices above this fraction of the flat length fold (a strap laid in
+            folds the top of a dress, not the skirt below it on the same side).
     """
 
     pick: str
@@ -51,6 +53,7 @@ class FoldMove:
     u: float | str | None = None
     v: str | None = None
     keep: str | None = None
+    above: float | None = None
 
 
 @dataclass(frozen=True)
@@ -93,18 +96,20 @@ FOLD_STEPS: dict[str, tuple[FoldStep, ...]] = {
         _TOP_FINAL,
     ),
     "cloth_sleeveless": (
-        FoldStep("sleeves_at_center", _pair("left_strap", "strap_center", u=0.5)),
+        FoldStep("sleeves_at_center", _pair("left_strap", "strap_center", u=0.5, above=0.6)),
         _STRAP_FINAL,
     ),
     "dress": (
-        FoldStep("sleeves_at_center", _pair("left_strap", "body_center", u=0.5, v="pick")),
+        FoldStep(
+            "sleeves_at_center", _pair("left_strap", "body_center", u=0.5, v="pick", above=0.6)
+        ),
         _STRAP_FINAL,
     ),
     "pants": (
-        FoldStep("legs_folded", _pair("leg_left", "waist_left")),
+        FoldStep("legs_folded", _pair("leg_left", "waist_left", u="pick")),
         FoldStep("final_fold", ()),  # the leg fold is the half fold
     ),
-    "shorts": (FoldStep("final_fold", _pair("waist_left", "leg_left")),),
+    "shorts": (FoldStep("final_fold", _pair("waist_left", "leg_left", u="pick")),),
 }
 
 
@@ -175,6 +180,9 @@ def build_goals(
             side = ((before[:, :2] - o) @ n > 0) & ~folded
             if move.keep is not None:
                 side[regions[move.keep]] = False
+            if move.above is not None:
+                v = flat_uv[:, 1]
+                side &= v >= v.min() + move.above * np.ptp(v)
             d = (before[side, :2] - o) @ n
             uvh[side, :2] = before[side, :2] - 2 * d[:, None] * n
             folded |= side
