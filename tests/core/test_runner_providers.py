@@ -5,7 +5,7 @@ import sys
 import pytest
 
 from tracer_bt.errors import VLMError
-from tracer_bt.protocols import VLMQuery
+from tracer_bt.protocols import Session, VLMQuery, World
 from tracer_bt.providers import BACKENDS, VLMS, ProviderError, ProviderRegistry
 from tracer_bt.testing import FakeSession, ScriptedVLM, open_fake
 
@@ -47,7 +47,8 @@ def test_registered_callables_and_the_fake_backend_factory_contract():
     registry = ProviderRegistry("backend", "tracer_bt.backends.none")
     registry.register("mine", open_fake)
     session = registry.resolve("mine")(None, None)
-    assert isinstance(session, FakeSession)
+    assert isinstance(session, FakeSession) and isinstance(session, Session)
+    assert isinstance(session.world, World) and session.world.fact("category") == "towel"
     assert session.describe()["backend"] == "fake"
     assert session.world.measure("final_fold").passed is False
     registry.unregister("mine")

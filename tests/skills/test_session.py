@@ -8,6 +8,7 @@ from tracer_bt.robots.mujoco.session import open_sim  # noqa: E402
 
 from tracer_bt.errors import RobotError  # noqa: E402
 from tracer_bt.loader import TaskInfo  # noqa: E402
+from tracer_bt.protocols import Session, World  # noqa: E402
 from tracer_bt.providers import RunOptions  # noqa: E402
 
 TOWEL = TaskInfo("fold_towel", "towel", "final_fold")
@@ -24,6 +25,8 @@ def test_same_seed_same_scene_and_a_drawn_seed_is_reported(tmp_path):
         path = a.snapshot(tmp_path / "before.png")
         assert path.stat().st_size > 1000
         assert a.world.measure("final_fold").name == "final_fold"
+        assert isinstance(a, Session) and isinstance(a.world, World)
+        assert a.world.fact("category") == "towel"
     finally:
         for s in (a, b, c):
             s.close()
