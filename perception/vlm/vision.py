@@ -1,0 +1,121 @@
+"""``--vlm vision``, the offline default: every question of the universal tree from RGB-D alone.
+
+No GPU, no server, no simulator state: the frame's depth, intrinsics and hand-eye pose become a
+top-down height map of the object (vision_features.py, the mask from
+:mod:`tracer_bt.perception.mask`), and a small CNN trained on the world's renders
+(vision_model.py, vision_train.py) answers every topic in one forward pass. Colour is never
+read, so a texture the network never saw cannot mislead it.
+
+The frame's features and the network's answers are kept for the last observation: the
+questions a tree asks about one frame cost one pass. The answer is the most probable of the
+*query's* answers (a head's other classes are ignored), its confidence that class's share of
+their probability.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tracer_bt.errors import VLMError, did_you_mean
+from tracer_bt.protocols import VLMAnswer, VLMQuery
+from tracer_bt.tacot.asking import observation_digest
+
+__all__ = ["VisionVLM"]
+
+
+class VisionVLM:
+    """The VLM seam answered by the vision network; ``factory(session)`` of ``--vlm``."""
+
+    needs_depth = True  # the ask node sends the RGB-D frame (never segmentation)
+    cache_answers = True
+
+    def __init__(self, session: Any = None, *, weights: Path | str | None = None):
+        import torch
+        from tracer_bt.perception.vlm.vision_model import WEIGHTS, load_net
+
+        torch.set_num_threads(min(2, torch.get_num_threads()))
+        extra = getattr(getattr(session, "options", None), "extra", None) or {}
+        weights = weights or extra.get("vision_weights") or WEIGHTS  # --set vision_weights=FILE
+        try:
+            self.net, self.heads, self.meta = load_net(weights)
+        except FileNotFoundError as exc:
+            raise VLMError(str(exc)) from None
+        self.robot = getattr(session, "robot", None)
+        self._last: tuple[str, dict[str, np.ndarray]] | None = None
+        self._lock = threading.Lock()
+
+    def describe(self) -> dict[str, Any]:
+        """What the network was trained on (for the journal)."""
+        return {"vlm": "vision", **{k: v for k, v in self.meta.items() if k != "report"}}
+
+    def _capsules(self) -> list:
+        """The arms' capsules from the robot's joint state, so the mask leaves them out."""
+        robot = self.robot
+        if robot is None or not hasattr(robot, "state"):
+            return []
+        try:
+            from tracer_bt.perception.mask import arm_capsules_world
+
+            arms = robot.state().arms
+            return arm_capsules_world({a: s.q for a, s in arms.items()})
+        except Exception:  # noqa: BLE001 - a backend without link models: no arms to remove
+            return []
+
+    def probabilities(self, query: VLMQuery) -> dict[str, np.ndarray]:
+        """Topic -> class probabilities for the query's frame (one pass per observation)."""
+        import torch
+        from tracer_bt.perception.vlm.vision_features import features
+
+        frame = query.frame
+        if frame is None or frame.depth is None:
+            raise VLMError(
+                "vlm 'vision' needs an RGB-D frame (depth, intrinsics, camera pose); "
+                "this query has none (a backend without a depth camera: use --vlm openai)"
+            )
+        digest = observation_digest(query)
+        with self._lock:
+            if self._last is not None and self._last[0] == digest:
+                return self._last[1]
+            try:
+                f = features(frame, self._capsules())
+            except ValueError as exc:
+                raise VLMError(f"vlm 'vision': {exc}") from None
+            with torch.no_grad():
+                out = self.net(torch.as_tensor(f.grid[None]), torch.as_tensor(f.scalars[None]))
+            probs = {t: torch.softmax(v[0], dim=0).numpy() for t, v in out.items()}
+            self._last = (digest, probs)
+            return probs
+
+    def ask(self, query: VLMQuery) -> VLMAnswer:
+        """The most probable of ``query.answers`` for ``query.topic``.
+
+        Raises:
+            VLMError: an unknown topic, no answer the head knows, or a frame without depth.
+        """
+        start = time.perf_counter()
+        if query.topic not in self.heads:
+            hint = did_you_mean(query.topic, self.heads)
+            raise VLMError(
+                f"vlm 'vision' has no answer for topic {query.topic!r}"
+                f"{'; ' + hint if hint else ''} (topics: {', '.join(self.heads)})"
+            )
+        classes = self.heads[query.topic]
+        allowed = [a for a in query.answers if a in classes]
+        if not allowed:
+            raise VLMError(
+                f"vlm 'vision': none of the answers {list(query.answers)} is one it knows for "
+                f"{query.topic!r} ({', '.join(classes)})"
+            )
+        p = self.probabilities(query)[query.topic]
+        share = np.array([p[classes.index(a)] for a in allowed])
+        best = int(np.argmax(share))
+        confidence = float(share[best] / max(share.sum(), 1e-12))
+        ranked = ", ".join(f"{a} {p[classes.index(a)]:.2f}" for a in allowed)
+        return VLMAnswer(
+            allowed[best], confidence, f"vision: {ranked}", time.perf_counter() - start
+        )
