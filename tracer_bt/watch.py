@@ -139,6 +139,9 @@ class TreeWatch:
                     self.actions += 1
             if node.status == Status.FAILURE:
                 record["reason"] = node_message(node)
+                failure = getattr(node, "failure", None) if isinstance(node, Skill) else None
+                if failure is not None:  # what kind of failure (tracer_bt.failures), to branch on
+                    record["kind"] = failure.kind.value
             out.outcomes.append(record)
         self._last_ticked = []
         storage = py_trees.blackboard.Blackboard.storage
