@@ -8,6 +8,8 @@ with the oracle fails in the skills or the tree, not in perception.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from tracer_bt.errors import PerceptionError, did_you_mean
@@ -19,6 +21,8 @@ __all__ = ["OracleAffordance"]
 
 class OracleAffordance:
     """GT heatmaps of a simulated session's world; ``factory(session)`` of the provider seam."""
+
+    SETTINGS: ClassVar[dict[str, type]] = {}  # reads no --set (tracer_bt.run_settings)
 
     def __init__(self, session: object):
         world = getattr(session, "world", None)

@@ -9,14 +9,19 @@ journal is closed and the session is closed.
 
 The run folder (``runs/<tree>-<YYYYmmdd-HHMMSS>`` under the cwd unless ``run_dir`` is given)
 holds ``journal.jsonl``, ``before.png`` / ``after.png`` from ``session.snapshot`` and whatever
-the backend writes (a video with ``video=True``).
+the backend writes (a video with ``video=True``). It is created for this run alone (never
+reused: :mod:`tracer_bt.run_folder`) and removed again when the run fails before its first
+tick. ``--set`` settings are checked against what the chosen providers declare
+(:mod:`tracer_bt.run_settings`) before anything opens.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import datetime
+import json
 import secrets
+import shlex
 import sys
 from collections.abc import Mapping
 from pathlib import Path
@@ -27,23 +32,23 @@ import numpy as np
 from tracer_bt.context import RunContext
 from tracer_bt.halt import guarded
 from tracer_bt.journal import Journal
-from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS, RunOptions, needed, no_provider
+from tracer_bt.providers import (
+    BACKENDS,
+    PERCEPTION,
+    VLMS,
+    ProviderError,
+    RunOptions,
+    needed,
+    no_provider,
+)
 from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import structure
+from tracer_bt.run_folder import create_run_dir, discard_run_dir
+from tracer_bt.run_settings import check_settings
 from tracer_bt.runner import Runner, RunResult
+from tracer_bt.terminal import printable
 
-__all__ = ["default_run_dir", "run_task"]
-
-
-def default_run_dir(tree: str, base: Path | None = None) -> Path:
-    """``runs/<tree>-<UTC timestamp>`` under ``base`` (the cwd), made unique with ``-2``, ..."""
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%d-%H%M%S")
-    folder = (base or Path.cwd()) / "runs" / f"{tree}-{stamp}"
-    candidate, n = folder, 1
-    while candidate.exists():
-        n += 1
-        candidate = folder.with_name(f"{folder.name}-{n}")
-    return candidate
+__all__ = ["run_task"]
 
 
 def _snapshot(session: Any, path: Path, journal: Journal) -> None:
@@ -54,20 +59,63 @@ def _snapshot(session: Any, path: Path, journal: Journal) -> None:
         journal.event("snapshot_failed", path=path.name, reason=f"{type(exc).__name__}: {exc}")
 
 
+def _check_measure(task: Any, world: Any, backend: str) -> None:
+    """Refuse before the first tick a success measure the backend's world cannot compute."""
+    success = getattr(task, "success", None)
+    if not success or world is None or not callable(getattr(world, "measures", None)):
+        return
+    available = tuple(world.measures())
+    if success not in available:
+        raise ProviderError(
+            f"backend {backend!r} cannot measure {success!r} (the tree's task.success); "
+            f"its world measures: {', '.join(available) or 'nothing'} "
+            "(use --backend mujoco for the simulated measures)"
+        )
+
+
+def _dotted(values: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """``{"a": {"b": 1}} -> [("a.b", 1)]``: nested settings back as ``--set`` writes them."""
+    out: list[tuple[str, Any]] = []
+    for key, value in values.items():
+        if isinstance(value, Mapping) and value:
+            out.extend(_dotted(value, f"{prefix}{key}."))
+        else:
+            out.append((f"{prefix}{key}", value))
+    return out
+
+
 def _print_repeat_hint(
-    tree: str, scene: Mapping[str, Any], options: RunOptions, out: TextIO
+    name: str,
+    tree: str,
+    task: Any,
+    scene: Mapping[str, Any],
+    options: RunOptions,
+    params: Mapping[str, Any] | None,
+    out: TextIO,
 ) -> None:
-    """Say what was drawn (seed, texture, object) and the command line that repeats the run."""
+    """Say what was drawn (seed, texture, object) and the command line that repeats the run.
+
+    The command names the tree as it was given (a YAML path stays a path), the providers that
+    are not the defaults, and the params; a tree with no ``task`` names no object.
+    """
     seed = scene.get("seed", options.seed)
     texture_name = scene.get("texture", options.texture)
-    parts = [f"{tree}: seed {seed}"]
-    if scene.get("object"):
-        parts.append(f"object {scene['object']}")
+    parts = [f"{printable(name)}: seed {seed}"]
+    if getattr(task, "object", None) and scene.get("object"):
+        parts.append(f"object {printable(scene['object'])}")
     if texture_name:
-        parts.append(f"texture {texture_name}")
-    repeat = f"tracer-bt run {tree} --seed {seed}"
+        parts.append(f"texture {printable(texture_name)}")
+    words = ["tracer-bt", "run", tree, "--seed", str(seed)]
+    defaults = RunOptions()
+    for flag in ("backend", "perception", "vlm"):
+        if getattr(options, flag) != getattr(defaults, flag):
+            words += [f"--{flag}", str(getattr(options, flag))]
     if texture_name:
-        repeat += f" --texture {texture_name}"
+        words += ["--texture", str(texture_name)]
+    for flag, values in (("--param", params or {}), ("--set", options.extra)):
+        for key, value in _dotted(values):
+            words += [flag, f"{key}={value if isinstance(value, str) else json.dumps(value)}"]
+    repeat = printable(shlex.join(words))
     print(", ".join(parts) + f"  (repeat: {repeat})", file=out, flush=True)
 
 
@@ -104,6 +152,9 @@ def run_task(
     PERCEPTION.check(options.perception)
     VLMS.check(options.vlm)
     open_backend = BACKENDS.resolve(options.backend)
+    chosen = [("backend", BACKENDS, options.backend), ("VLM", VLMS, options.vlm)]
+    chosen.append(("perception", PERCEPTION, options.perception))
+    options.extra = check_settings(options.extra, chosen)
     loaded = load_tree(tree, params=dict(params or {}))
     uses = needed(loaded.root)
     make_perception = (
@@ -112,13 +163,21 @@ def run_task(
     make_vlm = VLMS.resolve(options.vlm) if "vlm" in uses else no_provider
     if options.seed is None:
         options.seed = secrets.randbelow(2**31)
-    run_dir = options.run_dir or default_run_dir(loaded.name)
+    run_dir = create_run_dir(options.run_dir, loaded.name)  # exclusively: one run, one folder
     options.run_dir = run_dir
-    run_dir.mkdir(parents=True, exist_ok=True)
-
-    session = open_backend(loaded.task, options)
-    _print_repeat_hint(loaded.name, session.describe(), options, stream)
-    journal = Journal(run_dir / "journal.jsonl")
+    session = None
+    try:
+        session = open_backend(loaded.task, options)
+        _check_measure(loaded.task, session.world, options.backend)
+        hint_of = (loaded.name, tree, loaded.task)
+        _print_repeat_hint(*hint_of, session.describe(), options, params, stream)
+        journal = Journal(run_dir / "journal.jsonl")
+    except BaseException:
+        if session is not None:
+            guarded([], "closing the backend", session.close)
+        discard_run_dir(run_dir)  # a failed start leaves no empty run folder
+        raise
+    ticked = False
     try:
         context = RunContext(
             robot=session.robot,
@@ -162,6 +221,7 @@ def run_task(
             display=(lambda w, c, t, s: display.update(w.view(), c, t, s)) if display else None,
             realtime=bool(getattr(session, "realtime", False)),
         )
+        ticked = True
         result = dataclasses.replace(runner.run(), run_dir=run_dir)
         # The run is over and the arms braked: what follows must not turn it into a traceback.
         late: list[str] = []
@@ -178,6 +238,8 @@ def run_task(
         closing: list[str] = []
         guarded(closing, "journal", journal.close)
         guarded(closing, "closing the backend", session.close)
+        if not ticked:  # failed before the first tick (the header on a full disk, a provider)
+            discard_run_dir(run_dir)
         _warn(closing, stream)
 
 

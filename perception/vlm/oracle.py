@@ -9,6 +9,8 @@ InternVL2-4B) is measured against.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from tracer_bt.errors import VLMError, did_you_mean
 from tracer_bt.protocols import VLMAnswer, VLMQuery
 from tracer_bt.vocabulary import ATTRIBUTE_TOPICS
@@ -18,6 +20,8 @@ __all__ = ["OracleVLM"]
 
 class OracleVLM:
     """Answer each query by topic from ``session.world.fact``; ``factory(session)`` of the seam."""
+
+    SETTINGS: ClassVar[dict[str, type]] = {}  # reads no --set (tracer_bt.run_settings)
 
     def __init__(self, session: object):
         world = getattr(session, "world", None)

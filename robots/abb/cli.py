@@ -10,9 +10,13 @@ import argparse
 import sys
 import time
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "run the ABB controller stub (EGM over UDP on loopback)"
+EXAMPLES = """examples:
+  tracer-bt abb-stub                              both arms at 250 Hz on the default ports
+  tracer-bt abb-stub --loss 0.3 --latency-ms 5    a lossy, late link
+  tracer-bt run fold_towel --backend abb          (in another shell) drive the stub"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -89,3 +89,11 @@ def open_abb(task: Any, options: Any) -> AbbSession:
             robot.close()
             raise
     return AbbSession(robot)
+
+
+#: What ``--set`` may give this backend (checked by tracer_bt.run_settings before it opens).
+open_abb.SETTINGS = {  # type: ignore[attr-defined]
+    "left_port": int, "right_port": int, "controller_host": str, "left_controller_port": int,
+    "right_controller_port": int, "bind_host": str, "missing_cycles": int,
+    "connect_timeout_s": float, "rt_priority": int, "camera": str, "hand_eye": str,
+}  # fmt: skip

@@ -159,3 +159,7 @@ def open_sim(task: Any, options: Any) -> SimSession:
     if settle_s > 0:
         world.settle(robot, settle_s)
     return session
+
+
+#: What ``--set`` may give this backend (checked by tracer_bt.run_settings before it opens).
+open_sim.SETTINGS = {"object": str, "world": dict, "settle_s": float}  # type: ignore[attr-defined]

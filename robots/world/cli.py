@@ -10,9 +10,13 @@ from __future__ import annotations
 import argparse
 import json
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "build a simulated scene and save its images"
+EXAMPLES = """examples:
+  tracer-bt scene towel                           scene.png: camera image, depth, masks
+  tracer-bt scene long_T-shirt --seed 4 --texture plaid --out shirt.png
+  tracer-bt scene hat --cell fixture --rgb-only   table, camera and mocap grippers only"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

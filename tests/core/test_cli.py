@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import tracer_bt.testing  # noqa: F401  (registers the test-double skills for in-process calls)
-from tracer_bt.cli import build_parser, main
+from tracer_bt.cli import main
 
 DATA = Path(__file__).parent / "data"
 SCRIPTED = str(DATA / "scripted_task.yaml")
@@ -94,14 +94,14 @@ def test_show_takes_the_format_from_the_output_suffix(tmp_path, capsys):
         out = tmp_path / f"tree{suffix}"
         assert main(["show", SCRIPTED, "-o", str(out)]) == 0
         assert out.read_text().startswith(start), suffix
-    explicit = tmp_path / "tree.svg"  # --format wins over the suffix
-    assert main(["show", SCRIPTED, "--format", "unicode", "-o", str(explicit)]) == 0
+    explicit = tmp_path / "tree.svg"  # --style wins over the suffix
+    assert main(["show", SCRIPTED, "--style", "unicode", "-o", str(explicit)]) == 0
     assert explicit.read_text().startswith("○ TA-CoT")
 
 
 def test_show_writes_formats_to_files(tmp_path, capsys):
     out = tmp_path / "tree.xml"
-    assert main(["show", SCRIPTED, "--format", "xml", "-o", str(out)]) == 0
+    assert main(["show", SCRIPTED, "--style", "xml", "-o", str(out)]) == 0
     assert out.read_text().startswith(
         '<?xml version="1.0" encoding="UTF-8"?>\n<root BTCPP_format="4"'
     )
@@ -121,7 +121,10 @@ def test_bad_input_is_exit_2_with_a_clean_message_never_a_traceback():
     missing_journal = cli("replay", "/nonexistent/run")
     assert missing_journal.returncode == 2 and "no journal" in missing_journal.stderr
     bad_option = cli("run", SCRIPTED, "--rate", "0", "--backend", "fake")
-    assert bad_option.returncode == 2 and "rate_hz must be > 0" in bad_option.stderr
+    assert (
+        bad_option.returncode == 2
+        and "a tick rate is in (0, 1000] Hz, got '0'" in bad_option.stderr
+    )
     bad_flag = cli("run", SCRIPTED, "--sed", "3")
     assert bad_flag.returncode == 2 and "unrecognized arguments" in bad_flag.stderr
 
@@ -134,7 +137,7 @@ def test_run_exit_codes_success_and_failure(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "scripted_task: SUCCESS" in out
     # what was drawn is printed before the run, with the command that repeats it
-    assert "(repeat: tracer-bt run scripted_task --seed " in out.splitlines()[0]
+    assert f"(repeat: tracer-bt run {SCRIPTED} --seed " in out.splitlines()[0]
     # a tissue is routed to "pull out", which never moves the arm: the measure fails -> 1
     code = main([*args, "--run-dir", str(tmp_path / "no"), "--set", "vlm_answers.category=tissue"])
     out = capsys.readouterr().out

@@ -4,7 +4,9 @@ Startup matters for ``validate`` and ``show`` (editors and CI call them often), 
 imports only argparse at import time; each verb imports what it needs when it runs, and
 plug-in verbs (``abb-stub``, ``scene``, ``bench``) are imported only when invoked. A user's
 mistake (a bad tree file, an unknown provider or skill, a missing journal) ends with exit code
-2 and a short message, never a traceback.
+2 and a short message, never a traceback: a missing ``[sim]`` module says what to install, a
+file that cannot be read or written (a full disk) names itself, and every message is escaped
+(:func:`tracer_bt.terminal.printable`).
 """
 
 from __future__ import annotations
@@ -22,17 +24,43 @@ from tracer_bt.cli.parser import build_parser
 __all__ = ["build_parser", "main"]
 
 
+#: Modules of the ``[sim]`` extra (import names): missing, they mean a core-only install.
+_SIM_MODULES = frozenset(
+    {"mujoco", "torch", "cv2", "ruckig", "pinocchio", "abb_robot_client", "imageio_ffmpeg"}
+)
+_SIM_HINT = "install the simulation extras: pip install 'tracer-bt[sim]'"
+
+
+def _missing_sim_module(exc: BaseException) -> str | None:
+    """The ``[sim]`` module whose absence caused ``exc`` (through its causes), if any."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        seen.add(id(current))
+        name = getattr(current, "name", None) if isinstance(current, ImportError) else None
+        if name and name.split(".")[0] in _SIM_MODULES:
+            return name.split(".")[0]
+        current = current.__cause__ or current.__context__
+    return None
+
+
 def _print_error(exc: BaseException) -> None:
+    """One line per problem on stderr, control characters escaped (names come from files)."""
     from tracer_bt.errors import TreeLoadError
+    from tracer_bt.terminal import printable
 
     if isinstance(exc, TreeLoadError):
         for d in exc.diagnostics:
-            print(d, file=sys.stderr)
+            print(printable(d), file=sys.stderr)
         print(
             f"error: the tree failed to load ({len(exc.diagnostics)} problem(s))", file=sys.stderr
         )
-    else:
-        print(f"error: {exc}", file=sys.stderr)
+        return
+    message = str(exc) or type(exc).__name__
+    missing = _missing_sim_module(exc)
+    if missing and _SIM_HINT not in message:
+        message = f"{message}; {_SIM_HINT}"
+    print(f"error: {printable(message)}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -62,14 +90,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TracerError as exc:
         _print_error(exc)
         return EXIT_BAD_INPUT
-    except FileNotFoundError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except ImportError as exc:  # a core-only install: the verb needs the [sim] extra
+        missing = _missing_sim_module(exc)
+        if missing is None:
+            raise
+        print(f"error: module {missing!r} is not installed; {_SIM_HINT}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # `tracer-bt show ... | head`
         return EXIT_OK
+    except OSError as exc:  # a missing file, a full disk, no permission: say which, no traceback
+        _print_error(exc)
+        return EXIT_BAD_INPUT
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)

@@ -8,9 +8,11 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from tracer_bt.cli.argtypes import UsageError
 from tracer_bt.cli.parser import nest_settings
 from tracer_bt.cli.schema import cmd_schema
 from tracer_bt.result import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
+from tracer_bt.terminal import printable
 
 __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_OK"]
 
@@ -36,7 +38,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         args.tree, options, params=dict(args.param), live=not args.quiet, style=args.style
     )
     try:
-        print(result.summary())
+        print("\n".join(printable(line) for line in result.summary().splitlines()))
     except BrokenPipeError:  # `tracer-bt run ... | head`: the run's own outcome still counts
         pass
     return result.exit_code
@@ -52,7 +54,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     from tracer_bt.render import render
 
     loaded = _load(args)
-    style = _show_format(args.format, args.output)
+    style = _show_format(args.style, args.output)
     if style == "xml":  # from the files: subtrees stay <SubTree>s, $params stay $params
         from tracer_bt.btcpp import export_xml
 
@@ -62,21 +64,28 @@ def _cmd_show(args: argparse.Namespace) -> int:
     if args.output:
         with open(args.output, "w", encoding="utf-8") as f:
             f.write(text if text.endswith("\n") else text + "\n")
-        print(f"wrote {args.output}")
+        print(f"wrote {printable(args.output)}")
     else:
         print(text)
     return EXIT_OK
 
 
-_SUFFIX_FORMATS = {".svg": "svg", ".dot": "dot", ".gv": "dot", ".xml": "xml"}
+_SUFFIX_FORMATS = {".svg": "svg", ".dot": "dot", ".gv": "dot", ".xml": "xml", ".txt": None}
 
 
 def _show_format(given: str | None, output: str | None) -> str:
-    """``--format`` when given, else what ``-o``'s suffix says (``hoodie.svg``), else ascii."""
+    """``--style`` when given, else what ``-o``'s suffix says (``hoodie.svg``), else ascii.
+
+    Raises:
+        UsageError: ``-o`` has a suffix show cannot write (``x.pdf``), even with ``--style``.
+    """
+    suffix = os.path.splitext(output or "")[1].lower()
+    if output and suffix and suffix not in _SUFFIX_FORMATS:
+        known = ", ".join(_SUFFIX_FORMATS)
+        raise UsageError(f"show -o {output!r}: cannot write {suffix} files (suffixes: {known})")
     if given is not None:
         return given
-    suffix = os.path.splitext(output or "")[1].lower()
-    return _SUFFIX_FORMATS.get(suffix, "ascii")
+    return _SUFFIX_FORMATS.get(suffix) or "ascii"
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -89,7 +98,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     diagnostics = validate_files(names)
     for d in diagnostics:
-        print(d)
+        print(printable(d))  # names and keys come from the files
     files = {d.file for d in diagnostics}
     if diagnostics:
         print(f"{len(diagnostics)} error(s) in {len(files)} of {len(names)} file(s)")
@@ -119,7 +128,7 @@ def _cmd_trees(args: argparse.Namespace) -> int:
         rows.append((name, obj, description))
     widths = [max((len(row[i]) for row in rows), default=0) for i in (0, 1)]
     for name, obj, description in rows:
-        print(f"{name:<{widths[0]}}  {obj:<{widths[1]}}  {description}".rstrip())
+        print(printable(f"{name:<{widths[0]}}  {obj:<{widths[1]}}  {description}".rstrip()))
     return EXIT_OK
 
 

@@ -10,6 +10,15 @@ import argparse
 from collections.abc import Sequence
 from typing import Any
 
+from tracer_bt.cli.argtypes import (
+    HelpFormatter,
+    Parser,
+    finite_non_negative,
+    finite_positive,
+    non_negative_int,
+    seed,
+    tick_rate,
+)
 from tracer_bt.cli.schema import add_schema_verb
 from tracer_bt.cli.verbs import load_verb, plugin_verbs
 
@@ -26,9 +35,9 @@ exit codes: 0 success, 1 failure (tree failed or the success measure failed, tim
 
 _SHOW_EPILOG = """examples:
   tracer-bt show fold_hoodie                      ASCII tree with TA-CoT layer kinds
-  tracer-bt show fold_hoodie --format unicode
+  tracer-bt show fold_hoodie --style unicode
   tracer-bt show fold_hoodie -o hoodie.svg        SVG (the suffix picks it; needs Graphviz's dot)
-  tracer-bt show fold_hoodie --format xml -o hoodie.xml     (open in Groot2)"""
+  tracer-bt show fold_hoodie --style xml -o hoodie.xml      (open in Groot2)"""
 
 _VALIDATE_EPILOG = """examples:
   tracer-bt validate                              every installed tree
@@ -57,14 +66,28 @@ def _key_value(text: str) -> tuple[str, Any]:
 
 
 def nest_settings(pairs: Sequence[tuple[str, Any]]) -> dict[str, Any]:
-    """``[("a.b", 1)] -> {"a": {"b": 1}}`` (dotted keys make nested settings)."""
+    """``[("a.b", 1)] -> {"a": {"b": 1}}`` (dotted keys make nested settings).
+
+    Raises:
+        ProviderError: a key used both as a value and as a group (``a=1`` and ``a.b=2``).
+    """
+    from tracer_bt.providers import ProviderError
+
     out: dict[str, Any] = {}
+    given: dict[tuple[str, ...], str] = {}  # the path of each value set -> its --set
     for key, value in pairs:
-        node = out
-        parts = key.split(".")
-        for part in parts[:-1]:
+        node, parts = out, tuple(key.split("."))
+        for depth, part in enumerate(parts[:-1]):
+            if parts[: depth + 1] in given:  # `a=1` then `a.b=2`: a is no group
+                raise ProviderError(
+                    f"--set {key}=... conflicts with --set {given[parts[: depth + 1]]}"
+                )
             node = node.setdefault(part, {})
-        node[parts[-1]] = value
+        if isinstance(node.get(parts[-1]), dict):  # `a.b=2` then `a=1`: a is a group
+            clash = next(g for p, g in given.items() if p[: len(parts)] == parts)
+            raise ProviderError(f"--set {key}=... conflicts with --set {clash}")
+        node[parts[-1]] = value  # the same key again: the last one wins
+        given[parts] = f"{key}={value!r}"
     return out
 
 
@@ -75,8 +98,19 @@ def _verb(sub: Any, name: str, help: str, description: str, epilog: str = "") ->
         help=help,
         description=description,
         epilog=epilog or None,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=HelpFormatter,
     )
+
+
+class _StyleAction(argparse.Action):
+    """``--style``; ``--format`` (show's old spelling) still works, with a warning."""
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: str | None = None):
+        if option == "--format":
+            import sys
+
+            print("warning: show --format is deprecated; use --style", file=sys.stderr)
+        setattr(namespace, self.dest, values)
 
 
 def _add_param(p: Any) -> None:
@@ -94,18 +128,22 @@ def _add_run(sub: Any) -> None:
         _RUN_EPILOG,
     )
     p.add_argument("tree", help="installed tree name (see `tracer-bt trees`) or YAML path")
-    p.add_argument("--backend", default="mujoco", help="robot backend (default: mujoco; abb, fake)")
+    p.add_argument(
+        "--backend", default="mujoco", help="robot backend (mujoco, abb, fake; plug-ins)"
+    )
     p.add_argument(
         "--perception", default="oracle", help="affordance model (oracle, none; plug-ins)"
     )
     p.add_argument("--vlm", default="oracle", help="VLM for ask nodes (oracle, scripted, none)")
-    p.add_argument("--seed", type=int, help="scene and run seed (default: drawn and journalled)")
+    p.add_argument(
+        "--seed", type=seed, help="scene and run seed, >= 0 (default: drawn and journalled)"
+    )
     p.add_argument("--texture", help="garment texture name or image path")
     p.add_argument("--realtime", action="store_true", help="hold the tick rate to the wall clock")
     p.add_argument("--video", action="store_true", help="record a video into the run folder")
     p.add_argument("--run-dir", help="run folder (default: runs/<tree>-<timestamp>)")
-    p.add_argument("--rate", type=float, default=50.0, help="tick rate [Hz] (default 50)")
-    p.add_argument("--timeout", type=float, help="halt after this much tree time [s]")
+    p.add_argument("--rate", type=tick_rate, default=50.0, help="tick rate [Hz], at most 1000")
+    p.add_argument("--timeout", type=finite_positive, help="halt after this much tree time [s]")
     _add_param(p)
     p.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
                    help="backend/provider setting, dotted keys nest (repeatable)")  # fmt: skip
@@ -124,11 +162,14 @@ def _add_show(sub: Any) -> None:
     )
     p.add_argument("tree", help="installed tree name or YAML path")
     p.add_argument(
-        "--format",
+        "--style",
+        "--format",  # the old spelling, deprecated: run and replay say --style
+        action=_StyleAction,
         choices=("ascii", "unicode", "dot", "svg", "xml"),
-        help="ascii (default; or what -o's suffix says: .svg, .dot, .gv, .xml), unicode, "
+        help="ascii (default; or what -o's suffix says: .txt, .svg, .dot, .gv, .xml), unicode, "
         "dot (Graphviz source), svg (needs Graphviz's dot), "
-        "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back)",
+        "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back); "
+        "--format is a deprecated spelling of --style",
     )
     p.add_argument("-o", "--output", help="write to this file instead of stdout")
     _add_param(p)
@@ -155,6 +196,7 @@ def _add_simple(sub: Any) -> None:
         "list installed trees",
         "List the trees tracer-bt finds (installed package trees), with the "
         "task's object and description.",
+        "examples:\n  tracer-bt trees\n  tracer-bt trees | grep fold_",
     )
     p = _verb(
         sub,
@@ -174,8 +216,12 @@ def _add_simple(sub: Any) -> None:
         _REPLAY_EPILOG,
     )
     p.add_argument("journal", help="journal.jsonl or the run folder")
-    p.add_argument("--speed", type=float, default=1.0, help="playback speed (0: no waiting)")
-    p.add_argument("--at", type=int, metavar="TICK", help="draw only the tree after TICK")
+    p.add_argument(
+        "--speed", type=finite_non_negative, default=1.0, help="playback speed (0: no waiting)"
+    )
+    p.add_argument(
+        "--at", type=non_negative_int, metavar="TICK", help="draw only the tree after TICK"
+    )
     p.add_argument("--style", choices=("ascii", "unicode"), default="ascii", help="tree drawing")
 
 
@@ -212,7 +258,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     Raises:
         VerbError: the invoked plug-in verb's module fails to import (names its distribution).
     """
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="tracer-bt",
         description="Behaviour trees for dual-arm garment folding (TRACER: TA-CoT layers and "
         "gates, affordance-grounded pick-and-place).",
@@ -232,5 +278,9 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
         p = sub.add_parser(verb.name, help=verb.help, description=verb.help)
         p.set_defaults(_plugin=verb)
         if verb.name == invoked:
-            load_verb(verb).add_arguments(p)
+            module = load_verb(verb)
+            module.add_arguments(p)
+            p.epilog = p.epilog or getattr(module, "EXAMPLES", None)  # the verb's examples
+    for p in sub.choices.values():  # every verb's help keeps its examples, shows its defaults
+        p.formatter_class = HelpFormatter
     return parser

@@ -103,6 +103,8 @@ class NodeBuilder:
             return None
         article = "an" if kind[0] in "aeiou" else "a"
         fields = read_fields(NODE_KINDS[kind], body, where, self.out, f"{article} {kind} node")
+        if fields.get("name") is MISSING:  # reported (``name: 5``); build on to find the rest
+            fields["name"] = None
         return getattr(self, f"_{kind}")(fields, body, where, scope)
 
     # ------------------------------------------------------------------ helpers

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 from tracer_bt.errors import VLMError, did_you_mean
 from tracer_bt.protocols import VLMAnswer, VLMQuery
@@ -20,6 +20,9 @@ class ScriptedVLM:
     is kept in ``queries``. Called as a VLM factory (``factory(session)``) it reads its script
     from ``session.options.extra["vlm_answers"]`` when present.
     """
+
+    #: What ``--set`` may give it (tracer_bt.run_settings).
+    SETTINGS: ClassVar[dict[str, type]] = {"vlm_answers": dict}
 
     def __init__(self, script: Any = None, delay_s: float = 0.0):
         if script is not None and not isinstance(script, Mapping):  # a session

@@ -1,0 +1,97 @@
+"""``--set key=value`` checked against what the chosen providers say they read.
+
+A provider factory (backend, perception model, VLM) may declare the settings it reads in a
+``SETTINGS`` attribute, ``{name: type}`` with type one of ``float``, ``int``, ``bool``, ``str``,
+``dict`` (a nested ``--set name.field=...`` group the provider checks itself)::
+
+    def open_fake(task, options): ...
+    open_fake.SETTINGS = {"fake_speed": float}
+
+Before anything opens, each given setting is converted to its declared type (``--set
+fake_speed=abc`` is a one-line error, not a ValueError deep inside the backend), and when every
+chosen provider declares its settings, an unknown key is refused with "did you mean" instead of
+being ignored. A provider that declares nothing (a plug-in written before this contract) may
+read any key, so with one of those chosen unknown keys pass.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from tracer_bt.errors import did_you_mean
+from tracer_bt.providers import ProviderError, ProviderRegistry
+
+__all__ = ["check_settings", "declared_settings"]
+
+_NAMES = {float: "a number", int: "a whole number", bool: "true or false", str: "text",
+          dict: "a group of settings (--set KEY.FIELD=VALUE)"}  # fmt: skip
+
+
+def declared_settings(registry: ProviderRegistry, name: str) -> Mapping[str, type] | None:
+    """The ``SETTINGS`` of the provider ``name`` (``None``: it declares none, or cannot load).
+
+    A provider that cannot be imported here is reported where it is really needed (or not at
+    all, when the tree never uses it), not by this check.
+    """
+    try:
+        factory = registry.resolve(name)
+    except ProviderError:
+        return None
+    settings = getattr(factory, "SETTINGS", None)
+    return settings if isinstance(settings, Mapping) else None
+
+
+def _convert(key: str, value: Any, kind: type) -> Any:
+    ok = {
+        float: isinstance(value, int | float) and not isinstance(value, bool),
+        int: isinstance(value, int) and not isinstance(value, bool),
+        bool: isinstance(value, bool),
+        str: isinstance(value, str | int | float) and not isinstance(value, bool),
+        dict: isinstance(value, Mapping),
+    }.get(kind, True)
+    if ok and kind is float and not math.isfinite(value):
+        ok = False
+    if not ok:
+        raise ProviderError(
+            f"--set {key}={value!r}: expected {_NAMES.get(kind, kind.__name__)}, "
+            f"got {type(value).__name__} {value!r}"
+        )
+    return kind(value) if kind in (float, str) else value
+
+
+def check_settings(
+    extra: Mapping[str, Any], providers: Sequence[tuple[str, ProviderRegistry, str]]
+) -> dict[str, Any]:
+    """``extra`` with each declared setting converted to its type; unknown keys refused.
+
+    Args:
+        extra: the settings (``--set``, nested by dotted keys).
+        providers: ``(label, registry, name)`` of each chosen provider, e.g.
+            ``("backend", BACKENDS, "fake")``.
+
+    Raises:
+        ProviderError: a value of the wrong type, or a key no chosen provider reads.
+    """
+    declared: dict[str, type] = {}
+    strict = True
+    for _, registry, name in providers:
+        settings = declared_settings(registry, name)
+        if settings is None:
+            strict = False
+        else:
+            declared.update(settings)
+    out = dict(extra)
+    for key, value in extra.items():
+        if key in declared:
+            out[key] = _convert(key, value, declared[key])
+        elif strict:
+            chosen = ", ".join(f"{label} {name!r}" for label, _, name in providers)
+            hint = did_you_mean(key, declared)
+            known = ", ".join(sorted(declared)) or "none"
+            raise ProviderError(
+                f"unknown setting --set {key}=...{'; ' + hint if hint else ''} "
+                f"(the settings of {chosen}: {known})"
+            )
+    return out
