@@ -154,6 +154,8 @@ def test_each_skills_params_carry_types_enums_defaults_and_docs(schema):
     names = schema["$defs"]["names"]
     assert names["affordance"]["enum"] == list(AFFORDANCES)
     assert names["object"]["enum"] == list(OBJECT_NAMES)
+    hoodie = names["object"]["enumDescriptions"][OBJECT_NAMES.index("cloth_hat")]
+    assert hoodie == "a hoodie: hood, long sleeves"  # what the editor shows beside it
     assert names["measure"]["enum"] == list(MEASURE_NAMES)
     grasp = schema["$defs"]["skill_params"]["t_grasp"]
     assert grasp["required"] == ["affordance"]

@@ -17,6 +17,7 @@ import enum
 import pathlib
 import types
 import typing
+from collections.abc import Mapping
 from typing import Any
 
 import yaml
@@ -43,9 +44,17 @@ PARAM_REFERENCE: dict[str, Any] = {
 REFERENCE: dict[str, Any] = {"$ref": "#/$defs/param_reference"}
 
 
-def names_schema(names: Names) -> dict[str, Any]:
-    """The schema of one vocabulary (kept once under ``$defs/names/<kind>`` and referenced)."""
-    return {"type": "string", "enum": list(names.values), "description": f"an {names.kind} name"}
+def names_schema(names: Names, descriptions: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """The schema of one vocabulary (kept once under ``$defs/names/<kind>`` and referenced).
+
+    ``descriptions`` (name -> text) become ``enumDescriptions``, which editors show beside each
+    completion (validators ignore the keyword).
+    """
+    out: dict[str, Any] = {"type": "string", "enum": list(names.values)}
+    out["description"] = f"one of the {names.kind}s"
+    if descriptions:
+        out["enumDescriptions"] = [descriptions.get(v, "") for v in names.values]
+    return out
 
 
 def annotation_schema(annotation: Any, names: dict[str, Names] | None = None) -> dict[str, Any]:
