@@ -22,7 +22,8 @@ from collections.abc import Sequence
 
 __all__ = ["match_answer"]
 
-_NOISE = re.compile(r"[*_`\"'“”‘’]+")
+# markdown emphasis and quotes; underscores only at a word's edge (``long_T-shirt`` keeps its own)
+_NOISE = re.compile(r"[*`\"'“”‘’]+|(?<!\w)_+|_+(?!\w)")
 _LEAD = re.compile(r"(?:final\s+)?answer\s*(?:is|:)\s*:?\s*", re.IGNORECASE)
 
 
