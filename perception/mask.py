@@ -71,21 +71,19 @@ def fit_plane(
     pts = np.asarray(points, float)
     if len(pts) < 3:
         raise ValueError(f"a plane needs at least 3 points with depth, got {len(pts)}")
-    best, best_count = None, -1
-    for _ in range(iterations):
-        a, b, c = pts[rng.choice(len(pts), 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        norm = np.linalg.norm(n)
-        if norm < 1e-9:
-            continue
-        n /= norm
-        if abs(n[2]) < 0.82:  # not a table: more than ~35 deg from horizontal
-            continue
-        count = int((np.abs((pts - a) @ n) < tol).sum())
-        if count > best_count:
-            best, best_count = (n, -float(n @ a)), count
-    if best is None:
+    tri = pts[rng.integers(len(pts), size=(iterations, 3))]  # all hypotheses at once
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    norms = np.linalg.norm(normals, axis=1)
+    ok = norms > 1e-9
+    normals[ok] /= norms[ok, None]
+    ok &= np.abs(normals[:, 2]) >= 0.82  # a table: within ~35 deg of horizontal
+    if not ok.any():
         raise ValueError("no near-horizontal plane found in the depth image (is a table in view?)")
+    normals, origins = normals[ok], tri[ok, 0]
+    offsets = -np.einsum("ij,ij->i", normals, origins)
+    counts = (np.abs(pts @ normals.T + offsets) < tol).sum(axis=0)
+    k = int(np.argmax(counts))
+    best = (normals[k], float(offsets[k]))
     n, d = best
     inliers = np.abs(pts @ n + d) < tol
     centre = pts[inliers].mean(axis=0)

@@ -19,7 +19,6 @@ error the robot does not know about).
 from __future__ import annotations
 
 import dataclasses
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,7 +120,6 @@ def _frame_record(world, robot, frame, spec: SceneSpec, index: int) -> dict:
 
 def render_scene(spec: SceneSpec, settle: float = 0.3) -> list[dict]:
     """Render ``spec``'s frames; each a dict of rgb, cmask, gt_mask, heat {aff: uint8}, meta."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from tracer_bt.robots.kinematics import top_down_pose
     from tracer_bt.robots.models import cell_spec
     from tracer_bt.robots.mujoco import MujocoRobot

@@ -1,11 +1,7 @@
 """The camera-side object mask: table plane from depth, minus the arms; scored on segmentation."""
 
-import os
-
 import numpy as np
 import pytest
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 from tracer_bt.perception.mask import arm_capsules_world, fit_plane, mask_iou, object_mask
 
 
