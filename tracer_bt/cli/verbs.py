@@ -81,13 +81,17 @@ def _help_from_source(path: Path) -> str | None:
     except (OSError, SyntaxError, UnicodeDecodeError):
         return None
     for node in tree.body:
-        targets = node.targets if isinstance(node, ast.Assign) else []
-        if isinstance(node, ast.AnnAssign):
-            targets = [node.target]
-        if any(isinstance(t, ast.Name) and t.id == "HELP" for t in targets):
+        value: ast.expr | None
+        if isinstance(node, ast.Assign):
+            targets: list[ast.expr] = node.targets
             value = node.value
-            if isinstance(value, ast.Constant) and isinstance(value.value, str):
-                return " ".join(value.value.split())
+        elif isinstance(node, ast.AnnAssign):
+            targets, value = [node.target], node.value
+        else:
+            continue
+        named = any(isinstance(t, ast.Name) and t.id == "HELP" for t in targets)
+        if named and isinstance(value, ast.Constant) and isinstance(value.value, str):
+            return " ".join(value.value.split())
     return None
 
 
