@@ -22,6 +22,7 @@ def clean_registry(monkeypatch):
     monkeypatch.setattr(registry, "_LOADED", dict(registry._LOADED))
     monkeypatch.setattr(registry, "_SOURCES", dict(registry._SOURCES))
     monkeypatch.setattr(registry, "_FAILED", dict(registry._FAILED))
+    monkeypatch.setattr(plugins, "_BROKEN", dict(plugins._BROKEN))  # no hint leaks to others
     before = set(sys.modules)
     yield
     for name in set(sys.modules) - before:
@@ -119,11 +120,15 @@ def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypat
         {"plug_broken": "import not_a_real_module\n"},
     )
     monkeypatch.syspath_prepend(str(tmp_path))
-    plugins.forget_broken()
+
+    @register_skill("t_reg_survivor")
+    class Survivor(Skill):
+        """Registered beside a broken plug-in."""
+
     with caplog.at_level(logging.WARNING, logger="tracer_bt.plugins"):
-        skills = available_skills()  # the others still load
+        skills = available_skills()  # the others are still there
         available_skills()
-    assert "scripted" in skills
+    assert skills["t_reg_survivor"] is Survivor
     warnings = [r.getMessage() for r in caplog.records if "brokendist" in r.getMessage()]
     assert len(warnings) == 1, warnings  # once per process, not per call
     assert "'broken'" in warnings[0] and "not_a_real_module" in warnings[0]
@@ -133,7 +138,6 @@ def test_a_broken_plugin_is_reported_by_name(clean_registry, tmp_path, monkeypat
     with pytest.raises(PluginError) as strict:
         load_plugins(strict=True)
     assert "'broken'" in str(strict.value) and "brokendist" in str(strict.value)
-    plugins.forget_broken()
 
 
 def test_an_entry_point_naming_a_non_skill_is_refused(clean_registry, tmp_path, monkeypatch):
