@@ -146,11 +146,12 @@ def bench_ruckig(n):
             "online_cycle_median_us": online[0], "online_cycle_p99_us": online[1]}  # fmt: skip
 
 
-def bench_egm(seconds, rt_priority=None, planning=False):
+def bench_egm(seconds, rt_priority=None, planning=False, process=False):
     """The driver in this process, the stub in its own (as two controllers would be).
 
     ``planning``: a thread plans straight lines back to back meanwhile (the GIL contention a
     planning thread brings; the driver sets a 1 ms GIL switch interval against it).
+    ``process``: the driver in its own process (robots.abb.process), fed over shared memory.
     """
     import subprocess
     import sys
@@ -168,12 +169,16 @@ def bench_egm(seconds, rt_priority=None, planning=False):
         s.close()
     stub = subprocess.Popen(
         [sys.executable, "-m", "tracer_bt", "abb-stub", "--left-port", str(ports[0]),
-         "--right-port", str(ports[1]), "--duration", str(seconds + 5)]
+         "--right-port", str(ports[1]), "--duration", str(seconds + 5),
+         "--left-source-port", "0", "--right-source-port", "0"]
         + (["--rt-priority", str(rt_priority)] if rt_priority else []),
         stdout=subprocess.DEVNULL,
     )  # fmt: skip
     robot = AbbRobot(
-        {"left": ports[0], "right": ports[1]}, connect_timeout_s=10.0, rt_priority=rt_priority
+        {"left": ports[0], "right": ports[1]},
+        connect_timeout_s=15.0,
+        rt_priority=rt_priority,
+        process=process,
     )
     busy = threading.Event()
 
@@ -200,6 +205,7 @@ def bench_egm(seconds, rt_priority=None, planning=False):
                 time.sleep(0.01)
             sign = -sign
         tag = "egm_plan" if planning else "egm_rt" if rt_priority else "egm"
+        tag += "_proc" if process else ""
         stats = {
             f"{tag}_{a}_{k}": v
             for a in ("left", "right")
@@ -256,6 +262,7 @@ def main():
     r.update(bench_egm(1.5 if a.quick else 4.0))
     r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
     r.update(bench_egm(1.5 if a.quick else 4.0, planning=True))
+    r.update(bench_egm(1.5 if a.quick else 4.0, planning=True, process=True))
     r.update(bench_mujoco(2.0 if a.quick else 5.0))
     rows = [
         ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
@@ -271,6 +278,7 @@ def main():
         ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
         ("EGM p99 jitter, left, lines planned meanwhile", f"{r.get('egm_plan_left_p99_jitter_ms', 0):.3f} ms", "< 4 ms", f"{r.get('egm_plan_left_p99_jitter_ms', 0) / max(r.get('egm_left_p99_jitter_ms', 0), 1e-9):.2f}x idle; max gap {r.get('egm_plan_left_max_interval_ms', 0):.1f} ms"),
+        ("EGM p99 jitter, left, lines planned, own process", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0) / max(r.get('egm_plan_left_p99_jitter_ms', 0), 1e-9):.2f}x in-process; p50 {r.get('egm_plan_proc_left_p50_jitter_ms', 0):.3f} vs {r.get('egm_plan_left_p50_jitter_ms', 0):.3f} ms"),
         ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
     ]  # fmt: skip
     w = max(len(x[0]) for x in rows)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 from tracer_bt.robots.abb.driver import EgmDriver
+from tracer_bt.robots.abb.process import EgmProcess
 from tracer_bt.robots.abb.stub import DEFAULT_PORTS
 from tracer_bt.robots.collision import CollisionChecker
 from tracer_bt.robots.handles import Handle, failed
@@ -49,6 +50,8 @@ class AbbRobot:
         controller: ``(host, port)`` each arm's controller sends from; only its datagrams are
             accepted (default 127.0.0.1, port 0: the first sender from it is latched).
         bind_host: local address of the EGM sockets (default: the one facing the controller).
+        process: run the EGM loop in its own process (robots.abb.process), out of reach of
+            the planner's GIL; otherwise on a thread of this one.
     """
 
     arms: tuple[str, ...] = ARMS
@@ -64,6 +67,7 @@ class AbbRobot:
         check_collisions: bool = True,
         controller: Mapping[str, tuple[str, int]] | None = None,
         bind_host: str | None = None,
+        process: bool = False,
     ):
         # Build what the first commands need before the EGM thread runs: Pinocchio models and
         # Ruckig imports hold the GIL for tens of ms, which would stall the 4 ms loop.
@@ -81,7 +85,8 @@ class AbbRobot:
         self._lock = threading.Lock()
         self.motion: MotionStreamer | None = None
         self._last_cycle: float | None = None
-        self.driver = EgmDriver(
+        driver_class = EgmProcess if process else EgmDriver
+        self.driver = driver_class(
             ports,
             self._setpoint,
             on_cycle=self._cycle,
@@ -206,7 +211,7 @@ class AbbRobot:
         ):
             raise RobotError("cannot reset faults: EGM feedback is still missing")
         self._faults.clear()
-        self.driver.fault = None
+        self.driver.resume()
         self.motion.refusal = None
 
     def spin(self, dt: float) -> None:

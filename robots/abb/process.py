@@ -1,0 +1,381 @@
+"""The EGM loop in its own process, so that planning and rendering never delay a cycle.
+
+In one process the 250 Hz loop shares the GIL with the planner: a thread computing a line
+holds it for up to the switch interval at a time (p99 jitter 2.4 ms at 1 ms, 24.5 ms at the
+default 5 ms; see benchmarks/bench_robots.py). Here the :class:`~tracer_bt.robots.abb.driver.
+EgmDriver` runs in a child process (a fresh interpreter running this module, so nothing of the
+main process - threads, locks, a user's ``__main__`` - is inherited), and the two sides share
+memory:
+
+- **setpoints**, main -> EGM process: a feeder thread samples the ``MotionStreamer`` every
+  :data:`FEED_S` over the next :data:`HORIZON` cycles (192 ms) into a shared buffer (with a
+  sequence counter: odd while it is written); the child interpolates the setpoint for each
+  controller message. A stall of the main process up to the horizon costs nothing.
+- **feedback**, EGM process -> main: each arm's joints, planned joints, opening and arrival
+  time, read by ``feedback``; faults, warnings and statistics come over a pipe.
+
+A fault in either process stops the arms. Main process gone or stalled (no new buffer for
+:data:`STALE_S`): the child brakes from the setpoint state it streamed last (Ruckig, the
+datasheet limits) and holds, and faults. EGM process dead: the main side faults ("EGM process
+died") and brakes its motions; the controllers, no longer answered, stop on their own EGM
+timeout. Only the fault reasons cross the pipe; the brake never waits for the other process.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from multiprocessing import resource_tracker, shared_memory
+from multiprocessing.connection import Connection
+
+import numpy as np
+from tracer_bt.robots.abb.driver import ArmFeedback
+from tracer_bt.robots.models import ARMS
+
+from tracer_bt.errors import RobotError
+
+__all__ = ["FEED_S", "HORIZON", "STALE_S", "EgmProcess"]
+
+HORIZON = 48  # cycles of setpoints ahead in the buffer (192 ms at 4 ms)
+FEED_S = 0.008  # [s] how often the main process refreshes the buffer
+STALE_S = 0.15  # [s] a buffer this old means the main process is gone or stalled
+# Layout (float64): [seq, written_at, t0, closed_l, closed_r, q_l (H*6), q_r (H*6)] setpoints,
+# then per arm [seq, q (6), planned (6), opening, received_at, count] feedback.
+_SP = 5 + 2 * HORIZON * 6
+_FB = 16
+
+
+def _views(buf: memoryview) -> tuple[np.ndarray, np.ndarray]:
+    arr = np.ndarray((_SP + 2 * _FB,), dtype=np.float64, buffer=buf)
+    return arr[:_SP], arr[_SP:].reshape(2, _FB)
+
+
+def _read(block: np.ndarray) -> np.ndarray:
+    """A consistent copy of a seqlocked block (retries while the writer is inside)."""
+    while True:
+        seq = block[0]
+        copy = block.copy()
+        if seq == block[0] and int(seq) % 2 == 0:
+            return copy
+        time.sleep(0)
+
+
+def _write(block: np.ndarray, values: np.ndarray) -> None:
+    block[0] += 1
+    block[1:] = values
+    block[0] += 1
+
+
+@dataclass
+class _Link:
+    """Where a channel listens and whom it trusts (what ``describe`` shows)."""
+
+    address: tuple[str, int]
+    controller: tuple[str, int]
+
+
+def _child(name: str, conn, args: dict) -> None:
+    """The EGM process: a driver whose setpoints come from the shared buffer."""
+    from tracer_bt.robots.abb.driver import EgmDriver
+    from tracer_bt.robots.limits import arm_limits
+    from tracer_bt.robots.trajectory import plan_brake
+
+    shm = shared_memory.SharedMemory(name=name)
+    resource_tracker.unregister(shm._name, "shared_memory")  # the main process owns it
+    sp, fb = _views(shm.buf)
+    cycle = args["cycle_s"]
+    braking: dict[str, tuple[float, object] | None] = dict.fromkeys(ARMS)
+    last: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
+    state: dict = {"stale": False}
+    parent = os.getppid()
+
+    def fault(reason: str) -> None:
+        conn.send(("fault", reason))
+
+    def setpoint(arm: str, t: float) -> tuple[np.ndarray, bool]:
+        k = ARMS.index(arm)
+        snap = _read(sp)
+        if snap[1] == 0.0:  # no setpoints from the main process yet: hold where the arm is
+            return driver.feedback[arm].q, False
+        fresh = time.perf_counter() - snap[1] < STALE_S
+        if not fresh and not state["stale"]:
+            state["stale"] = True
+            fault(f"main process stopped feeding setpoints for {STALE_S * 1000:.0f} ms; braked")
+        if state["stale"] or braking[arm] is not None:
+            if braking[arm] is None:  # brake from what was streamed last
+                t_last, q_last, dq_last = last[arm]
+                seg = plan_brake(q_last, dq_last, np.zeros(6), arm_limits(arm))
+                braking[arm] = (t_last, seg)
+            t_b, seg = braking[arm]  # type: ignore[misc]
+            q = seg.at(min(max(t - t_b, 0.0), seg.duration))[0]
+            return q, bool(snap[3 + k])
+        start = snap[2]
+        qs = snap[5 + k * HORIZON * 6 : 5 + (k + 1) * HORIZON * 6].reshape(HORIZON, 6)
+        x = min(max((t - start) / cycle, 0.0), HORIZON - 1.0)
+        i = min(int(x), HORIZON - 2)
+        q = qs[i] + (x - i) * (qs[i + 1] - qs[i])
+        if arm in last and t > last[arm][0]:
+            dq = (q - last[arm][1]) / (t - last[arm][0])
+        else:
+            dq = np.zeros(6)
+        last[arm] = (t, q.copy(), dq)
+        return q, bool(snap[3 + k])
+
+    def cycle_done(_t: float) -> None:
+        if state["stale"] and os.getppid() != parent:  # orphaned: braked and held; now go
+            if time.perf_counter() - state.setdefault("orphan", time.perf_counter()) > 2.0:
+                driver._stop.set()
+        for k, a in enumerate(ARMS):
+            f = driver.feedback[a]
+            if f is not None:
+                vals = np.concatenate([f.q, f.planned, [f.opening, f.received_at, f.count]])
+                _write(fb[k], vals)
+        if not conn.closed and conn.poll():
+            what = conn.recv()
+            if what == "stats":
+                conn.send(("stats", {a: driver.cycle_stats(a) for a in ARMS}, driver.link_stats()))
+            elif what == "resume":
+                state["stale"] = False
+                braking.update(dict.fromkeys(ARMS))
+                driver.resume()
+            elif what == "close":
+                driver._stop.set()
+
+    try:
+        driver = _driver(EgmDriver, args, setpoint, cycle_done, fault, conn)
+    except Exception as e:  # a bind refused, no route: the main process raises it
+        conn.send(("fault", str(e)))
+        shm.close()
+        return
+    links = {a: (ch.address, ch.controller) for a, ch in driver.channels.items()}
+    conn.send(("ready", driver.ports, links))
+    driver._t0 = args["t0"]
+    driver.start()
+    try:
+        driver._thread.join()
+    finally:
+        driver.close()
+        shm.close()
+
+
+def _driver(cls, args, setpoint, cycle_done, fault, conn):
+    return cls(
+        args["ports"],
+        setpoint,
+        on_cycle=cycle_done,
+        on_fault=fault,
+        on_warning=lambda m: conn.send(("warning", m)),
+        missing_cycles=args["missing_cycles"],
+        cycle_s=args["cycle_s"],
+        rt_priority=args["rt_priority"],
+        controller=args["controller"],
+        bind_host=args["bind_host"],
+    )
+
+
+class EgmProcess:
+    """The EGM driver's face in the main process, its loop in a child (same interface as
+    :class:`~tracer_bt.robots.abb.driver.EgmDriver` where the robot uses it).
+
+    ``setpoint`` is sampled by the feeder thread, ``on_cycle`` called after each feed.
+    """
+
+    def __init__(
+        self,
+        ports: Mapping[str, int],
+        setpoint: Callable[[str, float], tuple[np.ndarray, bool]],
+        *,
+        on_cycle: Callable[[float], None] = lambda t: None,
+        on_fault: Callable[[str], None] = lambda reason: None,
+        on_warning: Callable[[str], None] = lambda message: None,
+        missing_cycles: int = 15,
+        cycle_s: float = 0.004,
+        rt_priority: int | None = None,
+        controller: Mapping[str, tuple[str, int]] | None = None,
+        bind_host: str | None = None,
+        **_ignored: object,
+    ):
+        self._setpoint, self._on_cycle = setpoint, on_cycle
+        self._on_fault, self._on_warning = on_fault, on_warning
+        self.missing_cycles, self.cycle_s = missing_cycles, cycle_s
+        self.scheduling = "own process"
+        self.fault: str | None = None
+        self.fault_at: float | None = None
+        self._t0 = time.perf_counter()
+        self._shm = shared_memory.SharedMemory(create=True, size=(_SP + 2 * _FB) * 8)
+        self._sp, self._fb = _views(self._shm.buf)
+        self._sp[:] = 0.0
+        self._fb[:] = 0.0
+        args = {
+            "ports": dict(ports),
+            "missing_cycles": missing_cycles,
+            "cycle_s": cycle_s,
+            "rt_priority": rt_priority,
+            "controller": {a: list(c) for a, c in controller.items()} if controller else None,
+            "bind_host": bind_host,
+            "t0": self._t0,
+        }
+        self._args = args
+        self._conn: Connection | None = None
+        self._proc: subprocess.Popen | None = None
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._stats: dict | None = None
+        self._stats_ready = threading.Event()
+        self.ports: dict[str, int] = {}
+        self.channels: dict[str, _Link] = {}
+        self._feeder = threading.Thread(target=self._feed, name="egm-feeder", daemon=True)
+
+    def now(self) -> float:
+        """Driver time [s] (the same clock in both processes)."""
+        return time.perf_counter() - self._t0
+
+    def start(self) -> EgmProcess:
+        """Start the EGM process and wait (10 s at most) until its sockets are bound."""
+        mine, theirs = socket.socketpair()
+        command = [sys.executable, "-m", __name__, self._shm.name, str(theirs.fileno())]
+        self._proc = subprocess.Popen(
+            [*command, json.dumps(self._args)], pass_fds=[theirs.fileno()], close_fds=True
+        )
+        theirs.close()
+        self._conn = Connection(mine.detach())
+        if not self._conn.poll(10.0):
+            self.close()
+            raise RobotError("the EGM process did not start within 10 s")
+        msg = self._conn.recv()
+        if msg[0] == "fault":  # bind refused and the like
+            self.close()
+            raise RobotError(msg[1])
+        _, self.ports, links = msg
+        self.channels = {a: _Link(tuple(ad), tuple(c)) for a, (ad, c) in links.items()}
+        self._feeder.start()
+        return self
+
+    @property
+    def feedback(self) -> dict[str, ArmFeedback | None]:
+        out: dict[str, ArmFeedback | None] = {}
+        for k, a in enumerate(ARMS):
+            v = _read(self._fb[k])
+            out[a] = None if v[15] == 0 else ArmFeedback(v[1:7], v[7:13], v[13], v[14], int(v[15]))
+        return out
+
+    def wait_connected(self, timeout_s: float = 2.0) -> dict[str, ArmFeedback]:
+        end = time.perf_counter() + timeout_s
+        while time.perf_counter() < end:
+            fb = self.feedback
+            if all(fb[a] is not None for a in ARMS):
+                return fb  # type: ignore[return-value]
+            time.sleep(0.005)
+        silent = {a: self.ports.get(a) for a, f in self.feedback.items() if f is None}
+        raise RobotError(
+            f"no EGM feedback within {timeout_s} s from {silent} (UDP ports); is the controller "
+            "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
+        )
+
+    # ------------------------------------------------------------------ feeding
+    def _feed_once(self) -> None:
+        t = self.now()
+        fb = self.feedback
+        if any(fb[a] is None for a in ARMS):
+            return  # connecting: the EGM process holds each arm where it reports
+        vals = np.empty(_SP - 1)
+        vals[1] = t
+        for k, a in enumerate(ARMS):
+            qs = np.empty((HORIZON, 6))
+            closed = False
+            for i in range(HORIZON):
+                q, closed = self._setpoint(a, t + i * self.cycle_s)
+                qs[i] = q
+            vals[2 + k] = 1.0 if closed else 0.0
+            vals[4 + k * HORIZON * 6 : 4 + (k + 1) * HORIZON * 6] = qs.ravel()
+        vals[0] = time.perf_counter()
+        _write(self._sp, vals)
+
+    def _feed(self) -> None:
+        while not self._stop.is_set():
+            began = time.perf_counter()
+            if self._proc.poll() is not None:  # keep advancing the handles: they end braked
+                self._raise_fault(f"EGM process died (exit code {self._proc.returncode})")
+                self._on_cycle(self.now())
+                self._stop.wait(FEED_S)
+                continue
+            try:
+                self._feed_once()
+                self._on_cycle(self.now())
+                self._poll_child()
+            except (EOFError, OSError):  # the pipe broke: the child is going; poll() says how
+                time.sleep(0.01)
+                continue
+            except Exception as e:  # never leave the child without fresh setpoints silently
+                self._raise_fault(f"EGM feeder error: {type(e).__name__}: {e}")
+            self._stop.wait(max(FEED_S - (time.perf_counter() - began), 0.0))
+
+    def _poll_child(self) -> None:
+        while self._conn.poll():
+            msg = self._conn.recv()
+            if msg[0] == "fault":
+                self._raise_fault(msg[1])
+            elif msg[0] == "warning":
+                self._on_warning(msg[1])
+            elif msg[0] == "stats":
+                self._stats = {"cycle": msg[1], "link": msg[2]}
+                self._stats_ready.set()
+
+    def _raise_fault(self, reason: str) -> None:
+        with self._lock:
+            if self.fault is not None:
+                return
+            self.fault, self.fault_at = reason, time.perf_counter()
+        self._on_fault(reason)
+
+    # ------------------------------------------------------------------ control
+    def resume(self) -> None:
+        with self._lock:
+            self.fault = self.fault_at = None
+        self._conn.send("resume")
+
+    def _ask_stats(self) -> dict:
+        self._stats_ready.clear()
+        self._conn.send("stats")
+        self._stats_ready.wait(1.0)
+        return self._stats or {"cycle": {}, "link": {}}
+
+    def cycle_stats(self, arm: str = "left", skip: int = 10) -> dict[str, float]:
+        """The child driver's feedback interval statistics of ``arm`` (see EgmDriver)."""
+        return self._ask_stats()["cycle"].get(arm, {"n": 0.0})
+
+    def link_stats(self) -> dict[str, dict[str, float]]:
+        return self._ask_stats()["link"]
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._feeder.is_alive():
+            self._feeder.join(timeout=1.0)
+        if self._proc is not None and self._proc.poll() is None:
+            try:
+                self._conn.send("close")
+            except OSError:
+                pass
+            try:
+                self._proc.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                self._proc.terminate()
+                self._proc.wait(timeout=1.0)
+        if self._conn is not None:
+            self._conn.close()
+        self._shm.close()
+        self._shm.unlink()
+
+
+if __name__ == "__main__":  # the EGM process: python -m ... SHM_NAME FD ARGS_JSON
+    _args = json.loads(sys.argv[3])
+    if _args["controller"]:
+        _args["controller"] = {a: tuple(c) for a, c in _args["controller"].items()}
+    _child(sys.argv[1], Connection(int(sys.argv[2])), _args)

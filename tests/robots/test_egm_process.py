@@ -1,0 +1,75 @@
+"""EGM in its own process: streams the plan, and a fault on either side stops the arms."""
+
+import time
+
+import numpy as np
+import pytest
+from tracer_bt.robots.abb.robot import AbbRobot
+from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+from tracer_bt.robots.models import home_joints
+
+from tests.robots.test_abb import free_ports
+
+HOME = home_joints()
+STEP = np.array([0.8, 0.3, -0.4, 0.6, 0.4, -0.8])
+
+
+@pytest.fixture
+def cell():
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    robot = AbbRobot(
+        ports, missing_cycles=50, controller=stub.addresses, process=True, connect_timeout_s=15
+    )
+    yield robot, stub
+    robot.close()
+    stub.close()
+
+
+def settle_speed(stub, arm="left", window=0.1):
+    """How far [rad] the stub's arm moves in ``window`` seconds."""
+    q0 = stub.arms[arm].q.copy()
+    time.sleep(window)
+    return float(np.abs(stub.arms[arm].q - q0).max())
+
+
+def test_streams_a_motion_from_its_own_process(cell):
+    robot, stub = cell
+    assert robot.driver.scheduling == "own process"
+    h = robot.move_joints({"left": HOME["left"] + STEP})
+    while not h.done:
+        time.sleep(0.01)
+    time.sleep(0.2)
+    assert h.error is None and not robot.faults()
+    np.testing.assert_allclose(stub.arms["left"].q, HOME["left"] + STEP, atol=np.radians(0.05))
+    np.testing.assert_allclose(robot.state().arms["left"].q, stub.arms["left"].q, atol=1e-6)
+
+
+def test_a_dead_egm_process_faults_the_main_side(cell):
+    robot, stub = cell
+    h = robot.move_joints({"left": HOME["left"] + STEP})
+    time.sleep(0.2)
+    robot.driver._proc.kill()
+    killed = time.perf_counter()
+    while not robot.faults():
+        assert time.perf_counter() - killed < 0.5, "no fault"
+        time.sleep(0.002)
+    assert robot.faults()[0].startswith("EGM process died")
+    while not h.done:
+        time.sleep(0.005)
+    assert h.failure.kind == "fault"
+    time.sleep(0.05)
+    assert settle_speed(stub) == 0.0  # nobody commands the arm any more: it holds
+
+
+def test_a_stalled_main_process_makes_the_egm_process_brake(cell):
+    robot, stub = cell
+    robot.move_joints({"left": HOME["left"] + STEP})
+    time.sleep(0.25)
+    assert settle_speed(stub, window=0.02) > 1e-3  # moving
+    robot.driver._stop.set()  # the feeder stops: as if the main process hung or died
+    stalled = time.perf_counter()
+    while settle_speed(stub, window=0.02) > 1e-6:
+        assert time.perf_counter() - stalled < 1.0, "the EGM process did not brake"
+    # braked (0.15 s to notice, then the brake) short of the goal, not run to the plan's end
+    assert np.abs(stub.arms["left"].q - (HOME["left"] + STEP)).max() > 0.05
