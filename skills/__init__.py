@@ -5,14 +5,16 @@
 - ``pull_out``, ``pull``, ``hang``: single-step primitives of the type layer
   (:mod:`tracer_bt.skills.grasp_move`).
 
-The pipeline pieces are usable on their own: :mod:`tracer_bt.skills.grasp_points` (heatmap ->
-regions ->
-pixel per arm), :mod:`tracer_bt.skills.targets` (pixel -> world -> top-down pose),
-:mod:`tracer_bt.skills.planning`,
+Both are :class:`~tracer_bt.skills.pipeline.PipelineSkill` subclasses: perceive -> plan -> record
+-> move, with the shared :class:`~tracer_bt.skills.pipeline.PipelineParams`; a new affordance
+skill subclasses it too. The pipeline pieces are usable on their own:
+:mod:`tracer_bt.skills.grasp_points` (heatmap -> regions -> pixel per arm),
+:mod:`tracer_bt.skills.targets` (pixel -> world -> top-down pose), :mod:`tracer_bt.skills.planning`,
 :mod:`tracer_bt.skills.motions` (the tick-driven motion sequence), :mod:`tracer_bt.skills.overlay`.
 """
 
 from tracer_bt.skills.grasp_move import GraspMove, Hang, Pull, PullOut
 from tracer_bt.skills.pick_place import PickPlace
+from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill
 
-__all__ = ["GraspMove", "Hang", "PickPlace", "Pull", "PullOut"]
+__all__ = ["GraspMove", "Hang", "PickPlace", "PipelineParams", "PipelineSkill", "Pull", "PullOut"]
