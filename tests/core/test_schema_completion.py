@@ -6,6 +6,9 @@ the error points.
 """
 
 import json
+import os
+import subprocess
+import sys
 import textwrap
 
 import pytest
@@ -187,3 +190,56 @@ def test_schema_verb_writes_every_installed_skill(tmp_path, capsys):
     assert set(SKILLS) <= set(written["$defs"]["skill_params"])  # decorated ones too
     assert out.read_text() == schema_text(default_skills())
     assert main(["schema", "-o", str(tmp_path / "missing" / "schema.json")]) == 2
+
+
+PLUGIN = '''
+from dataclasses import dataclass
+from tracer_bt.skill import Skill, register_skill
+from tracer_bt.vocabulary import Affordance
+
+@register_skill("plug_smooth")
+class Smooth(Skill):
+    """Smooth the cloth at an affordance."""
+
+    @dataclass
+    class Params:
+        """Where and how hard.
+
+        Attributes:
+            at: the region to smooth.
+            passes: strokes over it.
+        """
+
+        at: Affordance = "put_center"
+        passes: int = 3
+'''
+
+
+def test_schema_verb_includes_a_plugin_installed_through_an_entry_point(tmp_path):
+    """A real distribution (dist-info + entry point) on the path of a fresh ``tracer-bt``."""
+    info = tmp_path / "plugdist-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: plugdist\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[tracer_bt.skills]\nsmooth = plug_smooth\n")
+    (tmp_path / "plug_smooth.py").write_text(PLUGIN)
+    out = tmp_path / "schema.json"
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    done = subprocess.run(
+        [sys.executable, "-m", "tracer_bt", "schema", "-o", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "plug_smooth" in done.stdout and "pick_place" in done.stdout
+    schema = json.loads(out.read_text())
+    params = schema["$defs"]["skill_params"]["plug_smooth"]["properties"]
+    assert params["at"]["anyOf"][0] == {"$ref": "#/$defs/names/affordance"}
+    assert params["at"]["description"] == "the region to smooth."
+    assert params["passes"]["default"] == 3
+    validator = jsonschema.Draft202012Validator(schema)
+    assert list(errors(validator, skill_tree("{at: put_hem, passes: 2}", "plug_smooth"))) == []
+    bad = errors(validator, skill_tree("{at: put_hme}", "plug_smooth"))
+    assert list(bad) == [f"{PARAMS}/at"]
+    assert "plug_smooth" not in generate_schema()["$defs"]["skill_params"]  # not committed
