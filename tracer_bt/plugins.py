@@ -105,7 +105,7 @@ def unique_entry_points(group: str, kind: str) -> dict[str, metadata.EntryPoint]
         if key not in _WARNED_CLASHES:
             _WARNED_CLASHES.add(key)
             log.warning(
-                "plug-in %s: %s %r clashes with the one of %s (%s); plug-in's ignored",
+                "plug-in %s: %s %r is already provided by %s (%s); the plug-in's is ignored",
                 distribution(ep),
                 kind,
                 ep.name,

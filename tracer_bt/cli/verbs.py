@@ -109,7 +109,7 @@ def plugin_verbs(core: set[str] | frozenset[str] = frozenset()) -> dict[str, Plu
         dist = plugins.distribution(ep)
         if name in core:
             plugins.log.warning(
-                "plug-in %s: verb %r clashes with tracer-bt's own verb; plug-in's ignored",
+                "plug-in %s: verb %r is one of tracer-bt's own verbs; the plug-in's is ignored",
                 dist,
                 name,
             )
