@@ -93,8 +93,8 @@ class MoveJoints(Skill):
         self.handle = self.context.robot.move_joints({self.params.arm: self.params.q})
 
     def poll(self) -> Status:
-        if self.handle.error:
-            return self.fail(self.handle.error)
+        if self.handle.error:  # the handle's failure keeps its kind (a handle without one: none)
+            return self.fail(getattr(self.handle, "failure", None) or self.handle.error)
         if self.handle.done:
             return Status.SUCCESS
         self.feedback_message = f"{self.handle.progress:.0%}"

@@ -54,8 +54,9 @@ class WaveArm(Skill):
         self._moves_left -= 1
 
     def poll(self) -> Status:
-        if self.handle.error:
-            return self.fail(f"wave interrupted: {self.handle.error}")
+        failure = self.handle.failure
+        if failure is not None:  # a kind to branch on (tracer_bt.failures) and the message
+            return self.fail(failure.prefixed("wave interrupted"))
         if not self.handle.done:
             return Status.RUNNING
         if self._moves_left == 0:
