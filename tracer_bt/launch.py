@@ -20,9 +20,11 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import json
+import logging
 import secrets
 import shlex
 import sys
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TextIO
@@ -43,12 +45,15 @@ from tracer_bt.providers import (
 )
 from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import structure
+from tracer_bt.render.progress import ActionProgress
 from tracer_bt.run_folder import create_run_dir, discard_run_dir
 from tracer_bt.run_settings import check_settings
 from tracer_bt.runner import Runner, RunResult
 from tracer_bt.terminal import printable
 
 __all__ = ["run_task"]
+
+log = logging.getLogger(__name__)
 
 
 def _snapshot(session: Any, path: Path, journal: Journal) -> None:
@@ -135,7 +140,8 @@ def run_task(
         options: providers, seed, rate, timeout, run folder.
         params: the tree's ``params`` (as ``--param key=value`` gives them).
         stream: where the live status and the summary go (stdout).
-        live: draw the status tree while it runs.
+        live: draw the status tree while it runs (else: a line per action started and
+            finished, with its elapsed time).
         style: ``ascii`` or ``unicode`` for the live drawing.
 
     Returns:
@@ -165,9 +171,13 @@ def run_task(
         options.seed = secrets.randbelow(2**31)
     run_dir = create_run_dir(options.run_dir, loaded.name)  # exclusively: one run, one folder
     options.run_dir = run_dir
+    log.info("run folder %s", run_dir)
     session = None
     try:
+        log.info("opening backend %r (seed %s)", options.backend, options.seed)
+        opened = time.perf_counter()
         session = open_backend(loaded.task, options)
+        log.info("backend %r open in %.2f s", options.backend, time.perf_counter() - opened)
         _check_measure(loaded.task, session.world, options.backend)
         hint_of = (loaded.name, tree, loaded.task)
         _print_repeat_hint(*hint_of, session.describe(), options, params, stream)
@@ -176,6 +186,7 @@ def run_task(
         if session is not None:
             guarded([], "closing the backend", session.close)
         discard_run_dir(run_dir)  # a failed start leaves no empty run folder
+        log.info("removed run folder %s: the run failed before its first tick", run_dir)
         raise
     ticked = False
     try:
@@ -205,7 +216,10 @@ def run_task(
         )
         journal.flush()
         _snapshot(session, run_dir / "before.png", journal)
-        display = LiveDisplay(stream, style=style, title=loaded.name) if live else None
+        # quiet: no tree, but a line per action started and finished (a fold takes minutes)
+        display: LiveDisplay | ActionProgress = (
+            LiveDisplay(stream, style=style, title=loaded.name) if live else ActionProgress(stream)
+        )
         success = getattr(loaded.task, "success", None)
         world = session.world
 

@@ -68,6 +68,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not logging.getLogger().handlers:  # library warnings (a broken plug-in) reach stderr
         logging.basicConfig(format="%(levelname)s: %(message)s")
+    logger = logging.getLogger("tracer_bt")
+    previous = logger.level
+    _log_level(argv)
+    try:
+        return _main(argv)
+    finally:  # an embedding program (or a test) keeps its own log level
+        logger.setLevel(previous)
+
+
+def _main(argv: list[str]) -> int:
     from tracer_bt.cli.verbs import VerbError, load_verb
 
     try:
@@ -107,6 +117,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _log_level(argv: Sequence[str]) -> None:
+    """``-v`` / ``-vv`` / ``-q`` set the level of tracer-bt's loggers (default: warnings).
+
+    Read from ``argv`` before parsing, so that the warnings given while the parser is built (a
+    broken plug-in) obey ``-q`` too; ``--`` ends the options.
+    """
+    options = list(argv[: argv.index("--")] if "--" in argv else argv)
+    verbose = options.count("--verbose") + sum(
+        len(a) - 1 for a in options if len(a) > 1 and a.startswith("-") and set(a[1:]) == {"v"}
+    )
+    quiet = "-q" in options or "--quiet" in options
+    level = logging.ERROR if quiet else max(logging.DEBUG, logging.WARNING - 10 * verbose)
+    logging.getLogger("tracer_bt").setLevel(level)
 
 
 def _sigterm_interrupts() -> Any:

@@ -35,7 +35,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         extra=nest_settings(args.set),
     )
     result = run_task(
-        args.tree, options, params=dict(args.param), live=not args.quiet, style=args.style
+        args.tree,
+        options,
+        params=dict(args.param),
+        live=not getattr(args, "quiet", False),
+        style=args.style,
     )
     try:
         print("\n".join(printable(line) for line in result.summary().splitlines()))

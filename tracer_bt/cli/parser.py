@@ -148,7 +148,9 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
                    help="backend/provider setting, dotted keys nest (repeatable)")  # fmt: skip
     p.add_argument("--style", choices=("ascii", "unicode"), default="ascii", help="tree drawing")
-    p.add_argument("--quiet", action="store_true", help="no live tree; only the summary")
+    p.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                   help="no live tree: a line per action started and finished, then the "
+                   "summary; warnings only in the log")  # fmt: skip
 
 
 def _add_show(sub: Any) -> None:
@@ -281,6 +283,19 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
             module = load_verb(verb)
             module.add_arguments(p)
             p.epilog = p.epilog or getattr(module, "EXAMPLES", None)  # the verb's examples
+    _add_log_options(parser, 0, False)
     for p in sub.choices.values():  # every verb's help keeps its examples, shows its defaults
         p.formatter_class = HelpFormatter
+        _add_log_options(p, argparse.SUPPRESS, argparse.SUPPRESS)  # after the verb, too
     return parser
+
+
+def _add_log_options(p: argparse.ArgumentParser, verbose: Any, quiet: Any) -> None:
+    """``-v`` (info, ``-vv`` debug) and ``-q`` (errors only) for the log, where still free."""
+    taken = p._option_string_actions
+    if "-v" not in taken and "--verbose" not in taken:
+        p.add_argument("-v", "--verbose", action="count", default=verbose,
+                       help="log more: -v progress of the library, -vv debugging")  # fmt: skip
+    if "-q" not in taken and "--quiet" not in taken:
+        p.add_argument("-q", "--quiet", action="store_true", default=quiet,
+                       help="log errors only (no warnings)")  # fmt: skip

@@ -7,9 +7,11 @@ file and of the files it includes; :func:`validate_files` returns them instead.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import os
 import pathlib
 import re
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -38,6 +40,9 @@ __all__ = [
     "load_tree",
     "validate_files",
 ]
+
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -240,8 +245,14 @@ def load_tree(
     if path.suffix.lower() == ".xml":
         return _load_xml(path, params, skills)
     display = name_or_path if path == pathlib.Path(name_or_path) else _display(path)
+    started = time.perf_counter()
     load, (tree, root, values) = _run(path, display, params, skills)
     problems = load.out.unique()
+    log.debug(
+        "loaded %s: %d file(s), %d node(s), %d problem(s) in %.1f ms",
+        display, len(load.files), load.builder.budget.nodes, len(problems),
+        1000 * (time.perf_counter() - started),
+    )  # fmt: skip
     if problems or tree is None or root is None:
         load.board.release()  # all or nothing: a failed load leaves no blackboard client behind
         raise TreeLoadError(problems or [Diagnostic(display, 0, 0, "", "the tree did not build")])

@@ -10,9 +10,11 @@ from tracer_bt.render.btxml import to_btcpp_xml
 from tracer_bt.render.dot import RenderError, dot_graph, svg
 from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import NodeInfo, TreeView, node_kind, structure, tacot_labels, view_of
+from tracer_bt.render.progress import ActionProgress
 from tracer_bt.render.text import render_text
 
 __all__ = [
+    "ActionProgress",
     "FORMATS",
     "LiveDisplay",
     "NodeInfo",

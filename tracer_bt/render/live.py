@@ -7,9 +7,10 @@ flood the terminal. A frame taller or wider than the terminal cannot be redrawn 
 scrolls), and fold_hoodie has over 100 nodes: the frame is cut to the terminal's height around
 the running leaf, with a line saying how much is hidden, and long lines are cut to its width.
 The final tree is drawn whole. When stdout is a pipe or a file, each status / label change is
-one plain line (``t=  1.24s  TA-CoT/Type layer: RUNNING -> SUCCESS``), which reads well in CI
-logs. Names and messages are escaped (:func:`~tracer_bt.terminal.printable`): only this
-module's own cursor moves reach the terminal.
+one plain line (``t=  1.24s  TA-CoT/Type layer: RUNNING -> SUCCESS after 1.20 s``: a node that
+stops running says how long it ran), which reads well in CI logs. Names and messages are
+escaped (:func:`~tracer_bt.terminal.printable`): only this module's own cursor moves reach the
+terminal.
 """
 
 from __future__ import annotations
@@ -86,6 +87,7 @@ class LiveDisplay:
         self._last_draw = -float("inf")
         self.draws = 0
         self.closed = False  # the reader went away (a closed pipe): draw nothing more
+        self._started: dict[str, float] = {}  # node path -> tree time it started running
 
     def update(self, view: TreeView, changes: TickChanges, tick: int, time_s: float) -> None:
         """Draw what changed in the tick just run."""
@@ -100,6 +102,10 @@ class LiveDisplay:
         for record in changes.status + changes.labels:
             if record["type"] == "status":
                 text = f"{record['old']} -> {record['new']}"
+                if record["new"] == "RUNNING":
+                    self._started[record["node"]] = time_s
+                elif record["old"] == "RUNNING" and record["node"] in self._started:
+                    text += f" after {time_s - self._started.pop(record['node']):.2f} s"
                 if record.get("label"):
                     text += f" [{record['label']}]"
                 message = view.messages.get(record["node"], "")
