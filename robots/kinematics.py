@@ -21,6 +21,7 @@ from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
 
 __all__ = [
+    "IK_KINDS",
     "ArmKinematics",
     "IKError",
     "IKResult",
