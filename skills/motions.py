@@ -225,10 +225,11 @@ def laying_points(start: np.ndarray, goal: np.ndarray, top: float) -> tuple[np.n
     """The lift, carry and lower points (3,) [m] of a place that lays the cloth down.
 
     Three points on the laying arc (``tracer_bt.robots.world.laying.lay_path``) from ``start``
-    (the grasp) to ``goal`` (the release), ``top`` [m] above their line at its middle: a third
-    of the way with two thirds of the height gained (the lift), two thirds of the way over the
-    fold line (the carry) and the release (the lower, still moving forward). Lifting straight
-    up, carrying at the top and lowering straight down drags the layer below and drops the edge.
+    (the grasp) to ``goal`` (the release), ``top`` [m] above their line at its middle: a quarter
+    of the way forward at 87 % of the height (the lift), three quarters of the way, having
+    passed over the fold line at the top (the carry), and the release (the lower, still moving
+    forward). Lifting straight up, carrying at the top and lowering straight down drags the
+    layer below and drops the edge.
     """
     from tracer_bt.robots.world.laying import lay_path  # lazy: the world's package imports MuJoCo
 
