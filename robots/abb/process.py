@@ -57,14 +57,17 @@ def _views(buf: memoryview) -> tuple[np.ndarray, np.ndarray]:
     return arr[:_SP], arr[_SP:].reshape(2, _FB)
 
 
-def _read(block: np.ndarray) -> np.ndarray:
-    """A consistent copy of a seqlocked block (retries while the writer is inside)."""
-    while True:
-        seq = block[0]
-        copy = block.copy()
-        if seq == block[0] and int(seq) % 2 == 0:
-            return copy
-        time.sleep(0)
+def _read(block: np.ndarray, last: np.ndarray | None) -> np.ndarray | None:
+    """A consistent copy of a seqlocked block, or ``last`` while the writer is inside.
+
+    Never waits: the writer may be a normal-priority thread preempted mid-write, and the EGM
+    loop (SCHED_FIFO) must not spin on it; the previous copy is at most one feed older.
+    """
+    seq = block[0]
+    copy = block.copy()
+    if seq == block[0] and int(seq) % 2 == 0:
+        return copy
+    return last
 
 
 def _write(block: np.ndarray, values: np.ndarray) -> None:
@@ -94,6 +97,7 @@ def _child(name: str, conn, args: dict) -> None:
     braking: dict[str, tuple[float, object] | None] = dict.fromkeys(ARMS)
     last: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
     state: dict = {"stale": False}
+    cache: dict[str, np.ndarray | None] = {}
     parent = os.getppid()
 
     def fault(reason: str) -> None:
@@ -101,8 +105,8 @@ def _child(name: str, conn, args: dict) -> None:
 
     def setpoint(arm: str, t: float) -> tuple[np.ndarray, bool]:
         k = ARMS.index(arm)
-        snap = _read(sp)
-        if snap[1] == 0.0:  # no setpoints from the main process yet: hold where the arm is
+        snap = cache["sp"] = _read(sp, cache.get("sp"))
+        if snap is None or snap[1] == 0.0:  # no setpoints yet: hold where the arm is
             return driver.feedback[arm].q, False
         fresh = time.perf_counter() - snap[1] < STALE_S
         if not fresh and not state["stale"]:
@@ -213,6 +217,7 @@ class EgmProcess:
         self._sp, self._fb = _views(self._shm.buf)
         self._sp[:] = 0.0
         self._fb[:] = 0.0
+        self._fb_cache: list[np.ndarray | None] = [None, None]
         args = {
             "ports": dict(ports),
             "missing_cycles": missing_cycles,
@@ -262,7 +267,10 @@ class EgmProcess:
     def feedback(self) -> dict[str, ArmFeedback | None]:
         out: dict[str, ArmFeedback | None] = {}
         for k, a in enumerate(ARMS):
-            v = _read(self._fb[k])
+            v = self._fb_cache[k] = _read(self._fb[k], self._fb_cache[k])
+            if v is None:
+                out[a] = None
+                continue
             out[a] = None if v[15] == 0 else ArmFeedback(v[1:7], v[7:13], v[13], v[14], int(v[15]))
         return out
 
