@@ -261,6 +261,6 @@ def _warn(problems: list[str], stream: TextIO) -> None:
     """Say what failed after the run (a full disk, a backend that did not close)."""
     for problem in problems:
         try:
-            print(f"warning: {problem}", file=stream, flush=True)
+            print(f"warning: {printable(problem)}", file=stream, flush=True)
         except OSError:  # the terminal itself is gone: nothing left to tell
             pass

@@ -285,3 +285,13 @@ def test_untrusted_names_are_escaped_in_show_validate_and_run(capsys, tmp_path):
     (tmp_path / "bad.yaml").write_text('tree: bad\nroot: {"\\e[31mred": {}}\n')
     assert main(["validate", "bad.yaml"]) == 1
     assert "\x1b" not in capsys.readouterr().out
+    assert main(["show", "evil.yaml", "--style", "dot"]) == 0  # DOT to the terminal
+    assert "\x1b" not in capsys.readouterr().out
+    (tmp_path / "fails.yaml").write_text(
+        'tree: fails\nroot: {check: {name: "no\\nFAKE: SUCCESS", expr: "false"}}\n'
+    )
+    assert main(["run", "fails.yaml", *FAKE]) == 1  # the reason in the summary names the node
+    out = capsys.readouterr().out
+    assert "no\\nFAKE: SUCCESS" in out and not any(
+        line.startswith("FAKE") for line in out.splitlines()
+    )

@@ -68,6 +68,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not logging.getLogger().handlers:  # library warnings (a broken plug-in) reach stderr
         logging.basicConfig(format="%(levelname)s: %(message)s")
+        for handler in logging.getLogger().handlers:  # plug-in names and messages: escaped
+            handler.setFormatter(_EscapingFormatter("%(levelname)s: %(message)s"))
     logger = logging.getLogger("tracer_bt")
     previous = logger.level
     _log_level(argv)
@@ -117,6 +119,15 @@ def _main(argv: list[str]) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+class _EscapingFormatter(logging.Formatter):
+    """Log lines with control characters escaped (a message may quote a file or a plug-in)."""
+
+    def format(self, record: logging.LogRecord) -> str:  # noqa: D102
+        from tracer_bt.terminal import printable
+
+        return "\n".join(printable(line) for line in super().format(record).splitlines())
 
 
 def _log_level(argv: Sequence[str]) -> None:

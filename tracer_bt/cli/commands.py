@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from collections.abc import Callable
@@ -41,6 +42,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         live=not getattr(args, "quiet", False),
         style=args.style,
     )
+    result = dataclasses.replace(result, reason=printable(result.reason))  # may name nodes
     try:
         print("\n".join(printable(line) for line in result.summary().splitlines()))
     except BrokenPipeError:  # `tracer-bt run ... | head`: the run's own outcome still counts
@@ -69,8 +71,8 @@ def _cmd_show(args: argparse.Namespace) -> int:
         with open(args.output, "w", encoding="utf-8") as f:
             f.write(text if text.endswith("\n") else text + "\n")
         print(f"wrote {printable(args.output)}")
-    else:
-        print(text)
+    else:  # to the terminal: DOT and XML carry the names raw (a file keeps them as written)
+        print("\n".join(printable(line) for line in text.splitlines()))
     return EXIT_OK
 
 
