@@ -65,8 +65,9 @@ def test_a_dead_egm_process_faults_the_main_side(cell):
 def test_a_stalled_main_process_makes_the_egm_process_brake(cell):
     robot, stub = cell
     robot.move_joints({"left": HOME["left"] + STEP})
-    time.sleep(0.25)
-    assert settle_speed(stub, window=0.02) > 1e-3  # moving
+    end = time.perf_counter() + 3.0
+    while settle_speed(stub, window=0.02) < 1e-3:  # wait until it moves (planning under load)
+        assert time.perf_counter() < end, "the arm never moved"
     robot.driver._stop.set()  # the feeder stops: as if the main process hung or died
     stalled = time.perf_counter()
     while settle_speed(stub, window=0.02) > 1e-6:
