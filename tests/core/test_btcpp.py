@@ -128,3 +128,14 @@ def test_cli_show_import_validate(tmp_path, capsys):
     assert f"{broken}[tacot.yaml]:" in out and "did you mean 'tissue_pulled'?" in out
     assert "tracer-bt-xml-" not in out  # the scratch folder never shows
     assert main(["import", str(tmp_path / "missing.xml")]) == 2
+
+
+@pytest.mark.parametrize("name", ["scripted_task.yaml", "slow_task.yaml"])
+def test_test_trees_round_trip_in_the_loaders_yaml_dialect(name):
+    from pathlib import Path
+
+    from tracer_bt.btcpp.export import _read
+
+    path = Path(__file__).parent / "data" / name
+    main, trees = xml_to_trees(export_xml(path), "x.xml")
+    assert trees[main] == _read(path)

@@ -15,8 +15,6 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from typing import Any
 
-import yaml
-
 from tracer_bt.btcpp.spelling import CUSTOM, MEMORY_TAGS, btcpp_type, encode
 from tracer_bt.errors import TracerError
 from tracer_bt.loader.resolve import find_tree, resolve_subtree
@@ -77,13 +75,33 @@ def _field_ports(kind: str, skip: tuple[str, ...] = ()) -> dict[str, tuple[str, 
     return ports
 
 
+def _plain(value: Any) -> Any:
+    """The loader's positional YAML values as plain dicts, lists and scalars."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _read(path: pathlib.Path) -> dict[str, Any]:
+    """A tree file read as the loader reads it (its YAML dialect, its limits)."""
+    from tracer_bt.loader.yamlpos import compose
+
+    document, problems = compose(path.read_text(encoding="utf-8"), str(path))
+    if problems or not isinstance(document, dict):
+        first = str(problems[0]) if problems else "not a mapping"
+        raise TracerError(f"cannot export {path}: {first} (tracer-bt validate lists every error)")
+    return _plain(document)
+
+
 class _Exporter:
     def __init__(self, document: _Document):
         self.doc = document
 
     def tree(self, path: pathlib.Path) -> str:
         """Add the file's ``<BehaviorTree>`` (and its includes'); returns its ID."""
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = _read(path)
         tree_id = str(data["tree"])
         if tree_id in self.doc.sources:
             if self.doc.sources[tree_id] != path:

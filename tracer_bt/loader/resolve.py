@@ -18,7 +18,10 @@ _SUFFIXES = (".yaml", ".yml")
 
 
 def list_trees() -> dict[str, pathlib.Path]:
-    """Installed trees by name (file stem), sorted; empty when no ``trees`` package exists."""
+    """Installed trees by name (file stem), sorted; empty when no ``trees`` package exists.
+
+    Files named ``<tree>.<what>.yaml`` (a tree's sidecar, such as its VLM prompts) are skipped.
+    """
     try:
         root = importlib.resources.files("tracer_bt.trees")
     except ModuleNotFoundError:
@@ -28,7 +31,8 @@ def list_trees() -> dict[str, pathlib.Path]:
     if not folder.is_dir():
         return {}
     for path in sorted(folder.rglob("*")):
-        if path.suffix in _SUFFIXES and path.is_file():
+        # ``<tree>.<what>.yaml`` beside a tree is its sidecar (e.g. tacot.prompts.yaml), not a tree
+        if path.suffix in _SUFFIXES and path.is_file() and "." not in path.stem:
             found.setdefault(path.stem, path)
     return dict(sorted(found.items()))
 
