@@ -15,7 +15,7 @@ from pathlib import Path
 
 from tracer_bt.errors import TracerError
 
-__all__ = ["RunFolderError", "create_run_dir", "discard_run_dir"]
+__all__ = ["RunFolderError", "create_run_dir", "discard_run_dir", "free_run_dir"]
 
 
 class RunFolderError(TracerError):
@@ -76,6 +76,19 @@ def create_run_dir(given: Path | None, tree: str, base: Path | None = None) -> P
             ) from exc
         return candidate
     raise RunFolderError(f"999 run folders named {folder.name}-N exist already; clean up runs/")
+
+
+def free_run_dir(folder: Path) -> Path:
+    """``folder``, or ``folder-2``, ``folder-3``, ... : the first name not taken yet.
+
+    For callers that choose run folders themselves (``tracer-bt bench`` into ``--out``); the run
+    still creates the folder exclusively, so of two callers racing for a name one is refused.
+    """
+    candidate, n = folder, 1
+    while candidate.exists():
+        n += 1
+        candidate = folder.with_name(f"{folder.name}-{n}")
+    return candidate
 
 
 def discard_run_dir(path: Path) -> None:

@@ -13,7 +13,7 @@ import pytest
 import tracer_bt.testing  # noqa: F401  (registers the test-double skills for in-process calls)
 from tracer_bt.cli import build_parser, main
 from tracer_bt.journal import Journal
-from tracer_bt.run_folder import RunFolderError, create_run_dir
+from tracer_bt.run_folder import RunFolderError, create_run_dir, free_run_dir
 
 DATA = Path(__file__).parent / "data"
 SCRIPTED = str(DATA / "scripted_task.yaml")
@@ -106,6 +106,7 @@ def test_run_folders_are_created_exclusively(tmp_path):
     blocker.write_text("")
     with pytest.raises(RunFolderError, match="cannot create run folder"):
         create_run_dir(blocker / "run", "t")
+    assert free_run_dir(first) == first.with_name(f"{first.name}-3")  # for bench's own names
 
 
 def test_a_full_disk_is_one_line_and_leaves_no_run_folder(capsys, tmp_path, monkeypatch):

@@ -77,10 +77,11 @@ def run_one(
 
     from tracer_bt.launch import run_task
     from tracer_bt.providers import RunOptions
+    from tracer_bt.run_folder import free_run_dir
 
     obj = object_for(task, seed)
     extra = {"object": obj} if obj else {}
-    run_dir = Path(out_dir) / f"{task}-s{seed}"
+    run_dir = free_run_dir(Path(out_dir) / f"{task}-s{seed}")  # a run folder holds one run
     options = RunOptions(
         perception=perception, vlm=vlm, seed=seed, run_dir=run_dir, timeout_s=timeout_s, extra=extra
     )
