@@ -220,7 +220,7 @@ def test_cli_ctrl_c_with_a_blocking_raising_leaf_exits_130_with_the_summary(tmp_
     assert proc.returncode == EXIT_INTERRUPTED, err
     assert "Traceback" not in err and took < TICK_GRACE_S + 3.0
     assert "INTERRUPTED (interrupted (SIGINT) (a leaf blocked the tick" in out
-    assert "blocks: halt: RuntimeError: blocks cannot halt" in out
+    assert "stubborn: halt: RuntimeError: stubborn cannot halt" in out
     records = [json.loads(line) for line in journal.read_text().splitlines()]
     kinds = [r.get("event") or r["type"] for r in records]
     assert kinds.index("halt") < kinds.index("robot_stopped") < kinds.index("summary")

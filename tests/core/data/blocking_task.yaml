@@ -1,4 +1,4 @@
-# A long motion beside a leaf whose start() blocks the tick for 10 s and whose halt() raises:
+# A long motion beside a leaf whose start() blocks the tick for 10 s and one whose halt() raises:
 # for the stop-path tests (Ctrl-C must brake at once and end the run, with the summary).
 tree: blocking_task
 description: Move the left arm while a broken leaf blocks the tick.
@@ -14,4 +14,5 @@ root:
           memory: true
           children:
             - skill: {name: wait, skill: scripted, params: {ticks: 10}}
-            - skill: {name: blocks, skill: fake_misbehave, params: {block_start_s: 10.0, raise_on_halt: true}}
+            - skill: {name: blocks, skill: fake_misbehave, params: {block_start_s: 10.0}}
+      - skill: {name: stubborn, skill: fake_misbehave, params: {raise_on_halt: true}}
