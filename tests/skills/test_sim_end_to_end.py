@@ -14,6 +14,8 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from tracer_bt.robots.world.grasp import GraspEventKind  # noqa: E402
+
 from tracer_bt.launch import run_task  # noqa: E402
 from tracer_bt.providers import RunOptions  # noqa: E402
 
@@ -141,14 +143,15 @@ def test_a_slipped_grasp_is_retried_in_the_simulator():
                 break
             seq = skill.sequence
             if not slipped and seq is not None and seq.step == "lift":
-                session.world.grasper.open("left", "slipped", "test: forced slip")  # cloth drops
+                grasper = session.world.grasper
+                grasper.open("left", GraspEventKind.SLIPPED, "test: forced slip")  # cloth drops
                 slipped = True
             session.robot.spin(0.02)
         assert skill.status == Status.SUCCESS, skill.reason
         names = [n for n, _ in log]
         assert names.count("grasp_retry") == 1 and names.count("pick_place_plan") == 2
         retry = next(d for n, d in log if n == "grasp_retry")
-        assert "grasp lost (left)" in retry["reason"]
+        assert "grasp lost (left)" in retry["reason"] and retry["kind"] == "grasp_lost"
         kinds = [e.kind for e in session.world.grasper.events]
         assert kinds[:3] == ["grasped", "grasped", "slipped"]
         assert session.world.measure("final_fold").passed
