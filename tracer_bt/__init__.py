@@ -32,6 +32,7 @@ from tracer_bt.skill import Skill, register_skill
 
 if TYPE_CHECKING:  # what type checkers and IDEs see; at run time these come lazily
     from tracer_bt.context import RunContext
+    from tracer_bt.failures import Failure, FailureKind
     from tracer_bt.geometry import Pose
     from tracer_bt.journal import Journal, read_journal
     from tracer_bt.launch import run_task
@@ -53,6 +54,8 @@ __version__ = "0.1.0"
 
 #: Lazily imported public names: name -> the module that defines it.
 _LAZY: dict[str, str] = {
+    "Failure": "tracer_bt.failures",
+    "FailureKind": "tracer_bt.failures",
     "Journal": "tracer_bt.journal",
     "LoadedTree": "tracer_bt.loader",
     "Pose": "tracer_bt.geometry",
@@ -77,6 +80,8 @@ _LAZY: dict[str, str] = {
 
 __all__ = [  # every name is also checked to import by tests/core/test_public_api.py
     "Diagnostic",
+    "Failure",
+    "FailureKind",
     "Journal",
     "LoadedTree",
     "PerceptionError",
