@@ -128,13 +128,15 @@ def _add_run(sub: Any) -> None:
         _RUN_EPILOG,
     )
     p.add_argument("tree", help="installed tree name (see `tracer-bt trees`) or YAML path")
-    p.add_argument(
-        "--backend", default="mujoco", help="robot backend (mujoco, abb, fake; plug-ins)"
-    )
-    p.add_argument(
-        "--perception", default="oracle", help="affordance model (oracle, none; plug-ins)"
-    )
-    p.add_argument("--vlm", default="oracle", help="VLM for ask nodes (oracle, scripted, none)")
+    from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS  # names only: nothing imported
+
+    for option, default, what, registry in (
+        ("--backend", "mujoco", "robot backend", BACKENDS),
+        ("--perception", "oracle", "affordance model", PERCEPTION),
+        ("--vlm", "oracle", "VLM for ask nodes", VLMS),
+    ):
+        names = ", ".join(registry.names())  # installed plug-ins' entry points included
+        p.add_argument(option, default=default, help=f"{what}: {names} (default {default})")
     p.add_argument(
         "--seed", type=seed, help="scene and run seed, >= 0 (default: drawn and journalled)"
     )
