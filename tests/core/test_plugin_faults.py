@@ -255,6 +255,8 @@ def test_a_provider_the_tree_never_needs_is_not_loaded(site, tmp_path):
 
     typo = cli(site, "run", str(site / "plain.yaml"), "--backend", "fake", "--vlm", "shaki")
     assert typo.returncode == 2 and "unknown VLM 'shaki'; did you mean 'shaky'?" in typo.stderr
+    listed = cli(site, "run", "--help")  # plug-in providers are listed, none imported
+    assert "shaky" in " ".join(listed.stdout.split()) and "shaky needs" not in listed.stderr
 
 
 def test_needed_reads_the_providers_each_node_declares():
