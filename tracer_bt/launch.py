@@ -158,15 +158,18 @@ def run_task(
     PERCEPTION.check(options.perception)
     VLMS.check(options.vlm)
     open_backend = BACKENDS.resolve(options.backend)
-    chosen = [("backend", BACKENDS, options.backend), ("VLM", VLMS, options.vlm)]
-    chosen.append(("perception", PERCEPTION, options.perception))
-    options.extra = check_settings(options.extra, chosen)
     loaded = load_tree(tree, params=dict(params or {}))
     uses = needed(loaded.root)
     make_perception = (
         PERCEPTION.resolve(options.perception) if "perception" in uses else no_provider
     )
     make_vlm = VLMS.resolve(options.vlm) if "vlm" in uses else no_provider
+    chosen = [(f"backend {options.backend!r}", open_backend)]  # a provider never built reads none
+    chosen += [(f"VLM {options.vlm!r}", make_vlm)] if "vlm" in uses else []
+    chosen += (
+        [(f"perception {options.perception!r}", make_perception)] if "perception" in uses else []
+    )
+    options.extra = check_settings(options.extra, chosen)
     if options.seed is None:
         options.seed = secrets.randbelow(2**31)
     run_dir = create_run_dir(options.run_dir, loaded.name)  # exclusively: one run, one folder

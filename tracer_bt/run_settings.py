@@ -11,36 +11,23 @@ Before anything opens, each given setting is converted to its declared type (``-
 fake_speed=abc`` is a one-line error, not a ValueError deep inside the backend), and when every
 chosen provider declares its settings, an unknown key is refused with "did you mean" instead of
 being ignored. A provider that declares nothing (a plug-in written before this contract) may
-read any key, so with one of those chosen unknown keys pass.
+read any key, so with one of those chosen unknown keys pass; a provider the tree never uses (the
+VLM of a tree with no ``ask``) is never built, so it reads none.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from tracer_bt.errors import did_you_mean
-from tracer_bt.providers import ProviderError, ProviderRegistry
+from tracer_bt.providers import ProviderError
 
-__all__ = ["check_settings", "declared_settings"]
+__all__ = ["check_settings"]
 
 _NAMES = {float: "a number", int: "a whole number", bool: "true or false", str: "text",
           dict: "a group of settings (--set KEY.FIELD=VALUE)"}  # fmt: skip
-
-
-def declared_settings(registry: ProviderRegistry, name: str) -> Mapping[str, type] | None:
-    """The ``SETTINGS`` of the provider ``name`` (``None``: it declares none, or cannot load).
-
-    A provider that cannot be imported here is reported where it is really needed (or not at
-    all, when the tree never uses it), not by this check.
-    """
-    try:
-        factory = registry.resolve(name)
-    except ProviderError:
-        return None
-    settings = getattr(factory, "SETTINGS", None)
-    return settings if isinstance(settings, Mapping) else None
 
 
 def _convert(key: str, value: Any, kind: type) -> Any:
@@ -62,32 +49,33 @@ def _convert(key: str, value: Any, kind: type) -> Any:
 
 
 def check_settings(
-    extra: Mapping[str, Any], providers: Sequence[tuple[str, ProviderRegistry, str]]
+    extra: Mapping[str, Any], providers: Sequence[tuple[str, Callable[..., Any]]]
 ) -> dict[str, Any]:
     """``extra`` with each declared setting converted to its type; unknown keys refused.
 
     Args:
         extra: the settings (``--set``, nested by dotted keys).
-        providers: ``(label, registry, name)`` of each chosen provider, e.g.
-            ``("backend", BACKENDS, "fake")``.
+        providers: ``(label, factory)`` of each provider the run builds, e.g.
+            ``("backend 'fake'", open_fake)``; one the tree never uses is left out (it reads
+            nothing, and is not even imported).
 
     Raises:
-        ProviderError: a value of the wrong type, or a key no chosen provider reads.
+        ProviderError: a value of the wrong type, or a key no provider of the run reads.
     """
     declared: dict[str, type] = {}
     strict = True
-    for _, registry, name in providers:
-        settings = declared_settings(registry, name)
-        if settings is None:
-            strict = False
-        else:
+    for _, factory in providers:
+        settings = getattr(factory, "SETTINGS", None)
+        if isinstance(settings, Mapping):
             declared.update(settings)
+        else:  # a provider that does not say what it reads may read anything
+            strict = False
     out = dict(extra)
     for key, value in extra.items():
         if key in declared:
             out[key] = _convert(key, value, declared[key])
         elif strict:
-            chosen = ", ".join(f"{label} {name!r}" for label, _, name in providers)
+            chosen = ", ".join(label for label, _ in providers)
             hint = did_you_mean(key, declared)
             known = ", ".join(sorted(declared)) or "none"
             raise ProviderError(

@@ -81,8 +81,7 @@ def test_a_name_that_is_a_number_is_a_located_diagnostic(capsys, tmp_path):
 def test_unknown_settings_are_refused_with_the_known_ones(capsys):
     line = one_line_error(capsys, ["run", "notask.yaml", *FAKE, "--set", "nonsense=1"])
     assert line == (
-        "error: unknown setting --set nonsense=... (the settings of backend 'fake', "
-        "VLM 'none', perception 'none': fake_speed)"
+        "error: unknown setting --set nonsense=... (the settings of backend 'fake': fake_speed)"
     )
     assert main(["run", "notask.yaml", *FAKE, "--set", "fake_speed=2"]) == 0  # declared: fine
 

@@ -178,8 +178,9 @@ def test_a_clash_blames_the_plugin_and_keeps_tracer_bts_own(site):
     assert listed.stdout.startswith("scripted  (tracer_bt.testing.skills.ScriptedSkill)")
     assert "distribution tracer-bt" in listed.stdout.splitlines()[0]
     blamed = warnings_about(listed.stderr, "aaa-clash")
-    assert len(blamed) == 1, listed.stderr
-    skill_clash = blamed[0]
+    # once each: its skill, and its backend (the parser lists backends for `run --help`)
+    assert len(blamed) == 2, listed.stderr
+    skill_clash = next(line for line in blamed if "tracer_bt.skills" in line)
     assert "'scripted' is already registered by tracer_bt.testing.skills.ScriptedSkill" in (
         skill_clash
     )
