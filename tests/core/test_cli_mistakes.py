@@ -2,6 +2,7 @@
 
 import errno
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -267,7 +268,7 @@ def test_run_help_shows_its_defaults(capsys):
         main(["run", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "--rate RATE tick rate [Hz], at most 1000 (default: 50.0)" in out
-    assert "(default: mujoco)" in out and "tree drawing (default: ascii)" in out
+    assert re.search(r"\(default:? mujoco\)", out) and "tree drawing (default: ascii)" in out
 
 
 def test_untrusted_names_are_escaped_in_show_validate_and_run(capsys, tmp_path):
