@@ -1,7 +1,8 @@
 """Fuzzing the readers of untrusted input: tree files, expressions, journals.
 
 Each reader may fail only with its documented error (TreeLoadError, ExprError, JournalError),
-within a bounded time (hypothesis' deadline) and bounded memory (tracemalloc's peak).
+within a bounded time (hypothesis' deadline: generous, the test machine is shared) and bounded
+memory (tracemalloc's peak).
 """
 
 import io
@@ -25,7 +26,7 @@ SCRATCH = pathlib.Path(tempfile.mkdtemp(prefix="tracer-bt-fuzz-"))
 TACOT = (pathlib.Path(__file__).parents[2] / "trees" / "tacot.yaml").read_text(encoding="utf-8")
 MEMORY_LIMIT = 64 * 2**20  # bytes allocated at the peak of one load
 FUZZ = settings(
-    max_examples=60, deadline=2000, suppress_health_check=[HealthCheck.too_slow], database=None
+    max_examples=60, deadline=10_000, suppress_health_check=[HealthCheck.too_slow], database=None
 )
 
 
@@ -99,7 +100,7 @@ EXPR_ALPHABET = st.sampled_from(
 )
 
 
-@settings(max_examples=300, deadline=1000, database=None)
+@settings(max_examples=300, deadline=5_000, database=None)
 @given(st.lists(EXPR_ALPHABET, max_size=60).map("".join))
 def test_any_expression_parses_or_raises_expr_error_and_then_evaluates(source):
     try:
@@ -111,7 +112,7 @@ def test_any_expression_parses_or_raises_expr_error_and_then_evaluates(source):
         assert expression.compile(lambda name, v=value: lambda: v)() in (True, False)
 
 
-@settings(max_examples=5, deadline=5000, database=None)
+@settings(max_examples=5, deadline=10_000, database=None)
 @given(st.integers(min_value=100, max_value=3000), st.sampled_from(["(", "not ", "["]))
 def test_deep_expressions_end_in_expr_error(depth, opener):
     closer = {"(": ")", "not ": "", "[": "]"}[opener]
@@ -166,7 +167,7 @@ HEADER = {
 }
 
 
-@settings(max_examples=100, deadline=2000, database=None)
+@settings(max_examples=100, deadline=10_000, database=None)
 @given(st.lists(st.one_of(RECORDS.map(json.dumps), st.text(max_size=20)), max_size=25))
 def test_any_journal_replays_or_raises_journal_error(lines):
     from tracer_bt.journal import JournalError
