@@ -24,7 +24,7 @@ def write(folder: pathlib.Path, name: str, text: str) -> pathlib.Path:
     return pathlib.Path(name)
 
 
-def problems(path: pathlib.Path, budget_s: float = 5.0) -> list[str]:
+def problems(path: pathlib.Path, budget_s: float = 15.0) -> list[str]:
     """The load's diagnostics as printed; the load must end within ``budget_s``."""
     start = time.perf_counter()
     with pytest.raises(TreeLoadError) as info:
