@@ -296,3 +296,32 @@ def test_untrusted_names_are_escaped_in_show_validate_and_run(capsys, tmp_path):
     assert "no\\nFAKE: SUCCESS" in out and not any(
         line.startswith("FAKE") for line in out.splitlines()
     )
+
+
+def test_settings_are_converted_to_their_declared_types_and_undeclared_providers_allow_any():
+    from tracer_bt.providers import ProviderError
+    from tracer_bt.run_settings import check_settings
+
+    def backend(task, options): ...
+
+    backend.SETTINGS = {"port": int, "speed": float, "host": str, "on": bool, "world": dict}
+    given = {"port": 6510, "speed": 2, "host": 127, "on": True, "world": {"a": 1}}
+    assert check_settings(given, [("backend 'b'", backend)]) == {
+        **given,
+        "speed": 2.0,
+        "host": "127",
+    }
+    wrong = [
+        ("port", 1.5, "a whole number"),
+        ("port", True, "a whole number"),
+        ("speed", float("inf"), "a number"),
+        ("on", "yes", "true or false"),
+        ("world", 3, "a group of settings"),
+    ]
+    for key, value, expected in wrong:
+        with pytest.raises(ProviderError, match=f"--set {key}=.*: expected {expected}"):
+            check_settings({key: value}, [("backend 'b'", backend)])
+    plugin = lambda session: None  # noqa: E731 - declares nothing: may read any key
+    assert check_settings({"anything": 1}, [("backend 'b'", backend), ("VLM 'p'", plugin)]) == {
+        "anything": 1
+    }
