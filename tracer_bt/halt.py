@@ -171,14 +171,23 @@ class StopPath:
                 guarded(self.problems, "journal", _write_all, journal, changes.records())
             if changes is not None and draw is not None:
                 guarded(self.problems, "display", draw, changes)
-        at_rest, spun = self._wait_at_rest(handle, dt, realtime)
-        if journal is not None and self.robot is not None:
-            stopped = {"brake_s": round(spun, 6), "at_rest": at_rest}
-            guarded(self.problems, "journal", journal.event, "robot_stopped", **stopped)
+        self._settle(handle, dt, realtime)
         if journal is not None:
             for problem in list(self.problems):
                 guarded([], "journal", journal.event, "halt_problem", problem=problem)
             guarded(self.problems, "journal", journal.flush)
+
+    def settle(self, dt: float = 0.02, realtime: bool = False) -> None:
+        """Brake and wait (bounded) for rest after a tree that failed: a failed command may
+        leave the other arm moving, or a fault's brake still running.
+        """
+        self._settle(self.brake(), dt, realtime)
+
+    def _settle(self, handle: Any, dt: float, realtime: bool) -> None:
+        at_rest, spun = self._wait_at_rest(handle, dt, realtime)
+        if self.journal is not None and self.robot is not None:
+            stopped = {"brake_s": round(spun, 6), "at_rest": at_rest}
+            guarded(self.problems, "journal", self.journal.event, "robot_stopped", **stopped)
 
     def _stop_tree(self, root: py_trees.behaviour.Behaviour) -> None:
         """``root.stop(INVALID)`` with every node's ``terminate`` guarded (one raising halt

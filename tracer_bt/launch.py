@@ -33,6 +33,7 @@ import numpy as np
 
 from tracer_bt.context import RunContext
 from tracer_bt.halt import guarded
+from tracer_bt.inject import Injector, parse_faults
 from tracer_bt.journal import Journal
 from tracer_bt.providers import (
     BACKENDS,
@@ -159,6 +160,7 @@ def run_task(
     VLMS.check(options.vlm)
     open_backend = BACKENDS.resolve(options.backend)
     loaded = load_tree(tree, params=dict(params or {}))
+    faults = parse_faults(options.inject) + loaded.faults  # bad specs fail before anything opens
     uses = needed(loaded.root)
     make_perception = (
         PERCEPTION.resolve(options.perception) if "perception" in uses else no_provider
@@ -193,10 +195,11 @@ def run_task(
         raise
     ticked = False
     try:
+        injector = Injector(faults, journal, seed=options.seed)
         context = RunContext(
-            robot=session.robot,
-            vlm=make_vlm(session),
-            perception=make_perception(session),
+            robot=injector.wrap_robot(session.robot),
+            vlm=injector.wrap_vlm(make_vlm(session)),
+            perception=injector.wrap_perception(make_perception(session)),
             world=session.world,
             journal=journal,
             rng=np.random.default_rng(options.seed),

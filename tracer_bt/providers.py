@@ -62,6 +62,7 @@ class RunOptions:
         rate_hz: tick rate [Hz]; the simulation advances ``1 / rate_hz`` s per tick.
         timeout_s: halt the run after this much tree time [s] (``None``: no limit).
         extra: backend-specific settings (``--set key=value``).
+        inject: faults to inject, ``KIND[=VALUE][@T]`` each (``--inject``, tracer_bt.inject).
     """
 
     backend: str = "mujoco"
@@ -75,6 +76,7 @@ class RunOptions:
     rate_hz: float = 50.0
     timeout_s: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    inject: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not 0 < self.rate_hz <= MAX_RATE_HZ:  # also refuses nan and inf (a run never ends)

@@ -140,6 +140,7 @@ class Runner:
         stop = self.stop_path.start()
         news: dict[str, int] = {}  # faults and warnings of the robot journalled so far
         robot = self.context.robot
+        faults_before = tuple(robot.faults()) if callable(getattr(robot, "faults", None)) else ()
         timeout = self.options.timeout_s
         ticks, slow, outcome, reason = 0, 0, "", ""
         start = time.monotonic()
@@ -209,6 +210,12 @@ class Runner:
             self._halt(reason)
         finally:
             stop.close()
+        faults = getattr(robot, "faults", None)
+        faulted = tuple(faults())[len(faults_before) :] if callable(faults) else ()
+        if outcome == "success" and faulted:  # a run whose robot faulted is no success
+            outcome, reason = "failure", f"robot fault: {faulted[0]}"
+        if outcome == "failure" and robot is not None:
+            stop.settle(self.dt, self.realtime)  # nothing may be left moving
         if robot is not None and journal is not None:  # a fault raised by the halt itself
             guarded(stop.problems, "journal", _journal_robot_news, robot, journal, news)
         wall = time.monotonic() - start

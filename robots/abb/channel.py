@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ipaddress
 import socket
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -153,6 +154,7 @@ class EgmChannel:
         self.foreign = 0  # datagrams from anyone else, dropped
         self.malformed = 0  # datagrams from the controller that did not decode, dropped
         self.last_foreign: tuple[str, int] | None = None
+        self.tamper: Callable[[EgmFeedback], EgmFeedback | None] | None = None  # tracer_bt.inject
         self._seq = 0
 
     def receive(self) -> EgmFeedback | None:
@@ -173,6 +175,8 @@ class EgmChannel:
             return None
         if not self.controller[1]:
             self.controller = (host, port)  # latched: from now on only this sender
+        if self.tamper is not None:
+            return self.tamper(feedback)
         return feedback
 
     def send(self, joints_deg: np.ndarray, rapid: tuple[float, ...] = ()) -> bool:

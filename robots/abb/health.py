@@ -9,11 +9,12 @@ was sent and turns each of these into a warning or a fault, with its reason and 
 Thresholds (per arm; why these values):
 
 - **Loss** of feedback, from gaps in the controller's sequence numbers over the last
-  :data:`LOSS_WINDOW` messages (1 s at 250 Hz): a warning at :data:`LOSS_WARN` (5 %), a fault at
+  :data:`LOSS_WINDOW` messages (0.4 s at 250 Hz): a warning at :data:`LOSS_WARN` (5 %), a fault at
   :data:`LOSS_FAULT` (25 %). The stub's 10 % loss moves the arms within 0.05 deg and clamps at
   most one command per motion; at 30 % it clamps 8 and at 50 % 41 (measured), so 25 % is where
-  the controller stops following the plan. Over 250 messages the measured loss of a 10 % link
-  has a standard deviation of 1.9 points: 25 % is 8 of them away, no false fault.
+  the controller stops following the plan. Over 100 messages the measured loss of a 10 % link
+  has a standard deviation of 3 points: 25 % is 5 of them away, no false fault; a 40 % link is
+  caught within 0.4 s, before most motions end.
 - **Clamping** reported by the controller (the stub's cumulative count in RAPID ``dnum[1]``):
   a warning at the first, a fault at :data:`CLAMP_FAULT` (25, a tenth of the cycles) within one
   loss window. A few clamps are normal on a loaded host (a late cycle brings a bigger step: 5
@@ -46,7 +47,7 @@ __all__ = [
     "LinkHealth",
 ]
 
-LOSS_WINDOW = 250
+LOSS_WINDOW = 100
 LOSS_WARN = 0.05
 LOSS_FAULT = 0.25
 CLAMP_FAULT = 25
@@ -144,7 +145,7 @@ class LinkHealth:
             return None
         self.clamps += new
         self._clamp_times.extend([t] * new)
-        window = LOSS_WINDOW * 0.004
+        window = 1.0  # [s] clamps are counted over 1 s
         while self._clamp_times and self._clamp_times[0] < t - window:
             self._clamp_times.popleft()
         if len(self._clamp_times) >= CLAMP_FAULT:

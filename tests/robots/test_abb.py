@@ -107,7 +107,8 @@ def test_dead_stub_faults_and_stops_within_100ms(cell):
         assert time.perf_counter() - killed < 0.1, "no fault within 100 ms"
         time.sleep(0.001)
     fault_ms = (robot.driver.fault_at - killed) * 1000
-    assert 55 < fault_ms < 100  # 15 cycles of 4 ms, then the next pass of the loop
+    # 15 cycles of 4 ms since the last feedback (which may be a late cycle or two before kill())
+    assert 45 < fault_ms < 100
     assert "missing" in robot.faults()[0]
     wait(h, 2.0)
     assert h.error == robot.faults()[0]  # braked, not carried on, and the skill sees why

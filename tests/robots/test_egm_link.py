@@ -80,7 +80,7 @@ def test_heavy_loss_faults_with_counts(loss):
         robot.move_joints({"left": HOME["left"] + STEP})
         reason = wait_fault(robot, 3.0)
         assert f"fault at {LOSS_FAULT:.0%}" in reason and "of the last" in reason, reason
-        assert time.perf_counter() - start < 1.5  # one loss window (1 s) and a little
+        assert time.perf_counter() - start < 1.0  # one loss window (0.4 s) and a little
         refused = robot.move_joints({"left": HOME["left"]})
         assert refused.failure.kind == "fault" and reason in refused.error
     finally:

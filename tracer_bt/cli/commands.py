@@ -33,6 +33,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         run_dir=args.run_dir,
         rate_hz=args.rate,
         timeout_s=args.timeout,
+        inject=tuple(args.inject),
         extra=nest_settings(args.set),
     )
     result = run_task(

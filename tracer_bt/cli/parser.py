@@ -146,6 +146,8 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--run-dir", help="run folder (default: runs/<tree>-<timestamp>)")
     p.add_argument("--rate", type=tick_rate, default=50.0, help="tick rate [Hz], at most 1000")
     p.add_argument("--timeout", type=finite_positive, help="halt after this much tree time [s]")
+    p.add_argument("--inject", action="append", default=[], metavar="FAULT",
+                   help="inject a fault KIND[=VALUE][@T], e.g. estop@2 (repeatable)")  # fmt: skip
     _add_param(p)
     p.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
                    help="backend/provider setting, dotted keys nest (repeatable)")  # fmt: skip

@@ -20,6 +20,7 @@ import py_trees
 
 from tracer_bt.blackboard import KeySpec, TypedBlackboard
 from tracer_bt.errors import Diagnostic, TreeLoadError, did_you_mean
+from tracer_bt.inject import FaultSpec
 from tracer_bt.loader.builder import NodeBuilder
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import MISSING
@@ -67,6 +68,7 @@ class LoadedTree:
         description: the file's ``description:``.
         store: the typed blackboard over those keys (defaults already written).
         params: the bound param values of the top tree.
+        faults: the top file's ``faults:`` (what ``tracer-bt run`` injects).
     """
 
     name: str
@@ -77,6 +79,7 @@ class LoadedTree:
     description: str
     store: TypedBlackboard | None = None
     params: dict[str, Any] = field(default_factory=dict)
+    faults: tuple[FaultSpec, ...] = ()
 
 
 def _placeholder(spec: KeySpec) -> Any:
@@ -269,6 +272,7 @@ def load_tree(
         tree.description,
         load.board,
         values,
+        faults=tuple(tree.faults),
     )
 
 

@@ -132,6 +132,7 @@ FILE_FIELDS: Mapping[str, Field] = {
     "params": Field("mapping", {}, doc="parameters a parent may pass with subtree"),
     "blackboard": Field("mapping", {}, doc="every key the tree reads or writes"),
     "task": Field("mapping", None, doc="what `tracer-bt run` builds and measures"),
+    "faults": Field("strings", [], doc="faults `tracer-bt run` injects: KIND[=VALUE][@T] each"),
     "root": Field("node"),
 }
 

@@ -12,6 +12,7 @@ from typing import Any
 
 from tracer_bt.blackboard import KEY_TYPES, KeySpec
 from tracer_bt.errors import did_you_mean
+from tracer_bt.inject import FaultSpec, InjectError, parse_fault
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.fields import MISSING, describe, read_fields
 from tracer_bt.loader.schema import DECLARATION_FIELDS, FILE_FIELDS, TASK_FIELDS
@@ -37,6 +38,7 @@ class TreeFile:
     keys: dict[str, KeySpec] = field(default_factory=dict)
     key_marks: dict[str, Mark] = field(default_factory=dict)
     task: dict[str, Any] | None = None
+    faults: list[FaultSpec] = field(default_factory=list)  # tracer_bt.inject
     root: Any = MISSING
     root_mark: Mark | None = None
     mark: Mark = Mark(1, 1)
@@ -180,6 +182,11 @@ def read_tree_file(document: Any, display: str, out: Collector) -> TreeFile | No
         tree.task = {k: (v if v is not MISSING else None) for k, v in fields.items()}
     elif task is not None and task is not MISSING:
         out.error(document.marks["task"], "task", f"expected a mapping, got {describe(task)}")
+    for i, text in enumerate(values["faults"] if isinstance(values["faults"], list) else ()):
+        try:
+            tree.faults.append(parse_fault(text, ""))
+        except InjectError as exc:
+            out.error(document.marks["faults"], f"faults[{i}]", str(exc))
     tree.root = values["root"]
     tree.root_mark = document.marks.get("root")
     return tree

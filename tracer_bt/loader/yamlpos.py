@@ -113,7 +113,7 @@ def compose(text: str, file: str) -> tuple[Any, list[Diagnostic]]:
         return None, [_tab_diagnostic(text, file) or _syntax_diagnostic(file, exc)]
     except LimitError as exc:
         return None, [*diagnostics, exc.diagnostic]
-    if composer.document is None:
+    if composer.document is None:  # no value, or only `null` / `~`
         return None, [
             Diagnostic(file, 1, 1, "", "the file is empty", "a tree needs 'tree:' and 'root:'")
         ]

@@ -48,8 +48,12 @@ class FakeMotion:
     def failure(self) -> Failure | None:
         return self._failure
 
-    def cancel(self) -> None:
-        """Stop where the arm is now (the fake has no deceleration phase)."""
+    def cancel(self, failure: Failure | None = None) -> None:
+        """Stop where the arm is now (the fake has no deceleration phase); with ``failure`` the
+        motion ends failed with it (a fault's reason), as a real backend's braked command.
+        """
+        if failure is not None and self._failure is None and not self.done:
+            self._failure = failure
         for arm in self.targets:
             self.targets[arm] = self._robot.q[arm].copy()
         self.cancelled = True
@@ -106,11 +110,12 @@ class FakeRobot:
         self.gripper_closed[arm] = close
         return FakeMotion(self, {arm: self.q[arm]})
 
-    def stop(self) -> FakeMotion:
+    def stop(self, failure: Failure | None = None) -> FakeMotion:
+        """Stop every motion; with ``failure`` they end failed with it (an emergency stop)."""
         with self._lock:
             self.calls.append(("stop", None))
             for motion in self._motions:
-                motion.cancel()
+                motion.cancel(failure)
             return FakeMotion(self, {arm: self.q[arm] for arm in self.arms})
 
     def camera(self, *, depth: bool = True, segmentation: bool = True) -> CameraFrame:
