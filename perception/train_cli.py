@@ -1,9 +1,11 @@
 """``tracer-bt train-affordance``: train the affordance model (stage 1, then ICRF stage 2).
 
 Example: ``tracer-bt train-affordance --data data/aff --out runs/scbr --ship`` trains on the
-dataset's ``train`` split with the SCBR loss, writes ``runs/scbr/last.pt`` (resumable with
-``--resume``), ``model.pt`` and ``summary.json``, and with ``--ship`` copies the model into the
-package (``tracer_bt/perception/weights/affordance.pt``) where ``--perception model`` finds it.
+dataset's ``train`` split with the SCBR loss (``--render 400`` renders the dataset first, or
+finishes an interrupted render: the shipped model from a clean checkout in one command),
+writes ``runs/scbr/last.pt`` (resumable with ``--resume``), ``model.pt`` and ``summary.json``,
+and with ``--ship`` copies the model into the package
+(``tracer_bt/perception/weights/affordance.pt``) where ``--perception model`` finds it.
 """
 
 from __future__ import annotations
@@ -31,6 +33,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=d.seed)
     parser.add_argument("--threads", type=int, default=d.threads, help="torch threads")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
+    parser.add_argument(
+        "--render",
+        type=int,
+        default=0,
+        metavar="N",
+        help="first render (or finish rendering) N scenes into --data",
+    )
+    parser.add_argument("--workers", type=int, default=1, help="render processes (--render)")
     parser.add_argument("--ship", action="store_true", help="copy model.pt into the package")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -51,6 +61,10 @@ def main(args: argparse.Namespace) -> int:
         scbr=args.loss == "scbr", seed=args.seed, size=args.size, threads=args.threads,
     )  # fmt: skip
     try:
+        if args.render:
+            from tracer_bt.perception.dataset import build
+
+            build(args.data, args.render, workers=args.workers, quiet=args.quiet)
         summary = train(args.data, args.out, config, resume=args.resume, quiet=args.quiet)
     except (FileNotFoundError, ValueError) as e:
         print(f"tracer-bt train-affordance: {e}")

@@ -2,8 +2,8 @@
 
 Frames are loaded once (a few hundred at 128 x 128 fit in tens of MB); a sample is one
 (frame, affordance in view) pair. ``batch`` draws a random batch with horizontal flips (the
-affordances are left/right symmetric: a map holds both sleeves) and a brightness / contrast
-jitter; ``gt224`` keeps the metric-size GT and object mask for evaluation.
+affordances are left/right symmetric: a map holds both sleeves), a random swap of the colour
+channels and a brightness / contrast jitter (colours are the texture's, not the affordance's); ``gt224`` keeps the metric-size GT and object mask for evaluation.
 """
 
 from __future__ import annotations
@@ -57,6 +57,8 @@ class Samples:
             rgb = np.where(flip[:, None, None, None], rgb[:, :, ::-1], rgb)
             cmask = np.where(flip[:, None, None], cmask[:, :, ::-1], cmask)
             gt = np.where(flip[:, None, None], gt[:, :, ::-1], gt)
+            perm = rng.permuted(np.tile(np.arange(3), (len(idx), 1)), axis=1)  # colour swap
+            rgb = np.take_along_axis(rgb, perm[:, None, None, :], axis=3)
         image, mask = to_input(rgb, cmask)
         if rng is not None:
             gain = torch.from_numpy(rng.uniform(0.75, 1.25, (len(idx), 1, 1, 1))).float()
