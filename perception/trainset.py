@@ -3,7 +3,8 @@
 Frames are loaded once (a few hundred at 128 x 128 fit in tens of MB); a sample is one
 (frame, affordance in view) pair. ``batch`` draws a random batch with horizontal flips (the
 affordances are left/right symmetric: a map holds both sleeves), a random swap of the colour
-channels and a brightness / contrast jitter (colours are the texture's, not the affordance's); ``gt224`` keeps the metric-size GT and object mask for evaluation.
+channels and a brightness / contrast jitter (colours are the texture's, not the affordance's);
+``gt224`` keeps the metric-size GT and object mask for evaluation.
 """
 
 from __future__ import annotations
