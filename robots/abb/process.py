@@ -3,7 +3,7 @@
 In one process the 250 Hz loop shares the GIL with the planner: a thread computing a line
 holds it for up to the switch interval at a time (p99 jitter 2.4 ms at 1 ms, 24.5 ms at the
 default 5 ms; see benchmarks/bench_robots.py). Here the :class:`~tracer_bt.robots.abb.driver.
-EgmDriver` runs in a child process (a fresh interpreter running this module, so nothing of the
+EgmDriver` runs in a child process (a fresh interpreter running robots.abb.egm_child: nothing of the
 main process - threads, locks, a user's ``__main__`` - is inherited), and the two sides share
 memory:
 
@@ -24,7 +24,6 @@ timeout. Only the fault reasons cross the pipe; the brake never waits for the ot
 from __future__ import annotations
 
 import json
-import os
 import socket
 import subprocess
 import sys
@@ -32,48 +31,26 @@ import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from multiprocessing import resource_tracker, shared_memory
+from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
 
 import numpy as np
 from tracer_bt.robots.abb.driver import ArmFeedback
+from tracer_bt.robots.abb.egm_shared import (
+    FB_SIZE,
+    FEED_S,
+    HORIZON,
+    SP_SIZE,
+    STALE_S,
+    read_block,
+    views,
+    write_block,
+)
 from tracer_bt.robots.models import ARMS
 
 from tracer_bt.errors import RobotError
 
 __all__ = ["FEED_S", "HORIZON", "STALE_S", "EgmProcess"]
-
-HORIZON = 48  # cycles of setpoints ahead in the buffer (192 ms at 4 ms)
-FEED_S = 0.008  # [s] how often the main process refreshes the buffer
-STALE_S = 0.15  # [s] a buffer this old means the main process is gone or stalled
-# Layout (float64): [seq, written_at, t0, closed_l, closed_r, q_l (H*6), q_r (H*6)] setpoints,
-# then per arm [seq, q (6), planned (6), opening, received_at, count] feedback.
-_SP = 5 + 2 * HORIZON * 6
-_FB = 16
-
-
-def _views(buf: memoryview) -> tuple[np.ndarray, np.ndarray]:
-    arr = np.ndarray((_SP + 2 * _FB,), dtype=np.float64, buffer=buf)
-    return arr[:_SP], arr[_SP:].reshape(2, _FB)
-
-
-def _read(block: np.ndarray, last: np.ndarray | None) -> np.ndarray | None:
-    """A consistent copy of a seqlocked block, or ``last`` while the writer is inside.
-
-    Never waits: the writer may be a normal-priority thread preempted mid-write, and the EGM
-    loop (SCHED_FIFO) must not spin on it; the previous copy is at most one feed older.
-    """
-    seq = block[0]
-    copy = block.copy()
-    if seq == block[0] and int(seq) % 2 == 0:
-        return copy
-    return last
-
-
-def _write(block: np.ndarray, values: np.ndarray) -> None:
-    block[0] += 1
-    block[1:] = values
-    block[0] += 1
 
 
 @dataclass
@@ -82,106 +59,6 @@ class _Link:
 
     address: tuple[str, int]
     controller: tuple[str, int]
-
-
-def _child(name: str, conn, args: dict) -> None:
-    """The EGM process: a driver whose setpoints come from the shared buffer."""
-    from tracer_bt.robots.abb.driver import EgmDriver
-    from tracer_bt.robots.limits import arm_limits
-    from tracer_bt.robots.trajectory import plan_brake
-
-    shm = shared_memory.SharedMemory(name=name)
-    resource_tracker.unregister(shm._name, "shared_memory")  # the main process owns it
-    sp, fb = _views(shm.buf)
-    cycle = args["cycle_s"]
-    braking: dict[str, tuple[float, object] | None] = dict.fromkeys(ARMS)
-    last: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
-    state: dict = {"stale": False}
-    cache: dict[str, np.ndarray | None] = {}
-    parent = os.getppid()
-
-    def fault(reason: str) -> None:
-        conn.send(("fault", reason))
-
-    def setpoint(arm: str, t: float) -> tuple[np.ndarray, bool]:
-        k = ARMS.index(arm)
-        snap = cache["sp"] = _read(sp, cache.get("sp"))
-        if snap is None or snap[1] == 0.0:  # no setpoints yet: hold where the arm is
-            return driver.feedback[arm].q, False
-        fresh = time.perf_counter() - snap[1] < STALE_S
-        if not fresh and not state["stale"]:
-            state["stale"] = True
-            fault(f"main process stopped feeding setpoints for {STALE_S * 1000:.0f} ms; braked")
-        if state["stale"] or braking[arm] is not None:
-            if braking[arm] is None:  # brake from what was streamed last
-                t_last, q_last, dq_last = last[arm]
-                seg = plan_brake(q_last, dq_last, np.zeros(6), arm_limits(arm))
-                braking[arm] = (t_last, seg)
-            t_b, seg = braking[arm]  # type: ignore[misc]
-            q = seg.at(min(max(t - t_b, 0.0), seg.duration))[0]
-            return q, bool(snap[3 + k])
-        start = snap[2]
-        qs = snap[5 + k * HORIZON * 6 : 5 + (k + 1) * HORIZON * 6].reshape(HORIZON, 6)
-        x = min(max((t - start) / cycle, 0.0), HORIZON - 1.0)
-        i = min(int(x), HORIZON - 2)
-        q = qs[i] + (x - i) * (qs[i + 1] - qs[i])
-        if arm in last and t > last[arm][0]:
-            dq = (q - last[arm][1]) / (t - last[arm][0])
-        else:
-            dq = np.zeros(6)
-        last[arm] = (t, q.copy(), dq)
-        return q, bool(snap[3 + k])
-
-    def cycle_done(_t: float) -> None:
-        if state["stale"] and os.getppid() != parent:  # orphaned: braked and held; now go
-            if time.perf_counter() - state.setdefault("orphan", time.perf_counter()) > 2.0:
-                driver._stop.set()
-        for k, a in enumerate(ARMS):
-            f = driver.feedback[a]
-            if f is not None:
-                vals = np.concatenate([f.q, f.planned, [f.opening, f.received_at, f.count]])
-                _write(fb[k], vals)
-        if not conn.closed and conn.poll():
-            what = conn.recv()
-            if what == "stats":
-                conn.send(("stats", {a: driver.cycle_stats(a) for a in ARMS}, driver.link_stats()))
-            elif what == "resume":
-                state["stale"] = False
-                braking.update(dict.fromkeys(ARMS))
-                driver.resume()
-            elif what == "close":
-                driver._stop.set()
-
-    try:
-        driver = _driver(EgmDriver, args, setpoint, cycle_done, fault, conn)
-    except Exception as e:  # a bind refused, no route: the main process raises it
-        conn.send(("fault", str(e)))
-        shm.close()
-        return
-    links = {a: (ch.address, ch.controller) for a, ch in driver.channels.items()}
-    conn.send(("ready", driver.ports, links))
-    driver._t0 = args["t0"]
-    driver.start()
-    try:
-        driver._thread.join()
-    finally:
-        driver.close()
-        shm.close()
-
-
-def _driver(cls, args, setpoint, cycle_done, fault, conn):
-    return cls(
-        args["ports"],
-        setpoint,
-        on_cycle=cycle_done,
-        on_fault=fault,
-        on_warning=lambda m: conn.send(("warning", m)),
-        missing_cycles=args["missing_cycles"],
-        cycle_s=args["cycle_s"],
-        rt_priority=args["rt_priority"],
-        controller=args["controller"],
-        bind_host=args["bind_host"],
-    )
 
 
 class EgmProcess:
@@ -213,8 +90,8 @@ class EgmProcess:
         self.fault: str | None = None
         self.fault_at: float | None = None
         self._t0 = time.perf_counter()
-        self._shm = shared_memory.SharedMemory(create=True, size=(_SP + 2 * _FB) * 8)
-        self._sp, self._fb = _views(self._shm.buf)
+        self._shm = shared_memory.SharedMemory(create=True, size=(SP_SIZE + 2 * FB_SIZE) * 8)
+        self._sp, self._fb = views(self._shm.buf)
         self._sp[:] = 0.0
         self._fb[:] = 0.0
         self._fb_cache: list[np.ndarray | None] = [None, None]
@@ -245,7 +122,8 @@ class EgmProcess:
     def start(self) -> EgmProcess:
         """Start the EGM process and wait (10 s at most) until its sockets are bound."""
         mine, theirs = socket.socketpair()
-        command = [sys.executable, "-m", __name__, self._shm.name, str(theirs.fileno())]
+        command = [sys.executable, "-m", "tracer_bt.robots.abb.egm_child", self._shm.name]
+        command.append(str(theirs.fileno()))
         self._proc = subprocess.Popen(
             [*command, json.dumps(self._args)], pass_fds=[theirs.fileno()], close_fds=True
         )
@@ -267,7 +145,7 @@ class EgmProcess:
     def feedback(self) -> dict[str, ArmFeedback | None]:
         out: dict[str, ArmFeedback | None] = {}
         for k, a in enumerate(ARMS):
-            v = self._fb_cache[k] = _read(self._fb[k], self._fb_cache[k])
+            v = self._fb_cache[k] = read_block(self._fb[k], self._fb_cache[k])
             if v is None:
                 out[a] = None
                 continue
@@ -293,7 +171,7 @@ class EgmProcess:
         fb = self.feedback
         if any(fb[a] is None for a in ARMS):
             return  # connecting: the EGM process holds each arm where it reports
-        vals = np.empty(_SP - 1)
+        vals = np.empty(SP_SIZE - 1)
         vals[1] = t
         for k, a in enumerate(ARMS):
             qs = np.empty((HORIZON, 6))
@@ -304,7 +182,7 @@ class EgmProcess:
             vals[2 + k] = 1.0 if closed else 0.0
             vals[4 + k * HORIZON * 6 : 4 + (k + 1) * HORIZON * 6] = qs.ravel()
         vals[0] = time.perf_counter()
-        _write(self._sp, vals)
+        write_block(self._sp, vals)
 
     def _feed(self) -> None:
         while not self._stop.is_set():
@@ -380,10 +258,3 @@ class EgmProcess:
             self._conn.close()
         self._shm.close()
         self._shm.unlink()
-
-
-if __name__ == "__main__":  # the EGM process: python -m ... SHM_NAME FD ARGS_JSON
-    _args = json.loads(sys.argv[3])
-    if _args["controller"]:
-        _args["controller"] = {a: tuple(c) for a, c in _args["controller"].items()}
-    _child(sys.argv[1], Connection(int(sys.argv[2])), _args)
