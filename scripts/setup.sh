@@ -21,5 +21,5 @@ fi
 python -m pip install -q --upgrade pip
 # torch first with the exact pin: an open range would pull a multi-GB CUDA build.
 python -m pip install -q "torch==2.13.0"
-python -m pip install -q -e ".[sim,render,realsense,test]"
+python -m pip install -q -e ".[sim,render,realsense,test,bench,ray]"
 echo "tracer-bt installed in $(pwd)/.venv"

@@ -52,7 +52,7 @@ from tracer_bt.run_settings import check_settings
 from tracer_bt.runner import Runner, RunResult
 from tracer_bt.terminal import printable
 
-__all__ = ["run_task"]
+__all__ = ["repeat_command", "run_task"]
 
 log = logging.getLogger(__name__)
 
@@ -111,18 +111,34 @@ def _print_repeat_hint(
         parts.append(f"object {printable(scene['object'])}")
     if texture_name:
         parts.append(f"texture {printable(texture_name)}")
-    words = ["tracer-bt", "run", tree, "--seed", str(seed)]
+    words = repeat_command(tree, dataclasses.replace(options, seed=seed), texture_name, params)
+    repeat = printable(shlex.join(words))
+    print(", ".join(parts) + f"  (repeat: {repeat})", file=out, flush=True)
+
+
+def repeat_command(
+    tree: str,
+    options: RunOptions,
+    texture: str | None = None,
+    params: Mapping[str, Any] | None = None,
+) -> list[str]:
+    """The ``tracer-bt run`` words that repeat a run: the tree as given, ``--seed``, the providers
+    that are not the defaults, the texture, the params and the ``--set`` settings.
+
+    ``texture`` is what the backend drew or was given (``options.texture`` when ``None``).
+    """
+    words = ["tracer-bt", "run", tree, "--seed", str(options.seed)]
     defaults = RunOptions()
     for flag in ("backend", "perception", "vlm"):
         if getattr(options, flag) != getattr(defaults, flag):
             words += [f"--{flag}", str(getattr(options, flag))]
-    if texture_name:
-        words += ["--texture", str(texture_name)]
+    texture = texture or options.texture
+    if texture:
+        words += ["--texture", str(texture)]
     for flag, values in (("--param", params or {}), ("--set", options.extra)):
         for key, value in _dotted(values):
             words += [flag, f"{key}={value if isinstance(value, str) else json.dumps(value)}"]
-    repeat = printable(shlex.join(words))
-    print(", ".join(parts) + f"  (repeat: {repeat})", file=out, flush=True)
+    return words
 
 
 def run_task(

@@ -1,66 +1,199 @@
-"""``tracer-bt bench``: the success-rate bench of the simulated tasks (see
-:mod:`tracer_bt.bench.harness`).
+"""``tracer-bt bench``: success rates per task x texture family x providers, in simulation.
 
 Example::
 
-    tracer-bt bench --seeds 10 --jobs 2            # fold_towel, fold_tshirt, fold_hoodie
-    tracer-bt bench fold_hoodie --seeds 3 --json out.json
+    tracer-bt bench fold_hoodie --episodes 10 --texture solid stripes plaid dots print
+    tracer-bt bench fold_towel --episodes 4 --vlm oracle vision --workers 2 --out runs/vlm
+    tracer-bt bench fold_towel --executor ray --address 10.0.0.5:6379 --workers 32
+
+Writes ``bench.json`` (how it was run, the table, times, every episode), ``bench.md`` and
+``bench.png`` into ``--out`` with a run folder per episode below it, and prints the table.
+Exit 0 when every row (task x providers over its textures) meets ``--bar``, 1 otherwise,
+2 on bad input, 130 when interrupted (the episodes finished by then are written).
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import itertools
+import os
+import sys
+import time
 from pathlib import Path
+from typing import Any
 
-from tracer_bt.bench.harness import (
-    DEFAULT_TASKS,
-    bench_table,
-    print_progress,
-    run_bench,
-    summarise,
-    to_json,
-)
+from tracer_bt.bench.executors import EXECUTORS, BenchInputError, check_executor, execute
+from tracer_bt.bench.harness import EpisodeResult
+from tracer_bt.bench.plan import DEFAULT_TASKS, DRAWN, Texture, plan, texture_of
+from tracer_bt.bench.progress import Progress, duration
+from tracer_bt.bench.table import markdown, success_table, to_json
+from tracer_bt.cli.argtypes import finite_positive, seed
+from tracer_bt.cli.parser import _key_value, nest_settings
+from tracer_bt.result import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
+from tracer_bt.terminal import printable
 
 __all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
-HELP = "benchmark skills and trees in simulation"
+HELP = "success rates per task x texture x providers, in simulation"
 EXAMPLES = """examples:
-  tracer-bt bench                                 every task, 10 seeds each
-  tracer-bt bench fold_towel --seeds 3 --jobs 2 --json towel.json"""
+  tracer-bt bench                                        the three folds, 10 episodes each
+  tracer-bt bench fold_hoodie --episodes 10 --texture solid stripes plaid dots print
+  tracer-bt bench fold_towel --texture plaid my_cloth.png --vlm oracle vision --workers 2
+  tracer-bt bench fold_towel --executor ray --address 10.0.0.5:6379 --workers 32
+repeat one episode: the command printed for a failed one, or bench.json's "repeat"."""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The bench's options."""
-    parser.add_argument("tasks", nargs="*", default=list(DEFAULT_TASKS), help="task trees")
-    parser.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1 per task")
-    parser.add_argument("--first-seed", type=int, default=0, help="first seed")
-    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (processes)")
-    parser.add_argument("--perception", default="oracle", help="affordance model")
-    parser.add_argument("--vlm", default="oracle", help="VLM")
-    parser.add_argument("--timeout", type=float, default=240.0, help="tree-time limit per run [s]")
-    parser.add_argument("--bar", type=float, default=0.9, help="success rate each task must reach")
-    parser.add_argument("--out", type=Path, default=Path("runs/bench"), help="run folders")
-    parser.add_argument("--json", type=Path, help="also write the JSON result here")
+    parser.add_argument("trees", nargs="*", default=list(DEFAULT_TASKS), metavar="TREE",
+                        help="installed tree names or YAML paths")  # fmt: skip
+    parser.add_argument("--episodes", type=_positive_int, default=10, help="episodes per cell")
+    parser.add_argument("--texture", nargs="+", default=[], metavar="FAMILY|FILE",
+                        help="texture families or image files, a column each "
+                        "(default: the backend draws one per seed)")  # fmt: skip
+    parser.add_argument("--perception", nargs="+", default=["oracle"], metavar="NAME",
+                        help="affordance models (every one with every --vlm)")  # fmt: skip
+    parser.add_argument("--vlm", nargs="+", default=["oracle"], metavar="NAME", help="VLMs")
+    parser.add_argument("--backend", default="mujoco", help="robot backend")
+    parser.add_argument("--workers", "--jobs", type=_positive_int, default=1,
+                        help="episodes at a time")  # fmt: skip
+    parser.add_argument("--executor", choices=EXECUTORS, default="process",
+                        help="process: a local process pool; ray: Ray")  # fmt: skip
+    parser.add_argument("--address", help="Ray cluster address (default: a local Ray instance)")
+    parser.add_argument("--seed-base", type=seed, default=0, help="mixed into every seed")
+    parser.add_argument("--timeout", type=finite_positive, default=240.0,
+                        help="tree-time limit per episode [s]")  # fmt: skip
+    parser.add_argument("--bar", type=float, default=0.9,
+                        help="success rate every row must reach")  # fmt: skip
+    parser.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
+                        help="backend/provider setting for every episode (repeatable)")  # fmt: skip
+    parser.add_argument("--out", type=Path, help="output folder (default: runs/bench-<time>)")
+
+
+def _tasks(trees: list[str]) -> list[tuple[str, str]]:
+    """``(name, tree to run)`` per tree, each loaded once here: errors before any episode."""
+    from tracer_bt.loader import load_tree
+
+    out: dict[str, str] = {}
+    for tree in trees:
+        name = load_tree(tree).name
+        if name in out:
+            raise BenchInputError(f"two trees named {name!r}: {out[name]!r} and {tree!r}")
+        path = Path(tree)  # a path runs from any worker's folder; a name stays a name
+        out[name] = str(path.resolve()) if path.suffix in (".yaml", ".yml") else tree
+    return list(out.items())
+
+
+def _textures(words: list[str]) -> list[Texture]:
+    if not words:
+        return [Texture(DRAWN, None)]
+    textures = [texture_of(w) for w in words]
+    for t in textures:
+        if t.value is not None and t.family.startswith("file:"):
+            if not Path(t.value).is_file():
+                raise BenchInputError(f"texture file {t.value!r} not found")
+    families = [t.family for t in textures]
+    twice = sorted({f for f in families if families.count(f) > 1})
+    if twice:
+        raise BenchInputError(f"texture column named twice: {', '.join(twice)}")
+    return [Texture(t.family, str(Path(t.value).resolve())) if t.family.startswith("file:")
+            else t for t in textures]  # fmt: skip
+
+
+def _check_providers(args: argparse.Namespace) -> None:
+    from tracer_bt.providers import BACKENDS, PERCEPTION, VLMS
+
+    BACKENDS.check(args.backend)
+    for name in args.perception:
+        PERCEPTION.check(name)
+    for name in args.vlm:
+        VLMS.check(name)
+
+
+def _out_dir(given: Path | None) -> Path:
+    from tracer_bt.run_folder import free_run_dir
+
+    if given is None:
+        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%d-%H%M%S")
+        return free_run_dir(Path("runs") / f"bench-{stamp}")
+    if (given / "bench.json").exists():  # never overwrite an earlier bench's table
+        free = free_run_dir(given)
+        print(f"{given} holds an earlier bench: writing to {free}")
+        return free
+    return given
+
+
+def _write(out: Path, results: list[EpisodeResult], bench: dict[str, Any], bar: float) -> str:
+    """Write bench.json, bench.md and bench.png; return the Markdown."""
+    table = success_table(results, bar)
+    (out / "bench.json").write_text(to_json(table, results, bench), encoding="utf-8")
+    text = markdown(table, results, title="Success table" + ("" if bench["complete"]
+                                                             else " (interrupted)"))  # fmt: skip
+    (out / "bench.md").write_text(text, encoding="utf-8")
+    try:
+        from tracer_bt.bench.plot import plot_success
+
+        plot_success(table, out / "bench.png")
+    except ImportError:
+        print("no bench.png: OpenCV is missing (pip install 'tracer-bt[sim]')", file=sys.stderr)
+    return text
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the bench; exit 0 when every task meets the bar, 1 otherwise."""
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
-    runs = run_bench(
-        args.tasks,
-        seeds,
-        args.out,
-        jobs=args.jobs,
-        perception=args.perception,
-        vlm=args.vlm,
-        timeout_s=args.timeout,
-        progress=print_progress(),
-    )
-    summary = summarise(runs, args.bar)
-    text = to_json(runs, summary)
-    print(text if args.json is None else f"JSON: {args.json}")
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text, encoding="utf-8")
-    print(bench_table(summary))
-    return 0 if all(s["meets_bar"] for s in summary.values()) else 1
+    """Run the bench; exit 0 when every row meets the bar, 1 otherwise (130: interrupted)."""
+    check_executor(args.executor, args.address)
+    _check_providers(args)
+    textures = _textures(args.texture)
+    tasks = _tasks(args.trees)
+    out = _out_dir(args.out)
+    (out / "episodes").mkdir(parents=True, exist_ok=True)
+    providers = list(itertools.product(args.perception, args.vlm))
+    work = plan(tasks, textures, providers, args.episodes, seed_base=args.seed_base,
+                backend=args.backend, timeout_s=args.timeout, extra=nest_settings(args.set),
+                runs_dir=(out / "episodes").resolve())  # fmt: skip
+    bench = {
+        "trees": [tree for _, tree in tasks], "textures": [t.family for t in textures],
+        "texture_values": [t.value for t in textures], "perception": args.perception,
+        "vlm": args.vlm, "backend": args.backend, "episodes": args.episodes,
+        "seed_base": args.seed_base, "timeout_s": args.timeout, "settings": nest_settings(args.set),
+        "executor": args.executor, "address": args.address, "workers": args.workers,
+        "cpus": os.cpu_count(),
+        "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }  # fmt: skip
+    print(f"bench: {len(work)} episodes ({len(tasks)} task(s) x {len(textures)} texture(s) x "
+          f"{len(providers)} provider set(s) x {args.episodes}), {args.workers} at a time "
+          f"({args.executor}); output {out}", flush=True)  # fmt: skip
+    results: list[EpisodeResult] = []
+    progress = Progress(len(work))
+    start = time.monotonic()
+    code = None
+    try:
+        execute(work, executor=args.executor, workers=args.workers, address=args.address,
+                on_done=lambda r: (results.append(r), progress(r)))  # fmt: skip
+    except KeyboardInterrupt:
+        code = EXIT_INTERRUPTED
+    finally:
+        progress.close()
+    bench.update(wall_s=round(time.monotonic() - start, 1), complete=code is None)
+    if not results:
+        return code or EXIT_FAILURE
+    text = _write(out, results, bench, args.bar)
+    shown = text.split("\n## Failed episodes")[0].split("\n## Times")[0].rstrip()
+    print("\n".join(printable(line) for line in shown.splitlines()))
+    print(f"\n{len(results)}/{len(work)} episodes in {duration(bench['wall_s'])}; "
+          f"{out / 'bench.json'}, {out / 'bench.md'}, {out / 'bench.png'}")  # fmt: skip
+    if code is not None:
+        return code
+    table = success_table(results, args.bar)
+    return EXIT_OK if all(row["meets_bar"] for row in table["rows"]) else EXIT_FAILURE

@@ -1,108 +1,97 @@
-"""Success-rate bench: run named tasks over seeds in the simulator and count the passes.
+"""One bench episode: a whole ``tracer-bt run`` through the run API, reported as a record.
 
-The bar of the first end-to-end fold: with oracle perception and the oracle VLM, at least 90 %
-of 10 seeds fold for ``fold_towel``, ``fold_tshirt`` (short and long sleeves alternate by seed)
-and ``fold_hoodie``. Each run is a full ``tracer-bt run`` (tree, providers, run folder) in a
-worker process, so runs are independent and ``jobs`` of them can share the cores.
+Not a skill (it lives in the core, beside the run API it drives): each episode goes through
+:func:`tracer_bt.launch.run_task`, so the bench imports no skill, backend or perception module
+itself; the providers are found by name through their entry points in the process that runs
+the episode.
+
+:func:`run_episode` is what every executor calls. It never raises for a run that went wrong:
+a failed, timed-out or crashed run is an :class:`EpisodeResult` with its reason. Bad input
+(an unknown texture or provider, a tree with errors, a missing extra) is different: the same
+input fails every episode, so it comes back as an :class:`InputProblem` and the bench stops.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
+import io
 import json
-import statistics
-import sys
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
-from tracer_bt.vocabulary import object_spec
+from tracer_bt.bench.plan import Episode, repeat_words
+from tracer_bt.errors import TracerError
 
-__all__ = [
-    "DEFAULT_TASKS",
-    "BenchRun",
-    "bench_table",
-    "object_for",
-    "print_progress",
-    "run_bench",
-    "run_one",
-    "summarise",
-    "to_json",
-]
-
-#: Tasks of the bar, and the object each seed uses (``None``: the tree's own object).
-DEFAULT_TASKS: tuple[str, ...] = ("fold_towel", "fold_tshirt", "fold_hoodie")
-_OBJECT_BY_SEED: dict[str, tuple[str, ...]] = {
-    "fold_tshirt": tuple(object_spec(n).name for n in ("short_T-shirt", "long_T-shirt"))
-}
+__all__ = ["EpisodeResult", "InputProblem", "run_episode"]
 
 
 @dataclass(frozen=True)
-class BenchRun:
-    """One run of the bench."""
+class EpisodeResult:
+    """What one episode did (one entry of the bench's JSON ``episodes``).
 
+    Attributes:
+        index: position in the work list.
+        task, texture, perception, vlm: its table cell (``texture`` is the family label).
+        episode: episode number within the cell.
+        seed: the seed it ran with.
+        object: the object folded.
+        texture_used: the texture the backend reports (a drawn one's name, or the file).
+        outcome: ``success`` | ``failure`` | ``timeout`` | ``error`` (as ``tracer-bt run``).
+        passed: the tree succeeded and the task's success measure passed.
+        reason: why it failed ("" when it passed).
+        measure: the success measure's name ("" without one).
+        value: the measure's value (``None`` without one).
+        figures: the measure's figures (``value`` and the criterion's detail).
+        sim_time_s: tree time [s].
+        wall_time_s: wall time of the tick loop [s].
+        episode_wall_s: wall time of the whole episode, scene building included [s].
+        actions: skill leaves that succeeded.
+        ticks: ticks run.
+        run_dir: its run folder.
+        repeat: the ``tracer-bt run`` command line that repeats it.
+    """
+
+    index: int
     task: str
+    texture: str
+    perception: str
+    vlm: str
+    episode: int
     seed: int
     object: str
-    texture: str
+    texture_used: str
     outcome: str
     passed: bool
     reason: str
-    measure: float | None
+    measure: str
+    value: float | None
     sim_time_s: float
     wall_time_s: float
+    episode_wall_s: float
     actions: int
+    ticks: int
     run_dir: str
-    figures: dict[str, float] = field(default_factory=dict)  # the success measure's figures
+    repeat: str
+    figures: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def cell(self) -> tuple[str, str, str, str]:
+        """``(task, texture family, perception, vlm)``."""
+        return (self.task, self.texture, self.perception, self.vlm)
 
 
-def object_for(task: str, seed: int) -> str | None:
-    """The object a seed of ``task`` folds (alternating variants), or ``None`` for the tree's."""
-    variants = _OBJECT_BY_SEED.get(task)
-    return variants[seed % len(variants)] if variants else None
+@dataclass(frozen=True)
+class InputProblem:
+    """Bad input met by an episode: the bench stops and reports ``message`` (exit 2).
 
+    ``module`` names the missing module of an ``ImportError`` (the CLI then says what to
+    install), else it is ``""``.
+    """
 
-def run_one(
-    task: str,
-    seed: int,
-    out_dir: str,
-    perception: str = "oracle",
-    vlm: str = "oracle",
-    timeout_s: float = 240.0,
-) -> BenchRun:
-    """Run ``task`` with ``seed`` (a whole ``tracer-bt run``, quiet) and report it."""
-    import io
-
-    from tracer_bt.launch import run_task
-    from tracer_bt.providers import RunOptions
-    from tracer_bt.run_folder import free_run_dir
-
-    obj = object_for(task, seed)
-    extra = {"object": obj} if obj else {}
-    run_dir = free_run_dir(Path(out_dir) / f"{task}-s{seed}")  # a run folder holds one run
-    options = RunOptions(
-        perception=perception, vlm=vlm, seed=seed, run_dir=run_dir, timeout_s=timeout_s, extra=extra
-    )
-    result = run_task(task, options, stream=io.StringIO(), live=False)
-    header = _header(run_dir)
-    session = header.get("session", {})
-    return BenchRun(
-        task=task,
-        seed=seed,
-        object=str(session.get("object", obj or "")),
-        texture=str(session.get("texture", "")),
-        outcome=result.outcome,
-        passed=result.exit_code == 0,
-        reason=result.reason,
-        measure=None if result.measure is None else round(float(result.measure.value), 4),
-        sim_time_s=round(result.sim_time_s, 2),
-        wall_time_s=round(result.wall_time_s, 2),
-        actions=result.actions,
-        run_dir=str(run_dir),
-        figures={} if result.measure is None else dict(result.measure.detail),
-    )
+    index: int
+    message: str
+    module: str = ""
 
 
 def _header(run_dir: Path) -> dict[str, Any]:
@@ -113,92 +102,69 @@ def _header(run_dir: Path) -> dict[str, Any]:
         return {}
 
 
-def run_bench(
-    tasks: Sequence[str],
-    seeds: Sequence[int],
-    out_dir: Path,
-    *,
-    jobs: int = 1,
-    perception: str = "oracle",
-    vlm: str = "oracle",
-    timeout_s: float = 240.0,
-    progress: Callable[[BenchRun, int, int], None] | None = None,
-) -> list[BenchRun]:
-    """Every (task, seed) run, ``jobs`` at a time in worker processes; progress per finished run."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    work = [(t, s) for t in tasks for s in seeds]
-    results: list[BenchRun] = []
-    with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = [
-            pool.submit(run_one, t, s, str(out_dir), perception, vlm, timeout_s) for t, s in work
-        ]
-        for future in concurrent.futures.as_completed(futures):
-            run = future.result()
-            results.append(run)
-            if progress is not None:
-                progress(run, len(results), len(work))
-    order = {w: i for i, w in enumerate(work)}
-    return sorted(results, key=lambda r: order[(r.task, r.seed)])
+def _record(episode: Episode, start: float, **values: Any) -> EpisodeResult:
+    import shlex
+
+    base: dict[str, Any] = dict(
+        index=episode.index, task=episode.task, texture=episode.texture.family,
+        perception=episode.perception, vlm=episode.vlm, episode=episode.episode,
+        seed=episode.seed, object=episode.object or "", texture_used=episode.texture.value or "",
+        measure="", value=None, sim_time_s=0.0, wall_time_s=0.0, actions=0, ticks=0,
+        run_dir=episode.run_dir, repeat=shlex.join(repeat_words(episode)),
+    )  # fmt: skip
+    base.update(values)
+    return EpisodeResult(**base, episode_wall_s=round(time.perf_counter() - start, 2))
 
 
-def summarise(runs: Sequence[BenchRun], bar: float = 0.9) -> dict[str, Any]:
-    """Per task: runs, passes, success rate, whether it meets ``bar``, mean/max times, actions."""
-    out: dict[str, Any] = {}
-    for task in dict.fromkeys(r.task for r in runs):
-        rs = [r for r in runs if r.task == task]
-        passes = sum(r.passed for r in rs)
-        out[task] = {
-            "runs": len(rs),
-            "passed": passes,
-            # the former coverage-band + keypoint check on the same final states
-            "band_check_passed": sum(r.figures.get("band_pass") == 1.0 for r in rs),
-            "success_rate": passes / len(rs),
-            "meets_bar": passes / len(rs) >= bar,
-            "wall_s_mean": round(statistics.fmean(r.wall_time_s for r in rs), 1),
-            "wall_s_max": round(max(r.wall_time_s for r in rs), 1),
-            "sim_s_mean": round(statistics.fmean(r.sim_time_s for r in rs), 1),
-            "actions_mean": round(statistics.fmean(r.actions for r in rs), 2),
-            "failures": [
-                f"seed {r.seed} ({r.object}): {r.reason or r.outcome}" for r in rs if not r.passed
-            ],
-        }
-    return out
+def run_episode(episode: Episode) -> EpisodeResult | InputProblem:
+    """Run ``episode`` (quiet, into its own run folder) and report it."""
+    from tracer_bt.launch import run_task
+    from tracer_bt.providers import RunOptions
+    from tracer_bt.run_folder import free_run_dir
+
+    start = time.perf_counter()
+    run_dir = free_run_dir(Path(episode.run_dir))  # a run folder holds one run
+    episode = _with_run_dir(episode, str(run_dir))
+    options = RunOptions(
+        backend=episode.backend,
+        perception=episode.perception,
+        vlm=episode.vlm,
+        seed=episode.seed,
+        texture=episode.texture.value,
+        run_dir=run_dir,
+        timeout_s=episode.timeout_s,
+        extra=dict(episode.extra),
+    )
+    try:
+        result = run_task(episode.tree, options, stream=io.StringIO(), live=False)
+    except TracerError as exc:  # the same input would fail every episode
+        return InputProblem(episode.index, str(exc))
+    except ImportError as exc:
+        return InputProblem(episode.index, str(exc), exc.name or "")
+    except Exception as exc:  # a crash of this episode: recorded, the bench goes on
+        return _record(episode, start, outcome="error", passed=False,
+                       reason=f"{type(exc).__name__}: {exc}")  # fmt: skip
+    session = _header(run_dir).get("session", {})
+    measure = result.measure
+    return _record(
+        episode,
+        start,
+        object=str(session.get("object", episode.object or "")),
+        texture_used=str(session.get("texture", episode.texture.value or "")),
+        outcome=result.outcome,
+        passed=result.exit_code == 0,
+        reason=result.reason,
+        measure="" if measure is None else measure.name,
+        value=None if measure is None else round(float(measure.value), 6),
+        figures={} if measure is None else {k: float(v) for k, v in measure.detail.items()},
+        sim_time_s=round(result.sim_time_s, 3),
+        wall_time_s=round(result.wall_time_s, 2),
+        actions=result.actions,
+        ticks=result.ticks,
+    )
 
 
-def bench_table(summary: dict[str, Any]) -> str:
-    """A short fixed-width table of :func:`summarise`'s result."""
-    lines = [
-        f"{'task':<14} {'pass':>7} {'rate':>6} {'bar':>4} {'wall s':>7} {'max s':>6} "
-        f"{'sim s':>6} {'acts':>5}"
-    ]
-    for task, s in summary.items():
-        lines.append(
-            f"{task:<14} {s['passed']:>3}/{s['runs']:<3} {100 * s['success_rate']:>5.0f}% "
-            f"{'ok' if s['meets_bar'] else 'NO':>4} {s['wall_s_mean']:>7.1f} "
-            f"{s['wall_s_max']:>6.1f} {s['sim_s_mean']:>6.1f} {s['actions_mean']:>5.1f}"
-        )
-    return "\n".join(lines)
+def _with_run_dir(episode: Episode, run_dir: str) -> Episode:
+    import dataclasses
 
-
-def print_progress(stream: TextIO = sys.stdout) -> Callable[[BenchRun, int, int], None]:
-    """A progress callback printing one line per finished run."""
-    start = time.monotonic()
-
-    def show(run: BenchRun, done: int, total: int) -> None:
-        verdict = "pass" if run.passed else "FAIL"
-        print(
-            f"[{done:>3}/{total}] {run.task:<12} seed {run.seed:<3} {run.object:<14} "
-            f"{verdict} measure={run.measure} band={run.figures.get('band_pass')} "
-            f"actions={run.actions} wall={run.wall_time_s:.0f}s "
-            f"(elapsed {time.monotonic() - start:.0f}s)"
-            + (f"  {run.reason}" if not run.passed else ""),
-            file=stream,
-            flush=True,
-        )
-
-    return show
-
-
-def to_json(runs: Sequence[BenchRun], summary: dict[str, Any]) -> str:
-    """The bench's JSON: the summary and every run."""
-    return json.dumps({"summary": summary, "runs": [asdict(r) for r in runs]}, indent=2)
+    return dataclasses.replace(episode, run_dir=run_dir)
