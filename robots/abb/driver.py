@@ -29,7 +29,7 @@ from tracer_bt.robots.models import ARMS
 
 from tracer_bt.errors import RobotError
 
-__all__ = ["ArmFeedback", "EgmDriver"]
+__all__ = ["ArmFeedback", "EgmDriver", "wait_for_feedback"]
 
 _GIL_SWITCH_S = 0.001  # [s] see EgmDriver.start
 
@@ -43,6 +43,24 @@ class ArmFeedback:
     opening: float
     received_at: float
     count: int = 0
+
+
+def wait_for_feedback(link: object, timeout_s: float) -> dict[str, ArmFeedback]:
+    """Wait until ``link.feedback`` has both arms (a driver, or the EGM process's face);
+    RobotError naming the silent ports of ``link.ports`` otherwise.
+    """
+    end = time.perf_counter() + timeout_s
+    while time.perf_counter() < end:
+        feedback = dict(link.feedback)  # type: ignore[attr-defined]
+        if all(feedback.get(a) is not None for a in ARMS):
+            return feedback
+        time.sleep(0.002)
+    ports = link.ports  # type: ignore[attr-defined]
+    silent = {a: ports.get(a) for a in ARMS if link.feedback.get(a) is None}  # type: ignore[attr-defined]
+    raise RobotError(
+        f"no EGM feedback within {timeout_s} s from {silent} (UDP ports); is the controller "
+        "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
+    )
 
 
 class EgmDriver:
@@ -132,16 +150,7 @@ class EgmDriver:
 
     def wait_connected(self, timeout_s: float = 2.0) -> dict[str, ArmFeedback]:
         """Block until both arms have sent feedback; raise RobotError naming the silent ports."""
-        end = time.perf_counter() + timeout_s
-        while time.perf_counter() < end:
-            if all(self.feedback[a] is not None for a in ARMS):
-                return {a: self.feedback[a] for a in ARMS}  # type: ignore[misc]
-            time.sleep(0.002)
-        silent = {a: self.ports[a] for a in ARMS if self.feedback[a] is None}
-        raise RobotError(
-            f"no EGM feedback within {timeout_s} s from {silent} (UDP ports); is the controller "
-            "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
-        )
+        return wait_for_feedback(self, timeout_s)
 
     def resume(self) -> None:
         """Clear the fault (the caller re-synchronised its setpoints to the feedback)."""

@@ -35,7 +35,7 @@ from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
 
 import numpy as np
-from tracer_bt.robots.abb.driver import ArmFeedback
+from tracer_bt.robots.abb.driver import ArmFeedback, wait_for_feedback
 from tracer_bt.robots.abb.egm_shared import (
     FB_SIZE,
     FEED_S,
@@ -153,17 +153,8 @@ class EgmProcess:
         return out
 
     def wait_connected(self, timeout_s: float = 2.0) -> dict[str, ArmFeedback]:
-        end = time.perf_counter() + timeout_s
-        while time.perf_counter() < end:
-            fb = self.feedback
-            if all(fb[a] is not None for a in ARMS):
-                return fb  # type: ignore[return-value]
-            time.sleep(0.005)
-        silent = {a: self.ports.get(a) for a, f in self.feedback.items() if f is None}
-        raise RobotError(
-            f"no EGM feedback within {timeout_s} s from {silent} (UDP ports); is the controller "
-            "running EGMRunJoint towards this host, or `tracer-bt abb-stub` started?"
-        )
+        """Block until both arms have sent feedback (as EgmDriver.wait_connected)."""
+        return wait_for_feedback(self, timeout_s)
 
     # ------------------------------------------------------------------ feeding
     def _feed_once(self) -> None:
