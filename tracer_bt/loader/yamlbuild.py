@@ -47,7 +47,7 @@ class _Frame:
 
     __slots__ = ("value", "parts", "anchor", "size", "height", "key", "key_mark", "skip")
 
-    def __init__(self, value: YMap | YList, parts: tuple, anchor: str | None):
+    def __init__(self, value: YMap | YList, parts: tuple[Any, ...], anchor: str | None):
         self.value = value
         self.parts = parts
         self.anchor = anchor
@@ -59,6 +59,7 @@ class _Frame:
 
 
 def _mark(event: Any) -> Mark:
+    """The 1-based position of an event (libyaml always sets its start mark)."""
     return Mark(event.start_mark.line + 1, event.start_mark.column + 1)
 
 
@@ -73,7 +74,7 @@ def _scalar_tag(event: yaml.ScalarEvent) -> str:
     key = (event.value, event.implicit)
     tag = _TAGS.get(key)
     if tag is None:
-        tag = _RESOLVER.resolve(yaml.ScalarNode, event.value, event.implicit)
+        tag = str(_RESOLVER.resolve(yaml.ScalarNode, event.value, event.implicit))  # type: ignore[no-untyped-call]
         if len(_TAGS) < 50_000:
             _TAGS[key] = tag
     return tag
@@ -99,23 +100,23 @@ class Composer:
     def run(self, events: Iterable[yaml.Event]) -> None:
         """Build from ``events`` (``yaml.parse``); raises what the parser raises, or LimitError."""
         for event in events:
-            kind = type(event)
-            if kind is yaml.ScalarEvent:
+            if isinstance(event, yaml.ScalarEvent):
                 self._scalar(event)
-            elif kind is yaml.MappingStartEvent or kind is yaml.SequenceStartEvent:
+            elif isinstance(event, yaml.CollectionStartEvent):
                 mark = _mark(event)
                 self._count(1, 1, mark)
-                value: YMap | YList = YMap(mark) if kind is yaml.MappingStartEvent else YList(mark)
+                mapping = isinstance(event, yaml.MappingStartEvent)
+                value: YMap | YList = YMap(mark) if mapping else YList(mark)
                 self.stack.append(_Frame(value, self._parts(), event.anchor))
-            elif kind is yaml.MappingEndEvent or kind is yaml.SequenceEndEvent:
+            elif isinstance(event, yaml.CollectionEndEvent):
                 frame = self.stack.pop()
                 value = frame.value
                 if frame.anchor is not None:
                     self.anchors[frame.anchor] = (value, value.mark, frame.size, frame.height)
                 self._add(value, value.mark, frame.size, frame.height)
-            elif kind is yaml.AliasEvent:
+            elif isinstance(event, yaml.AliasEvent):
                 self._alias(event)
-            elif kind is yaml.DocumentStartEvent:
+            elif isinstance(event, yaml.DocumentStartEvent):
                 self.documents += 1
                 if self.documents > 1:
                     raise self._stop(
@@ -125,7 +126,7 @@ class Composer:
                     )
 
     # ------------------------------------------------------------------ helpers
-    def _error(self, mark: Mark, parts: tuple, message: str, hint: str = "") -> None:
+    def _error(self, mark: Mark, parts: tuple[Any, ...], message: str, hint: str = "") -> None:
         where = key_path(parts)
         self.diagnostics.append(Diagnostic(self.file, mark.line, mark.column, where, message, hint))
 
@@ -133,7 +134,7 @@ class Composer:
         where = key_path(self._parts())
         return LimitError(Diagnostic(self.file, mark.line, mark.column, where, message, hint))
 
-    def _parts(self) -> tuple:
+    def _parts(self) -> tuple[Any, ...]:
         """The path parts of the value about to be added (its parent's plus its key / index)."""
         if not self.stack:
             return ()
@@ -158,8 +159,7 @@ class Composer:
             )
 
     def _scalar(self, event: yaml.ScalarEvent) -> None:
-        start = event.start_mark
-        mark = Mark(start.line + 1, start.column + 1, event.style, event.value)
+        mark = _mark(event)._replace(style=event.style, raw=event.value)
         self._count(1, 0, mark)
         tag = _scalar_tag(event)
         value: Any = event.value
@@ -167,7 +167,7 @@ class Composer:
             message = f"an integer of {len(event.value)} characters; at most {MAX_INT_DIGITS}"
             self._error(mark, self._parts(), message)
         elif tag != _STR:
-            node = yaml.ScalarNode(tag, event.value, event.start_mark, event.end_mark, event.style)
+            node = yaml.ScalarNode(tag, event.value, style=event.style)
             try:
                 value = _CONSTRUCTOR.yaml_constructors[tag](_CONSTRUCTOR, node)
             except (KeyError, ValueError, OverflowError, yaml.YAMLError):
@@ -221,9 +221,10 @@ class Composer:
                 return
             top.value[key] = value
             top.value.marks[key] = mark
-            top.value.key_marks[key] = top.key_mark
+            top.value.key_marks[key] = top.key_mark or mark
 
     def _key(self, top: _Frame, key: Any, mark: Mark) -> None:
+        assert isinstance(top.value, YMap)  # keys exist in mappings only
         top.key, top.key_mark = key, mark
         if not isinstance(key, (str, int, float, bool)) or key is None:
             self._error(mark, (top.parts, key), "a mapping key must be a plain scalar")
