@@ -97,5 +97,6 @@ def open_abb(task: Any, options: Any) -> AbbSession:
 open_abb.SETTINGS = {  # type: ignore[attr-defined]
     "left_port": int, "right_port": int, "controller_host": str, "left_controller_port": int,
     "right_controller_port": int, "bind_host": str, "missing_cycles": int,
-    "connect_timeout_s": float, "rt_priority": int, "camera": str, "hand_eye": str,
+    "connect_timeout_s": float, "rt_priority": int, "egm_process": bool, "camera": str,
+    "hand_eye": str,
 }  # fmt: skip
