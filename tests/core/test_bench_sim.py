@@ -1,0 +1,43 @@
+"""A bench in the simulator: textures reach the scene, measures are recorded, a failed
+episode's repeat command gives the same measure again.
+"""
+
+import json
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tracer_bt.cli import main
+
+pytest.importorskip("mujoco")
+cv2 = pytest.importorskip("cv2")
+
+IDLE = str(Path(__file__).parent / "data" / "bench_idle.yaml")
+
+
+@pytest.mark.slow
+def test_sim_bench_uses_each_texture_and_its_repeat_reproduces_the_measure(tmp_path, capsys):
+    image = tmp_path / "cloth.png"
+    cv2.imwrite(str(image), np.random.default_rng(0).integers(0, 255, (64, 64, 3), np.uint8))
+    out = tmp_path / "b"
+    args = ["bench", IDLE, "--texture", "plaid", str(image), "--episodes", "1", "--workers",
+            "2", "--set", "settle_s=0.1", "--seed-base", "5", "--out", str(out)]  # fmt: skip
+    assert main(args) == 1  # a towel left flat is not folded
+    data = json.loads((out / "bench.json").read_text())
+    plaid, own = data["episodes"]
+    assert (plaid["texture"], plaid["texture_used"]) == ("plaid", "plaid")
+    assert (own["texture"], own["texture_used"]) == ("file:cloth", str(image.resolve()))
+    for e in (plaid, own):
+        assert e["measure"] == "final_fold" and not e["passed"] and e["outcome"] == "failure"
+        assert e["reason"].startswith("measure final_fold: error ")
+        assert {"error", "iou"} <= set(e["figures"]) and e["object"] == "towel"
+        header = json.loads((Path(e["run_dir"]) / "journal.jsonl").read_text().splitlines()[0])
+        assert header["seed"] == e["seed"] and header["session"]["texture"] == e["texture_used"]
+    assert [c["texture"] for c in data["table"]["cells"]] == ["plaid", "file:cloth"]
+    capsys.readouterr()
+    words = shlex.split(plaid["repeat"])
+    assert main([*words[1:], "--run-dir", str(tmp_path / "again"), "-q"]) == 1
+    again = capsys.readouterr().out
+    assert f"error {plaid['figures']['error']:.4g} < 0.1" in again
