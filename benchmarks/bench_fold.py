@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -153,20 +154,28 @@ _MEASURE = re.compile(r"measure (\w+)[^\n]*?(pass|PASS|fail|FAIL)")
 _TIME = re.compile(r"time ([\d.]+) s simulated, ([\d.]+) s wall")
 
 
+def _children_cpu_s() -> float:
+    """User + system CPU seconds of finished child processes (steadier than wall time on a
+    shared machine: another process's load stretches the wall clock, not our CPU time)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _run_fold(python: str, cwd: str | None, seed: int, tree: str) -> dict:
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
     with tempfile.TemporaryDirectory() as run_dir:
         command = [python, "-m", "tracer_bt", "run", tree, "--seed", str(seed)]
         command += ["--run-dir", str(Path(run_dir) / "run")]
-        start = time.perf_counter()
+        start, cpu0 = time.perf_counter(), _children_cpu_s()
         done = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, _children_cpu_s() - cpu0
     out = done.stdout + done.stderr
     measure, timing = _MEASURE.search(out), _TIME.search(out)
     return {
         "seed": seed,
         "exit": done.returncode,
         "wall_s": round(wall, 1),
+        "cpu_s": round(cpu, 1),
         "sim_s": float(timing.group(1)) if timing else None,
         "passed": bool(measure and measure.group(2).lower() == "pass"),
     }
@@ -189,13 +198,17 @@ def bench_fold(args: argparse.Namespace) -> dict:
         sims = [r["sim_s"] or 0.0 for r in rows]
         summary[side] = {
             "median_wall_s": statistics.median(walls),
+            "median_cpu_s": statistics.median(r["cpu_s"] for r in rows),
             "sim_over_wall": round(sum(sims) / max(sum(walls), 1e-9), 3),
             "passed": f"{sum(r['passed'] for r in rows)}/{len(rows)}",
         }
     if "baseline" in summary:
-        summary["speedup"] = round(
-            summary["baseline"]["median_wall_s"] / max(summary["current"]["median_wall_s"], 1e-9), 2
-        )
+        for what in ("wall", "cpu"):
+            base, now = (
+                summary["baseline"][f"median_{what}_s"],
+                summary["current"][f"median_{what}_s"],
+            )
+            summary[f"speedup_{what}"] = round(base / max(now, 1e-9), 2)
     return {"tree": args.tree, "runs": runs, "summary": summary}
 
 
