@@ -115,9 +115,9 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_trees(args: argparse.Namespace) -> int:
-    import yaml
-
     from tracer_bt.loader import list_trees
+    from tracer_bt.loader.limits import MAX_FILE_BYTES
+    from tracer_bt.loader.yamlpos import compose
 
     trees = list_trees()
     if not trees:
@@ -125,8 +125,9 @@ def _cmd_trees(args: argparse.Namespace) -> int:
     rows = []
     for name, path in trees.items():
         try:  # only the header fields: listing must not build (or import skills for) every tree
-            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-        except (OSError, yaml.YAMLError):
+            small = path.stat().st_size <= MAX_FILE_BYTES  # read within the loader's bounds
+            data = compose(path.read_text(encoding="utf-8"), str(path))[0] if small else {}
+        except (OSError, UnicodeDecodeError):
             data = {}
         data = data if isinstance(data, dict) else {}
         task = data.get("task") if isinstance(data.get("task"), dict) else {}
