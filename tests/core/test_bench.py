@@ -187,3 +187,15 @@ def test_bad_input_stops_the_bench_with_one_line(tmp_path, capsys):
     assert "texture file 'nope.png' not found" in capsys.readouterr().err
     assert main(["bench", REACH, *FAKE, "--address", "x:1", "--out", str(tmp_path)]) == 2
     assert "add --executor ray" in capsys.readouterr().err
+
+
+def test_a_terminal_gets_a_tqdm_bar_from_the_start_and_failures_on_their_own_lines():
+    pytest.importorskip("tqdm")
+    out = io.StringIO()
+    progress = Progress(4, out, bar=True)
+    assert "0/4" in out.getvalue()  # drawn before the first episode ends
+    progress(result("fold_towel", "plaid", 0, False, seed=9))
+    progress.close()
+    text = out.getvalue()
+    assert "1/4" in text and "0/1 passed" in text
+    assert "  repeat: tracer-bt run fold_towel --seed 9\n" in text

@@ -41,3 +41,25 @@ def test_sim_bench_uses_each_texture_and_its_repeat_reproduces_the_measure(tmp_p
     assert main([*words[1:], "--run-dir", str(tmp_path / "again"), "-q"]) == 1
     again = capsys.readouterr().out
     assert f"error {plaid['figures']['error']:.4g} < 0.1" in again
+
+
+@pytest.mark.slow
+def test_sim_bench_on_ray_gives_the_process_pools_episodes_to_the_last_digit(tmp_path, capsys):
+    ray = pytest.importorskip("ray")
+    args = ["bench", IDLE, "--texture", "dots", "--episodes", "2", "--workers", "2", "--set",
+            "settle_s=0.2"]  # fmt: skip
+    assert main([*args, "--out", str(tmp_path / "pool")]) == 1
+    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1",
+             log_to_driver=False)  # fmt: skip
+    try:
+        assert main([*args, "--executor", "ray", "--out", str(tmp_path / "ray")]) == 1
+    finally:
+        ray.shutdown()
+    pool, by_ray = (json.loads((tmp_path / d / "bench.json").read_text()) for d in ("pool", "ray"))
+    assert by_ray["table"] == pool["table"]
+    varying = ("wall_time_s", "episode_wall_s", "run_dir")
+    same = [[{k: v for k, v in e.items() if k not in varying} for e in b["episodes"]]
+            for b in (pool, by_ray)]  # fmt: skip
+    assert same[0] == same[1]
+    errors = [e["figures"]["error"] for e in pool["episodes"]]
+    assert len(set(errors)) == 2  # two scenes, each reproduced exactly
