@@ -28,15 +28,19 @@ def join(path: str, key: object) -> str:
 def describe(value: Any) -> str:
     """A short description of a YAML value for messages: ``str 'abc'``, ``mapping``, ..."""
     if isinstance(value, dict):
-        keys = [str(k) for k in value]
+        keys = [str(k) for k in list(value)[:10]] + (["..."] if len(value) > 10 else [])
         return f"a mapping with keys {keys}" if keys else "an empty mapping"
     if isinstance(value, list):
-        text = repr([str(v) if isinstance(v, str) else v for v in value])
+        text = repr([str(v) if isinstance(v, str) else v for v in value[:10]])
+        text = text if len(value) <= 10 else text[:-1] + ", ...]"
         text = text if len(text) <= 40 else text[:36] + " ...]"
         return f"a list of {len(value)} item{'s' if len(value) != 1 else ''} {text}"
     if value is None:
         return "null"
-    return f"{type(value).__name__} {value!r}"
+    text = repr(value)  # a hostile file may hold a 5000-character scalar: keep messages short
+    if len(text) > 60:
+        text = f"{text[:50]}... ({len(str(value))} characters)"
+    return f"{type(value).__name__} {text}"
 
 
 def yaml_bool_hint(value: Any, mark: Mark | None) -> str:
