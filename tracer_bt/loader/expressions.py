@@ -24,6 +24,11 @@ def mark_at(mark: Mark, offset: int) -> Mark:
     return Mark(mark.line, mark.column + quote + offset, mark.style, mark.raw)
 
 
+def _quoted(source: str) -> str:
+    """The expression as messages quote it: whole up to 120 characters (the column points in)."""
+    return repr(source) if len(source) <= 120 else f"{source[:100]!r}... ({len(source)} characters)"
+
+
 def _constant(value: object):
     return lambda: value
 
@@ -88,7 +93,7 @@ def compile_check(
     try:
         expression = parse(source)
     except ExprError as exc:
-        message = f"bad expression {source!r}: {exc.message}"
+        message = f"bad expression {_quoted(source)}: {exc.message}"
         out.error(mark_at(mark, exc.offset), path, message, exc.hint)
         return None
     getters = {}
@@ -104,13 +109,14 @@ def compile_check(
             hint = did_you_mean(ident, known) or (
                 f"declare it under 'blackboard:'; known names: {', '.join(known)}"
             )
-            message = f"unknown name {ident!r} in expression {source!r}"
+            message = f"unknown name {ident!r} in expression {_quoted(source)}"
             out.error(mark_at(mark, offset), path, message, hint)
     if len(getters) != len(expression.names):
         return None
     problems = _literal_problems(expression.ast, dict(scope.keys))
     for key, message, hint in problems:
-        out.error(mark_at(mark, expression.names[key]), path, f"in {source!r}: {message}", hint)
+        where = mark_at(mark, expression.names[key])
+        out.error(where, path, f"in {_quoted(source)}: {message}", hint)
     if problems:
         return None
     keys = {ident: getters[ident] for ident in expression.names if ident in scope.keys}
