@@ -30,6 +30,7 @@ __all__ = [
     "SequenceState",
     "Step",
     "Wait",
+    "edge_places",
     "handle_failure",
     "laying_points",
 ]
@@ -235,3 +236,28 @@ def laying_points(start: np.ndarray, goal: np.ndarray, top: float) -> tuple[np.n
 
     path = lay_path(start, goal, height=top, points=6)
     return path[2], path[4], path[6]
+
+
+def edge_places(
+    picks: dict[str, np.ndarray], places: dict[str, np.ndarray], min_cos: float = 0.8
+) -> dict[str, np.ndarray]:
+    """Release points for two arms that carry one edge: both move by their mean displacement.
+
+    Two grasps on one edge (a T-shirt's shoulders folded onto its hem) that travel in about the
+    same direction (table-plane displacements with cosine >= ``min_cos``) lay the edge down
+    rigidly: the same displacement for both keeps the edge's length and direction, where two
+    release points chosen apart (the halves of a partly covered hem) squeeze or stretch it and
+    bunch the fold. Arms moving different ways (two cuffs to the centre) keep their own points.
+    """
+    if len(picks) != 2:
+        return dict(places)
+    moves = {a: np.asarray(places[a], float) - np.asarray(picks[a], float) for a in picks}
+    (a, da), (b, db) = moves.items()
+    norms = np.linalg.norm(da[:2]) * np.linalg.norm(db[:2])
+    if norms <= 0 or float(da[:2] @ db[:2]) / norms < min_cos:
+        return dict(places)
+    shift = 0.5 * (da + db)
+    out = {arm: np.asarray(picks[arm], float) + shift for arm in picks}
+    for arm in out:  # heights stay those of the chosen release points
+        out[arm][2] = places[arm][2]
+    return out

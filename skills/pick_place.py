@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 import py_trees
-from tracer_bt.skills.motions import AllHandles, Step, Wait, laying_points
+from tracer_bt.skills.motions import AllHandles, Step, Wait, edge_places, laying_points
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
@@ -58,7 +58,8 @@ class PickPlace(PipelineSkill):
             lay: lift, carry and lower along the laying arc
                 (:func:`~tracer_bt.skills.motions.laying_points`, its top ``lay_rise`` times
                 the carry distance, at least ``lift_height``) instead of straight up, across
-                at ``lift_ratio`` and straight down (which drags the layer below).
+                at ``lift_ratio`` and straight down (which drags the layer below); two arms
+                carrying one edge move it rigidly (``tracer_bt.skills.motions.edge_places``).
             attempts: grasp attempts (a lost grasp re-perceives and tries again).
             min_arm_gap: two arms whose TCPs would pass closer than this [m] while carrying
                 (e.g. both cuffs to one centre line) act one after the other instead.
@@ -187,13 +188,14 @@ class PickPlace(PipelineSkill):
         def at_z(points: dict[str, np.ndarray], z: float) -> dict[str, Pose]:
             return {a: tcp_pose_above(points[a] * [1, 1, 0], z) for a in arms}
 
+        places = edge_places(plan.pick_world, plan.place_world) if p.lay else plan.place_world
         poses = {
             "approach": above(plan.pick_world, p.approach_height),
             "grasp": above(plan.pick_world, p.grasp_height),
             "lift": at_z(plan.pick_world, carry_z),
-            "carry": at_z(plan.place_world, carry_z),
-            "release": above(plan.place_world, p.place_height),
-            "retreat": above(plan.place_world, p.approach_height),
+            "carry": at_z(places, carry_z),
+            "release": above(places, p.place_height),
+            "retreat": above(places, p.approach_height),
         }
         if p.lay:
             top = max(p.lift_height, p.lay_rise * plan.carry_distance_m)
