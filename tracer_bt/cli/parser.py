@@ -167,16 +167,17 @@ def _add_show(sub: Any) -> None:
         _SHOW_EPILOG,
     )
     p.add_argument("tree", help="installed tree name or YAML path")
+    styles = ("ascii", "unicode", "dot", "svg", "xml")
     p.add_argument(
         "--style",
-        "--format",  # the old spelling, deprecated: run and replay say --style
-        action=_StyleAction,
-        choices=("ascii", "unicode", "dot", "svg", "xml"),
+        choices=styles,
         help="ascii (default; or what -o's suffix says: .txt, .svg, .dot, .gv, .xml), unicode, "
         "dot (Graphviz source), svg (needs Graphviz's dot), "
-        "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back); "
-        "--format is a deprecated spelling of --style",
+        "xml (BehaviorTree.CPP v4: Groot2 opens it, py_trees parses it back)",
     )
+    # the old spelling, deprecated (run and replay say --style): works, warns, is not listed
+    p.add_argument("--format", dest="style", choices=styles, action=_StyleAction,
+                   help=argparse.SUPPRESS)  # fmt: skip
     p.add_argument("-o", "--output", help="write to this file instead of stdout")
     _add_param(p)
 
