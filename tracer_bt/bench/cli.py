@@ -28,7 +28,7 @@ from tracer_bt.bench.harness import EpisodeResult
 from tracer_bt.bench.plan import DEFAULT_TASKS, DRAWN, Texture, plan, texture_of
 from tracer_bt.bench.progress import Progress, duration
 from tracer_bt.bench.table import markdown, success_table, to_json
-from tracer_bt.cli.argtypes import finite_positive, seed
+from tracer_bt.cli.argtypes import finite_positive, positive_int, seed
 from tracer_bt.cli.parser import _key_value, nest_settings
 from tracer_bt.result import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
 from tracer_bt.terminal import printable
@@ -44,21 +44,11 @@ EXAMPLES = """examples:
 repeat one episode: the command printed for a failed one, or bench.json's "repeat"."""
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
-    return value
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The bench's options."""
     parser.add_argument("trees", nargs="*", default=list(DEFAULT_TASKS), metavar="TREE",
                         help="installed tree names or YAML paths")  # fmt: skip
-    parser.add_argument("--episodes", type=_positive_int, default=10, help="episodes per cell")
+    parser.add_argument("--episodes", type=positive_int, default=10, help="episodes per cell")
     parser.add_argument("--texture", nargs="+", default=[], metavar="FAMILY|FILE",
                         help="texture families or image files, a column each "
                         "(default: the backend draws one per seed)")  # fmt: skip
@@ -66,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="affordance models (every one with every --vlm)")  # fmt: skip
     parser.add_argument("--vlm", nargs="+", default=["oracle"], metavar="NAME", help="VLMs")
     parser.add_argument("--backend", default="mujoco", help="robot backend")
-    parser.add_argument("--workers", "--jobs", type=_positive_int, default=1,
+    parser.add_argument("--workers", "--jobs", type=positive_int, default=1,
                         help="episodes at a time")  # fmt: skip
     parser.add_argument("--executor", choices=EXECUTORS, default="process",
                         help="process: a local process pool; ray: Ray")  # fmt: skip

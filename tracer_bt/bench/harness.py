@@ -119,24 +119,13 @@ def _record(episode: Episode, start: float, **values: Any) -> EpisodeResult:
 def run_episode(episode: Episode) -> EpisodeResult | InputProblem:
     """Run ``episode`` (quiet, into its own run folder) and report it."""
     from tracer_bt.launch import run_task
-    from tracer_bt.providers import RunOptions
     from tracer_bt.run_folder import free_run_dir
 
     start = time.perf_counter()
     run_dir = free_run_dir(Path(episode.run_dir))  # a run folder holds one run
     episode = _with_run_dir(episode, str(run_dir))
-    options = RunOptions(
-        backend=episode.backend,
-        perception=episode.perception,
-        vlm=episode.vlm,
-        seed=episode.seed,
-        texture=episode.texture.value,
-        run_dir=run_dir,
-        timeout_s=episode.timeout_s,
-        extra=dict(episode.extra),
-    )
     try:
-        result = run_task(episode.tree, options, stream=io.StringIO(), live=False)
+        result = run_task(episode.tree, episode.options(run_dir), stream=io.StringIO(), live=False)
     except TracerError as exc:  # the same input would fail every episode
         return InputProblem(episode.index, str(exc))
     except ImportError as exc:

@@ -100,6 +100,21 @@ class Episode:
         """``(task, texture family, perception, vlm)``: the table cell it counts in."""
         return (self.task, self.texture.family, self.perception, self.vlm)
 
+    def options(self, run_dir: Path | None = None) -> Any:
+        """The :class:`~tracer_bt.providers.RunOptions` of this episode."""
+        from tracer_bt.providers import RunOptions
+
+        return RunOptions(
+            backend=self.backend,
+            perception=self.perception,
+            vlm=self.vlm,
+            seed=self.seed,
+            texture=self.texture.value,
+            run_dir=run_dir,
+            timeout_s=self.timeout_s,
+            extra=dict(self.extra),
+        )
+
 
 def derive_seed(seed_base: int, task: str, texture: str, episode: int) -> int:
     """The seed of one episode: SHA-256 of its coordinates, folded into [0, 2**31).
@@ -166,18 +181,8 @@ def plan(
 def repeat_words(episode: Episode) -> list[str]:
     """The ``tracer-bt run`` command line that repeats ``episode`` alone."""
     from tracer_bt.launch import repeat_command
-    from tracer_bt.providers import RunOptions
 
-    options = RunOptions(
-        backend=episode.backend,
-        perception=episode.perception,
-        vlm=episode.vlm,
-        seed=episode.seed,
-        texture=episode.texture.value,
-        timeout_s=episode.timeout_s,
-        extra=dict(episode.extra),
-    )
-    words = repeat_command(episode.tree, options)
+    words = repeat_command(episode.tree, episode.options())
     if episode.timeout_s is not None:
         words += ["--timeout", f"{episode.timeout_s:g}"]
     return words

@@ -21,6 +21,7 @@ __all__ = [
     "Parser",
     "UsageError",
     "non_negative_int",
+    "positive_int",
     "seed",
     "finite_positive",
     "finite_non_negative",
@@ -77,15 +78,24 @@ def seed(text: str) -> int:
     return value
 
 
-def non_negative_int(text: str) -> int:
-    """A whole number >= 0 (a tick)."""
+def _whole(text: str, least: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"expected a number >= {least}, got {value}")
     return value
+
+
+def non_negative_int(text: str) -> int:
+    """A whole number >= 0 (a tick)."""
+    return _whole(text, 0)
+
+
+def positive_int(text: str) -> int:
+    """A whole number >= 1 (a count of episodes or workers)."""
+    return _whole(text, 1)
 
 
 def finite_positive(text: str) -> float:
