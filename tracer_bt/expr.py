@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from tracer_bt.expr_syntax import ExprError, parse_syntax
+from tracer_bt.expr_syntax import AstNode, ExprError, parse_syntax
 from tracer_bt.vocabulary import MULTI_STEP, SINGLE_STEP, Steps
 
 __all__ = ["CONSTANTS", "MULTI_STEP", "SINGLE_STEP", "ExprError", "Expression", "evaluate", "parse"]
@@ -92,7 +92,7 @@ class Expression:
 
     source: str
     names: Mapping[str, int]
-    ast: tuple
+    ast: AstNode
 
     def compile(self, lookup: Callable[[str], Getter]) -> Callable[[], bool]:
         """Closure returning the expression's truth value.
@@ -105,7 +105,7 @@ class Expression:
             return getter  # already a bool
         return lambda: bool(getter())
 
-    def _compile(self, node: tuple, lookup: Callable[[str], Getter]) -> Getter:
+    def _compile(self, node: AstNode, lookup: Callable[[str], Getter]) -> Getter:
         kind = node[0]
         if kind == "lit":
             value = node[1]

@@ -24,10 +24,14 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from tracer_bt.errors import TracerError
 
-__all__ = ["MAX_DEPTH", "MAX_DIGITS", "MAX_LENGTH", "ExprError", "parse_syntax"]
+__all__ = ["MAX_DEPTH", "MAX_DIGITS", "MAX_LENGTH", "AstNode", "ExprError", "parse_syntax"]
+
+#: A node of the parsed expression: ``(kind, *operands)``, e.g. ``("cmp", "<", left, right)``.
+AstNode = tuple[Any, ...]
 
 #: Deepest nesting of ``(``, ``[`` and ``not`` (each level costs a few Python frames).
 MAX_DEPTH = 32
@@ -141,7 +145,7 @@ class _Parser:
                 f"expected {text!r}, found {tok.text or 'end of expression'!r}", tok.offset
             )
 
-    def parse(self) -> tuple:
+    def parse(self) -> AstNode:
         if self.peek(kind="end"):
             raise ExprError("empty expression", 0)
         node = self.or_()
@@ -154,13 +158,13 @@ class _Parser:
             )
         return node
 
-    def or_(self) -> tuple:
+    def or_(self) -> AstNode:
         return self._chain("or", self.and_)
 
-    def and_(self) -> tuple:
+    def and_(self) -> AstNode:
         return self._chain("and", self.not_)
 
-    def _chain(self, word: str, operand: Callable[[], tuple]) -> tuple:
+    def _chain(self, word: str, operand: Callable[[], AstNode]) -> AstNode:
         """``operand (word operand)*`` as one flat ``(word, a, b, ...)`` node (or the operand)."""
         operands = [operand()]
         while self.peek(word, "name"):
@@ -168,7 +172,7 @@ class _Parser:
             operands.append(operand())
         return operands[0] if len(operands) == 1 else (word, *operands)
 
-    def not_(self) -> tuple:
+    def not_(self) -> AstNode:
         if self.peek("not", "name"):
             self.enter(self.take())
             node = ("not", self.not_())
@@ -176,7 +180,7 @@ class _Parser:
             return node
         return self.comparison()
 
-    def comparison(self) -> tuple:
+    def comparison(self) -> AstNode:
         left = self.primary()
         op = self.compare_op()
         if op is None:
@@ -202,7 +206,7 @@ class _Parser:
             return "not in"
         return None
 
-    def primary(self) -> tuple:
+    def primary(self) -> AstNode:
         tok = self.take()
         if tok.kind == "num":
             if "." in tok.text:
@@ -226,7 +230,7 @@ class _Parser:
             return node
         if tok.text == "[":
             self.enter(tok)
-            items: list[tuple] = []
+            items: list[AstNode] = []
             while not self.peek("]"):
                 items.append(self.primary())
                 if items[-1][0] != "lit":
@@ -257,7 +261,7 @@ def _unquote(text: str) -> str:
     return re.sub(r"\\(.)", r"\1", text[1:-1])
 
 
-def parse_syntax(source: str) -> tuple[tuple, dict[str, int]]:
+def parse_syntax(source: str) -> tuple[AstNode, dict[str, int]]:
     """Parse ``source`` into its AST and the names it reads (name -> column of first use).
 
     Raises:

@@ -151,7 +151,7 @@ def load_plugins(*, strict: bool = False) -> dict[str, tuple[str, ...]]:
     return result
 
 
-def available_skills() -> dict[str, type[Skill]]:
+def available_skills() -> dict[str, type[Skill[Any]]]:
     """Every usable skill by name: decorated ones plus those of installed plug-ins.
 
     A broken plug-in is left out (and reported once as a warning): see :func:`load_plugins`.
@@ -160,7 +160,7 @@ def available_skills() -> dict[str, type[Skill]]:
     return registered_skills()
 
 
-def get_skill(name: str) -> type[Skill]:
+def get_skill(name: str) -> type[Skill[Any]]:
     """The skill class registered as ``name``.
 
     Raises:
@@ -226,7 +226,7 @@ def _own_param_docs(params_cls: type) -> dict[str, str]:
     return out
 
 
-def skill_info(cls: type[Skill]) -> SkillInfo:
+def skill_info(cls: type[Skill[Any]]) -> SkillInfo:
     """Describe a skill class: its parameters (name, type, default) and docstring.
 
     Args:

@@ -3,7 +3,7 @@
 A skill is usable by name in YAML once registered::
 
     @register_skill("wave")
-    class Wave(Skill):
+    class Wave(Skill["Wave.Params"]):
         \"\"\"Wave one arm.\"\"\"
 
         @dataclass
@@ -17,17 +17,20 @@ A skill is usable by name in YAML once registered::
         def poll(self) -> py_trees.common.Status:   # called every tick while RUNNING
             return self.finished(self.handle)
 
-``Params`` is checked when the tree loads (names, types, required values), not when the leaf
-ticks. ``halt()`` is called when the leaf is interrupted (halt, timeout, Ctrl-C); it must cancel
-whatever ``start()`` began. (The hook is not called ``stop``: ``stop(new_status)`` is py_trees'
-own life-cycle method, and overriding it breaks every composite above the leaf.)
+``Skill["Wave.Params"]`` tells a type checker what ``self.params`` holds, so
+``self.params.arm`` type-checks (a bare ``Skill`` leaves it ``Any``); at run time the nested
+``Params`` class alone decides what the loader builds. ``Params`` is checked when the tree
+loads (names, types, required values), not when the leaf ticks. ``halt()`` is called when the
+leaf is interrupted (halt, timeout, Ctrl-C); it must cancel whatever ``start()`` began. (The
+hook is not called ``stop``: ``stop(new_status)`` is py_trees' own life-cycle method, and
+overriding it breaks every composite above the leaf.)
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Generic, TypeVar, cast
 
 import py_trees
 
@@ -40,13 +43,20 @@ __all__ = ["Skill", "register_skill", "registered_skills"]
 
 Status = py_trees.common.Status
 
+#: What ``self.params`` holds: the skill's own ``Params`` dataclass.
+P = TypeVar("P")
+
 # One shared placeholder until the runner's setup(context=...): building a RunContext (and its
 # random generator) per skill showed up in load profiles of 1000-node trees.
 _UNSET_CONTEXT = RunContext()
 
 
-class Skill(py_trees.behaviour.Behaviour):
-    """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things."""
+class Skill(py_trees.behaviour.Behaviour, Generic[P]):
+    """Base class of every skill. Override ``start`` and ``poll``; ``halt`` when it moves things.
+
+    ``P`` is the type of ``self.params``: subclass ``Skill["MySkill.Params"]`` (the nested class,
+    named as a string because the class body is not defined yet).
+    """
 
     skill_name: ClassVar[str] = ""
     node_kind: ClassVar[NodeKind] = NodeKind.SKILL  # how renderers and the runner see it
@@ -66,9 +76,12 @@ class Skill(py_trees.behaviour.Behaviour):
     class Params:
         """No parameters."""
 
-    def __init__(self, name: str, params: Any = None):
+    params: P  # the loader builds it from the tree's ``params:`` (an instance of ``Params``)
+
+    def __init__(self, name: str, params: P | None = None):
         super().__init__(name=name)
-        self.params = params if params is not None else self.Params()
+        # Params() is the subclass's own dataclass, which P names; the base's type can't say so.
+        self.params = params if params is not None else cast(P, self.Params())
         self.context: RunContext = _UNSET_CONTEXT  # replaced by setup(context=...)
         self.reason: str = ""  # why the last run failed, for the journal and the status tree
         self.failure: Failure | None = None  # the same with its kind (None: no kind given)
@@ -130,10 +143,12 @@ class Skill(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
 
-_REGISTRY: dict[str, type[Skill]] = {}
+_REGISTRY: dict[str, type[Skill[Any]]] = {}
+
+S = TypeVar("S", bound=type[Skill[Any]])
 
 
-def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
+def register_skill(name: str) -> Callable[[S], S]:
     """Class decorator: make a :class:`Skill` subclass usable as ``skill: <name>`` in YAML.
 
     Raises:
@@ -141,7 +156,7 @@ def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
             own, or ``name`` taken by another class.
     """
 
-    def wrap(cls: type[Skill]) -> type[Skill]:
+    def wrap(cls: S) -> S:
         if not (isinstance(cls, type) and issubclass(cls, Skill)):
             raise SkillError(
                 f"@register_skill({name!r}) must decorate a Skill subclass, got {cls!r}"
@@ -164,6 +179,6 @@ def register_skill(name: str) -> Callable[[type[Skill]], type[Skill]]:
     return wrap
 
 
-def registered_skills() -> dict[str, type[Skill]]:
+def registered_skills() -> dict[str, type[Skill[Any]]]:
     """Skills registered so far (by decorator). Entry points are loaded by the registry module."""
     return dict(_REGISTRY)

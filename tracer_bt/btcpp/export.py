@@ -39,7 +39,9 @@ class _Document:
         self.sources: dict[str, pathlib.Path] = {}
         self.models: dict[str, tuple[str, dict[str, tuple[str, str, str, str]]]] = {}
 
-    def model(self, node_id: str, category: str, ports: Mapping[str, tuple]) -> None:
+    def model(
+        self, node_id: str, category: str, ports: Mapping[str, tuple[str, str, str, str]]
+    ) -> None:
         """Declare a custom node; ports: name -> (direction, BT.CPP type, default, description)."""
         known = self.models.setdefault(node_id, (category, {}))[1]
         for name, port in ports.items():
@@ -92,7 +94,8 @@ def _read(path: pathlib.Path) -> dict[str, Any]:
     if problems or not isinstance(document, dict):
         first = str(problems[0]) if problems else "not a mapping"
         raise TracerError(f"cannot export {path}: {first} (tracer-bt validate lists every error)")
-    return _plain(document)
+    plain: dict[str, Any] = _plain(document)
+    return plain
 
 
 class _Exporter:
@@ -175,12 +178,14 @@ class _Exporter:
                 attrs[name] = encode(value, as_list=spec.type == "strings")
         return self._children(ET.Element(tag, attrs), children, here)
 
-    def _children(self, element: ET.Element, children: list, here: pathlib.Path) -> ET.Element:
+    def _children(self, element: ET.Element, children: list[Any], here: pathlib.Path) -> ET.Element:
         for child in children:
             element.append(self.node(child, here))
         return element
 
-    def _decorator(self, kind: str, fields: dict, attrs: dict, here: pathlib.Path) -> ET.Element:
+    def _decorator(
+        self, kind: str, fields: dict[str, Any], attrs: dict[str, str], here: pathlib.Path
+    ) -> ET.Element:
         tag = _DECORATORS[kind]
         if kind == "retry":
             attrs["num_attempts"] = str(fields["attempts"])
@@ -192,7 +197,7 @@ class _Exporter:
                 attrs["_policy"] = str(fields["policy"])
         return self._children(ET.Element(tag, attrs), [fields["child"]], here)
 
-    def _skill(self, fields: dict, attrs: dict) -> ET.Element:
+    def _skill(self, fields: dict[str, Any], attrs: dict[str, str]) -> ET.Element:
         from tracer_bt.loader.skills import default_skills
         from tracer_bt.registry import skill_info
 
@@ -208,7 +213,9 @@ class _Exporter:
             attrs[str(key)] = encode(value)
         return ET.Element(name, attrs)
 
-    def _subtree(self, fields: dict, attrs: dict, here: pathlib.Path) -> ET.Element:
+    def _subtree(
+        self, fields: dict[str, Any], attrs: dict[str, str], here: pathlib.Path
+    ) -> ET.Element:
         reference = str(fields["tree"])
         target, problem = resolve_subtree(reference, here)
         if target is None:

@@ -69,7 +69,11 @@ def _parse(text: str, file: str) -> tuple[ET.Element, dict[int, int]]:
 
 class _Reader:
     def __init__(
-        self, file: str, lines: dict[int, int], skills: dict[str, Any], params: dict[str, dict]
+        self,
+        file: str,
+        lines: dict[int, int],
+        skills: dict[str, Any],
+        params: dict[str, dict[str, Any]],
     ):
         self.file = file
         self.lines = lines
@@ -122,7 +126,14 @@ class _Reader:
             "Layer, Gate, Feedback, Ask, Check, and the registered skills (tracer-bt skills)",
         )
 
-    def _decorator(self, element, kind, attrs, fields, children) -> dict[str, Any]:
+    def _decorator(
+        self,
+        element: ET.Element,
+        kind: str,
+        attrs: dict[str, str],
+        fields: dict[str, Any],
+        children: list[ET.Element],
+    ) -> dict[str, Any]:
         if len(children) != 1:
             raise self.fail(element, f"{element.tag} needs exactly one child, has {len(children)}")
         try:
@@ -138,7 +149,9 @@ class _Reader:
         fields["child"] = self.node(children[0])
         return {kind: fields}
 
-    def _subtree(self, element, attrs, fields) -> dict[str, Any]:
+    def _subtree(
+        self, element: ET.Element, attrs: dict[str, str], fields: dict[str, Any]
+    ) -> dict[str, Any]:
         tree_id = element.attrib.get("ID")
         if not tree_id:
             raise self.fail(element, "SubTree needs an ID (the included tree's name)")
@@ -153,7 +166,14 @@ class _Reader:
             fields["params"] = values
         return {"subtree": fields}
 
-    def _custom(self, element, kind, attrs, fields, children) -> dict[str, Any]:
+    def _custom(
+        self,
+        element: ET.Element,
+        kind: str,
+        attrs: dict[str, str],
+        fields: dict[str, Any],
+        children: list[ET.Element],
+    ) -> dict[str, Any]:
         queue = list(children)
         for name, spec in NODE_KINDS[kind].items():
             if name == "name":
@@ -179,7 +199,7 @@ class _Reader:
             self.asked[str(fields["key"])] = list(fields.get("answers") or [])
         return {kind: fields}
 
-    def _skill(self, tag: str, attrs: dict[str, str], fields: dict) -> dict[str, Any]:
+    def _skill(self, tag: str, attrs: dict[str, str], fields: dict[str, Any]) -> dict[str, Any]:
         from tracer_bt.registry import skill_info
 
         types = {p.name: p.type for p in skill_info(self.skills[tag]).params}
@@ -202,18 +222,19 @@ def _json_attr(element: ET.Element, key: str, reader: _Reader) -> Any:
         raise reader.fail(element, f"{key} is not valid JSON ({exc.msg})") from None
 
 
-def _model_params(root: ET.Element) -> dict[str, dict]:
+def _model_params(root: ET.Element) -> dict[str, dict[str, Any]]:
     """Subtree params declared as ``<SubTree ID=..>`` ports in ``<TreeNodesModel>`` (Groot2)."""
-    found: dict[str, dict] = {}
+    found: dict[str, dict[str, Any]] = {}
     for model in root.iter("TreeNodesModel"):
         for sub in model.iter("SubTree"):
-            ports = {}
+            ports: dict[str, dict[str, Any]] = {}
             for port in sub:
                 spec: dict[str, Any] = {"type": "str"}
                 if "default" in port.attrib:
                     spec["default"] = port.attrib["default"]
-                if (port.text or "").strip():
-                    spec["description"] = port.text.strip()
+                description = (port.text or "").strip()
+                if description:
+                    spec["description"] = description
                 ports[port.attrib.get("name", "")] = spec
             found[sub.attrib.get("ID", "")] = ports
     return found

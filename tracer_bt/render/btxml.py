@@ -79,7 +79,7 @@ class _Model:
         return model
 
 
-def _skill_element(node: Skill, model: _Model) -> ET.Element:
+def _skill_element(node: Skill[Any], model: _Model) -> ET.Element:
     """The skill as an action whose input ports are its parameters (typed and documented)."""
     cls = type(node)
     skill_id = cls.skill_name or cls.__name__
@@ -137,7 +137,9 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
         el = ET.Element(tag, name)
     elif kind is NodeKind.PARALLEL:
         n = len(children)
-        on_all = isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnAll)
+        on_all = isinstance(
+            getattr(node, "policy", None), py_trees.common.ParallelPolicy.SuccessOnAll
+        )
         el = ET.Element(
             "Parallel",
             {
@@ -171,8 +173,8 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             "Ask",
             {
                 **name,
-                "question": str(node.question),
-                "answers": _port_text(list(node.answers)),
+                "question": str(getattr(node, "question", "")),
+                "answers": _port_text(list(getattr(node, "answers", ()))),
                 "key": f"{{{key}}}",
             },
         )
@@ -182,7 +184,7 @@ def _element(node: py_trees.behaviour.Behaviour, model: _Model) -> ET.Element:
             "Condition",
             {"expr": ("input", "str", "", "expression over blackboard keys (docs/trees.md)")},
         )
-        return ET.Element("Check", {**name, "expr": str(node.source)})
+        return ET.Element("Check", {**name, "expr": str(getattr(node, "source", ""))})
     else:  # a node BT.CPP does not know: its class is its ID, declared in the model
         tag = type(node).__name__
         model.add(tag, "Control" if children else "Action", {})

@@ -9,9 +9,14 @@ so any characters in a node's name are safe.
 from __future__ import annotations
 
 import shutil
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 from tracer_bt.errors import TracerError
 from tracer_bt.render.model import NodeInfo, TreeView
+
+if TYPE_CHECKING:  # imported when drawn: pydot is the optional [render] extra
+    import pydot
 
 __all__ = ["RenderError", "dot_graph", "svg"]
 
@@ -33,7 +38,7 @@ class RenderError(TracerError):
     """A drawing needs something that is not installed (pydot, Graphviz)."""
 
 
-def _pydot():
+def _pydot() -> ModuleType:
     try:
         import pydot
     except ImportError as exc:
@@ -54,14 +59,14 @@ def _label(node: NodeInfo, view: TreeView) -> str:
     return text
 
 
-def dot_graph(view: TreeView, name: str = "tree"):
+def dot_graph(view: TreeView, name: str = "tree") -> pydot.Dot:
     """A ``pydot.Dot`` of the view (call ``.to_string()`` for the dot text).
 
     Raises:
         RenderError: pydot is not installed.
     """
-    pydot = _pydot()
-    graph = pydot.Dot(graph_type="digraph", graph_name=name, ordering="out")
+    lib = _pydot()
+    graph: pydot.Dot = lib.Dot(graph_type="digraph", graph_name=name, ordering="out")
     graph.set_node_defaults(fontname="Helvetica", fontsize="11", style="filled")
     ids = {node.path: f"n{i}" for i, node in enumerate(view.nodes)}
     running = set(view.running_leaves())
@@ -82,11 +87,11 @@ def dot_graph(view: TreeView, name: str = "tree"):
         }
         if node.kind == "skill":
             attrs["style"] = style + ",rounded"
-        graph.add_node(pydot.Node(ids[node.path], **attrs))
+        graph.add_node(lib.Node(ids[node.path], **attrs))
     for node in view.nodes:
         for child in node.children:
             if child in ids:
-                graph.add_edge(pydot.Edge(ids[node.path], ids[child]))
+                graph.add_edge(lib.Edge(ids[node.path], ids[child]))
     return graph
 
 
@@ -102,5 +107,5 @@ def svg(view: TreeView, name: str = "tree") -> str:
             "SVG needs Graphviz's 'dot' program, which is not on PATH: install it "
             "(apt-get install graphviz / brew install graphviz) or use --format dot"
         )
-    data = dot_graph(view, name).create_svg()
+    data = dot_graph(view, name).create(format="svg")  # create_svg() is made at run time
     return data.decode("utf-8") if isinstance(data, bytes) else str(data)

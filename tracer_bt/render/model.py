@@ -105,7 +105,7 @@ def _detail(node: py_trees.behaviour.Behaviour, kind: NodeKind) -> dict[str, Any
     if hasattr(node, "memory"):
         detail["memory"] = bool(node.memory)
     if kind is NodeKind.SKILL:
-        detail["skill"] = type(node).skill_name
+        detail["skill"] = getattr(type(node), "skill_name", "")
     for attr in ("layer_kind", "max_attempts", "key", "question", "source"):
         value = getattr(node, attr, None)
         if isinstance(value, str | int | float | bool) and not isinstance(value, type):

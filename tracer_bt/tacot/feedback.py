@@ -8,6 +8,7 @@ fold may already meet the target.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import ClassVar
 
 import py_trees
@@ -57,7 +58,7 @@ class Feedback(ContextMixin, py_trees.composites.Composite):
             return None
         return f"{GateState.FEEDBACK} {self.attempts}/{self.max_attempts}"
 
-    def tick(self):  # noqa: D102 - py_trees' generator protocol
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:  # noqa: D102 - py_trees' generator
         if self.status != Status.RUNNING:
             for child in self.children:
                 if child.status != Status.INVALID:

@@ -8,6 +8,7 @@ is not cut off by a condition flickering mid-motion) and taken afresh each time 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import ClassVar
 
 import py_trees
@@ -45,7 +46,7 @@ class Gate(ContextMixin, py_trees.composites.Composite):
     def tacot_state(self) -> GateState | None:
         return self.decision
 
-    def tick(self):  # noqa: D102 - py_trees' generator protocol
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:  # noqa: D102 - py_trees' generator
         if self.status != Status.RUNNING:
             for child in self.children:
                 if child.status != Status.INVALID:

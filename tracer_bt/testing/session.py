@@ -39,9 +39,8 @@ class FakeWorld:
     def affordance_map(self, frame: CameraFrame, affordance: str) -> np.ndarray:
         h, w = frame.rgb.shape[:2]
         yy, xx = np.mgrid[0:h, 0:w]
-        return np.exp(-((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / (2 * (w / 8) ** 2)).astype(
-            np.float32
-        )
+        heat: np.ndarray = np.exp(-((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / (2 * (w / 8) ** 2))
+        return heat.astype(np.float32)
 
     def object_mask(self, frame: CameraFrame) -> np.ndarray:
         return self.affordance_map(frame, "") > 0.1

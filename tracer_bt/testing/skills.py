@@ -18,7 +18,7 @@ Status = py_trees.common.Status
 
 
 @register_skill("scripted")
-class ScriptedSkill(Skill):
+class ScriptedSkill(Skill["ScriptedSkill.Params"]):
     """Stay RUNNING for ``ticks`` ticks, then succeed or fail with ``reason``.
 
     Counts its life cycle in ``starts``, ``polls`` and ``stops`` so tests can check that a halt
@@ -67,7 +67,7 @@ class ScriptedSkill(Skill):
 
 
 @register_skill("fake_move")
-class MoveJoints(Skill):
+class MoveJoints(Skill["MoveJoints.Params"]):
     """Move one arm's joints to ``q`` [rad] with the run's robot; cancel the motion on halt."""
 
     providers = ()
@@ -107,7 +107,7 @@ class MoveJoints(Skill):
 
 
 @register_skill("fake_misbehave")
-class Misbehave(Skill):
+class Misbehave(Skill["Misbehave.Params"]):
     """A leaf that breaks the rules, to test the stop path: ``start()`` blocks the tick for
     ``block_start_s`` and ``halt()`` raises when ``raise_on_halt``; otherwise it runs forever.
     """
