@@ -52,7 +52,8 @@ def draw_goal(
         cv2.drawContours(img, contours, -1, (220, 30, 30), 2)
     # world x (away from the robot) up, world y to the left, as the overhead camera shows it
     img = np.ascontiguousarray(np.flip(np.transpose(img, (1, 0, 2)), axis=(0, 1)))
-    cv2.putText(img, measure, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+    label = f"{built.odef.name}: {measure}"
+    cv2.putText(img, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
     return img
 
 

@@ -106,8 +106,8 @@ def test_short_sleeves_laid_in_pass_sleeves_at_center():
 def test_neat_scripted_folds_pass_each_step(name):
     world, _, _ = build(name)
     world.settle(None, 0.2)
-    for measure in world.measures():
-        assert not world.measure(measure).passed, measure
+    assert not any(world.measure(m).passed for m in world.measures())
+    for measure in world.measures():  # long pants: the leg fold is the final fold already
         fold_step(world, measure, lay=True)
         got = world.measure(measure)
         assert got.passed, got
