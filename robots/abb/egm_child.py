@@ -17,7 +17,14 @@ from multiprocessing import resource_tracker, shared_memory
 from multiprocessing.connection import Connection
 
 import numpy as np
-from tracer_bt.robots.abb.egm_shared import HORIZON, STALE_S, read_block, views, write_block
+from tracer_bt.robots.abb.egm_shared import (
+    HORIZON,
+    SAMPLE_S,
+    STALE_S,
+    read_block,
+    views,
+    write_block,
+)
 from tracer_bt.robots.models import ARMS
 
 __all__ = ["serve"]
@@ -32,7 +39,6 @@ def serve(name: str, conn, args: dict) -> None:
     shm = shared_memory.SharedMemory(name=name)
     resource_tracker.unregister(shm._name, "shared_memory")  # the main process owns it
     sp, fb = views(shm.buf)
-    cycle = args["cycle_s"]
     braking: dict[str, tuple[float, object] | None] = dict.fromkeys(ARMS)
     last: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
     state: dict = {"stale": False}
@@ -61,7 +67,7 @@ def serve(name: str, conn, args: dict) -> None:
             return q, bool(snap[3 + k])
         start = snap[2]
         qs = snap[5 + k * HORIZON * 6 : 5 + (k + 1) * HORIZON * 6].reshape(HORIZON, 6)
-        x = min(max((t - start) / cycle, 0.0), HORIZON - 1.0)
+        x = min(max((t - start) / SAMPLE_S, 0.0), HORIZON - 1.0)
         i = min(int(x), HORIZON - 2)
         q = qs[i] + (x - i) * (qs[i + 1] - qs[i])
         if arm in last and t > last[arm][0]:

@@ -14,6 +14,8 @@ __all__ = [
     "FB_SIZE",
     "FEED_S",
     "HORIZON",
+    "PLAN_AHEAD_S",
+    "SAMPLE_S",
     "SP_SIZE",
     "STALE_S",
     "read_block",
@@ -21,9 +23,14 @@ __all__ = [
     "write_block",
 ]
 
-HORIZON = 48  # cycles of setpoints ahead in the buffer (192 ms at 4 ms)
+HORIZON = 64  # setpoint samples ahead in the buffer (512 ms at SAMPLE_S)
+SAMPLE_S = 0.008  # [s] between samples; the EGM process interpolates (error < 0.1 mrad)
 FEED_S = 0.008  # [s] how often the main process refreshes the buffer
-STALE_S = 0.15  # [s] a buffer this old means the main process is gone or stalled
+STALE_S = 0.4  # [s] a buffer this old means the main process is gone or stalled
+#: [s] the plan's clock runs this far ahead of what the EGM process plays: a motion planned to
+#: start "now" is due that much later, so it reaches the EGM process in time even when the
+#: feeder is held up (a late buffer would make the stream jump: the driver refuses that).
+PLAN_AHEAD_S = 0.1
 SP_SIZE = 5 + 2 * HORIZON * 6
 FB_SIZE = 16
 

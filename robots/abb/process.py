@@ -8,11 +8,19 @@ main process - threads, locks, a user's ``__main__`` - is inherited), and the tw
 memory:
 
 - **setpoints**, main -> EGM process: a feeder thread samples the ``MotionStreamer`` every
-  :data:`FEED_S` over the next :data:`HORIZON` cycles (192 ms) into a shared buffer (with a
+  :data:`FEED_S`, every :data:`SAMPLE_S` over the next :data:`HORIZON` samples (512 ms),
+  into a shared buffer (with a
   sequence counter: odd while it is written); the child interpolates the setpoint for each
   controller message. A stall of the main process up to the horizon costs nothing.
 - **feedback**, EGM process -> main: each arm's joints, planned joints, opening and arrival
   time, read by ``feedback``; faults, warnings and statistics come over a pipe.
+
+The plan's clock (``plan_now``, the ``MotionStreamer``'s) runs :data:`PLAN_AHEAD_S` (100 ms)
+ahead of what the EGM process plays: a motion planned to start now (arms at rest start at once)
+is due 100 ms later, so it is in the buffer in time though the feeder may be held up (the
+planner's GIL, a loaded host); a later buffer would make the stream jump, which the driver
+refuses (a fault). Samples that fall behind the plan's clock are kept as first written. The
+price: commands and the brake reach the arms 100 ms after they are given.
 
 A fault in either process stops the arms. Main process gone or stalled (no new buffer for
 :data:`STALE_S`): the child brakes from the setpoint state it streamed last (Ruckig, the
@@ -40,6 +48,8 @@ from tracer_bt.robots.abb.egm_shared import (
     FB_SIZE,
     FEED_S,
     HORIZON,
+    PLAN_AHEAD_S,
+    SAMPLE_S,
     SP_SIZE,
     STALE_S,
     read_block,
@@ -95,6 +105,7 @@ class EgmProcess:
         self._sp[:] = 0.0
         self._fb[:] = 0.0
         self._fb_cache: list[np.ndarray | None] = [None, None]
+        self._last_feed: tuple[int, dict[str, np.ndarray] | None] = (0, None)
         args = {
             "ports": dict(ports),
             "missing_cycles": missing_cycles,
@@ -157,21 +168,39 @@ class EgmProcess:
         return wait_for_feedback(self, timeout_s)
 
     # ------------------------------------------------------------------ feeding
+    def plan_now(self) -> float:
+        """The plan's clock: :data:`PLAN_AHEAD_S` ahead of what the EGM process plays."""
+        return self.now() + PLAN_AHEAD_S
+
     def _feed_once(self) -> None:
-        t = self.now()
+        """Write the setpoints from now (on a grid of SAMPLE_S) over the horizon.
+
+        Samples before the plan's clock were written while they lay ahead of it and are kept
+        as they were (the planner no longer knows them: a brake replaces the motion it leaves);
+        the rest are sampled from the plan.
+        """
         fb = self.feedback
         if any(fb[a] is None for a in ARMS):
             return  # connecting: the EGM process holds each arm where it reports
+        first = int(self.now() / SAMPLE_S)  # grid index of the first sample
+        ahead = self.plan_now()
+        prev_first, prev = self._last_feed
         vals = np.empty(SP_SIZE - 1)
-        vals[1] = t
+        vals[1] = first * SAMPLE_S
+        feed = {}
         for k, a in enumerate(ARMS):
             qs = np.empty((HORIZON, 6))
-            closed = False
             for i in range(HORIZON):
-                q, closed = self._setpoint(a, t + i * self.cycle_s)
-                qs[i] = q
+                j = first + i - prev_first
+                if (first + i) * SAMPLE_S < ahead and prev is not None and 0 <= j < HORIZON:
+                    qs[i] = prev[a][j]
+                else:
+                    qs[i] = self._setpoint(a, (first + i) * SAMPLE_S)[0]
+            closed = self._setpoint(a, ahead)[1]
+            feed[a] = qs
             vals[2 + k] = 1.0 if closed else 0.0
             vals[4 + k * HORIZON * 6 : 4 + (k + 1) * HORIZON * 6] = qs.ravel()
+        self._last_feed = (first, feed)
         vals[0] = time.perf_counter()
         write_block(self._sp, vals)
 

@@ -106,7 +106,11 @@ class AbbRobot:
             raise
         hold = {a: feedback[a].q for a in ARMS}
         self.motion = MotionStreamer(
-            hold, cycle_s, clock=self.driver.now, collisions=checker, plan_lead_s=_PLAN_LEAD_S
+            hold,
+            cycle_s,
+            clock=getattr(self.driver, "plan_now", self.driver.now),  # the EGM process plays later
+            collisions=checker,
+            plan_lead_s=_PLAN_LEAD_S,
         )
 
     # -- driver callbacks (EGM thread) -------------------------------------------------

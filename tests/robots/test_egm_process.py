@@ -64,13 +64,14 @@ def test_a_dead_egm_process_faults_the_main_side(cell):
 
 def test_a_stalled_main_process_makes_the_egm_process_brake(cell):
     robot, stub = cell
-    robot.move_joints({"left": HOME["left"] + STEP})
+    far = HOME["left"] + np.array([2.0, 0, 0, 0, 0, 0])  # 2 rad of the first joint: > 1.5 s
+    robot.move_joints({"left": far})
     end = time.perf_counter() + 3.0
     while settle_speed(stub, window=0.02) < 1e-3:  # wait until it moves (planning under load)
         assert time.perf_counter() < end, "the arm never moved"
     robot.driver._stop.set()  # the feeder stops: as if the main process hung or died
     stalled = time.perf_counter()
     while settle_speed(stub, window=0.02) > 1e-6:
-        assert time.perf_counter() - stalled < 1.0, "the EGM process did not brake"
-    # braked (0.15 s to notice, then the brake) short of the goal, not run to the plan's end
-    assert np.abs(stub.arms["left"].q - (HOME["left"] + STEP)).max() > 0.05
+        assert time.perf_counter() - stalled < 1.5, "the EGM process did not brake"
+    # braked (0.4 s to notice, then the brake) short of the goal, not run to the plan's end
+    assert np.abs(stub.arms["left"].q - far).max() > 0.05

@@ -65,6 +65,23 @@ def abb_robot():
     stub.close()
 
 
+@pytest.fixture
+def abb_process_robot():
+    from tracer_bt.robots.abb.robot import AbbRobot
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+
+    from tests.robots.test_abb import free_ports
+
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    robot = AbbRobot(
+        ports, missing_cycles=50, controller=stub.addresses, process=True, connect_timeout_s=15
+    )
+    yield robot
+    robot.close()
+    stub.close()
+
+
 def backend_of(robot):
     return "abb" if hasattr(robot, "driver") else "mujoco"
 
@@ -99,7 +116,7 @@ def still(robot):
     return True
 
 
-@pytest.mark.parametrize("backend", ["mujoco", "abb"])
+@pytest.mark.parametrize("backend", ["mujoco", "abb", "abb_process"])
 @pytest.mark.parametrize("fault", ["raising halt", "failing journal", "blocking start"])
 def test_stop_path_brakes_the_arms(request, tmp_path, backend, fault):
     robot = request.getfixturevalue(f"{backend}_robot")
