@@ -199,3 +199,34 @@ def test_a_terminal_gets_a_tqdm_bar_from_the_start_and_failures_on_their_own_lin
     text = out.getvalue()
     assert "1/4" in text and "0/1 passed" in text
     assert "  repeat: tracer-bt run fold_towel --seed 9\n" in text
+
+
+def test_sigterm_halts_the_running_episode_and_writes_what_finished(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    slow = tmp_path / "slow.yaml"  # 3 rad at 0.01 rad/s: 300 s of tree time, thousands of ticks
+    slow.write_text((DATA / "slow_task.yaml").read_text().replace("tree: slow_task", "tree: slow"))
+    out = tmp_path / "b"
+    args = [sys.executable, "-m", "tracer_bt", "bench", REACH, str(slow), *FAKE, "--episodes",
+            "1", "--set", "fake_speed=0.01", "--timeout", "100000", "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = []
+    for line in proc.stdout:  # wait for the first episode (the reach) to finish
+        lines.append(line)
+        if line.startswith("[1/2]"):
+            break
+    time.sleep(1.0)  # the slow episode is running now
+    os.kill(proc.pid, signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    data = json.loads((tmp_path / "b" / "bench.json").read_text())
+    assert data["bench"]["complete"] is False
+    assert [e["task"] for e in data["episodes"]] == ["bench_reach"]
+    journal = tmp_path / "b" / "episodes" / "slow-drawn-none-none-e000" / "journal.jsonl"
+    summary = json.loads(journal.read_text().splitlines()[-1])
+    assert summary["type"] == "summary" and summary["outcome"] == "interrupted"  # halted, braked
+    assert "Traceback" not in err

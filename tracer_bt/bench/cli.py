@@ -173,8 +173,13 @@ def main(args: argparse.Namespace) -> int:
                 on_done=lambda r: (results.append(r), progress(r)))  # fmt: skip
     except KeyboardInterrupt:
         code = EXIT_INTERRUPTED
-    finally:
+    except BaseException:  # bad input met late, a dead worker: keep what finished, then say it
         progress.close()
+        if results:
+            bench.update(wall_s=round(time.monotonic() - start, 1), complete=False)
+            _write(out, results, bench, args.bar)
+        raise
+    progress.close()
     bench.update(wall_s=round(time.monotonic() - start, 1), complete=code is None)
     if not results:
         return code or EXIT_FAILURE

@@ -20,7 +20,10 @@ instance the caller started already (``ray.init``) is used as it is and left run
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import multiprocessing
+import os
+import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
@@ -29,15 +32,21 @@ from tracer_bt.bench.harness import EpisodeResult, InputProblem, run_episode
 from tracer_bt.bench.plan import Episode
 from tracer_bt.errors import TracerError, did_you_mean
 
-__all__ = ["EXECUTORS", "BenchInputError", "check_executor", "execute"]
+__all__ = ["EXECUTORS", "BenchInputError", "WorkerDied", "check_executor", "execute"]
 
 EXECUTORS = ("process", "ray")
 
 OnDone = Callable[[EpisodeResult], None]
+#: How long a stopped worker may take to halt its episode and brake [s].
+STOP_WAIT_S = 30.0
 
 
 class BenchInputError(TracerError):
     """An episode met bad input (the same for every episode): the bench stops."""
+
+
+class WorkerDied(TracerError):
+    """A worker process of the pool died mid-episode: the bench stops."""
 
 
 def _raise(problem: InputProblem, episodes: Sequence[Episode]) -> None:
@@ -50,10 +59,27 @@ def _raise(problem: InputProblem, episodes: Sequence[Episode]) -> None:
     )
 
 
-def _block_imports(blocked: Sequence[str]) -> None:
-    """Worker initializer: block what the parent blocks (a spawned child starts clean)."""
+def _init_worker(blocked: Sequence[str]) -> None:
+    """Worker initializer: block what the parent blocks (a spawned child starts clean), and
+    ignore SIGINT while idle (a run installs its own stop handler while it runs).
+    """
     for name in blocked:
         sys.modules.setdefault(name, None)  # type: ignore[arg-type]
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Cancel what is queued and SIGINT every worker: a running episode halts its tree and
+    brakes, as on Ctrl-C; wait (a while) for them to finish doing so.
+    """
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public list (3.11)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            with contextlib.suppress(OSError):
+                os.kill(process.pid, signal.SIGINT)
+    for process in processes:
+        process.join(timeout=STOP_WAIT_S)
 
 
 def _process_pool(episodes: Sequence[Episode], workers: int) -> Iterator[Any]:
@@ -61,15 +87,25 @@ def _process_pool(episodes: Sequence[Episode], workers: int) -> Iterator[Any]:
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers,
         mp_context=multiprocessing.get_context("spawn"),
-        initializer=_block_imports,
+        initializer=_init_worker,
         initargs=(blocked,),
     )
     try:
         futures = [pool.submit(run_episode, episode) for episode in episodes]
         for future in concurrent.futures.as_completed(futures):
-            yield future.result()
-    finally:  # also on Ctrl-C or bad input: queued episodes never start
-        pool.shutdown(wait=True, cancel_futures=True)
+            try:
+                out = future.result()
+            except concurrent.futures.BrokenExecutor as exc:  # BrokenProcessPool
+                raise WorkerDied(
+                    "a bench worker process died (a crash in native code, or killed); "
+                    "the episodes finished before it are written"
+                ) from exc
+            yield out
+    except BaseException:  # Ctrl-C, bad input, a dead worker: running episodes stop too
+        _stop_workers(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True)
 
 
 def _ray(episodes: Sequence[Episode], workers: int, address: str | None) -> Iterator[Any]:
