@@ -31,7 +31,7 @@ __all__ = ["GraspMove", "Hang", "Pull", "PullOut"]
 Status = py_trees.common.Status
 
 
-class GraspMove(PipelineSkill):
+class GraspMove(PipelineSkill["GraspMove.Params"]):
     """Grasp the ``affordance`` region, move it by ``(dx, dy, dz)`` [m, world], maybe release."""
 
     @dataclass

@@ -40,7 +40,7 @@ Status = py_trees.common.Status
 
 
 @register_skill("pick_place")
-class PickPlace(PipelineSkill):
+class PickPlace(PipelineSkill["PickPlace.Params"]):
     """Pick at the ``pick`` affordance and release at the ``place`` affordance (one or two arms)."""
 
     @dataclass

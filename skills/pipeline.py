@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import py_trees
@@ -105,8 +105,15 @@ def perceive(context: RunContext, affordances: Sequence[str], out: dict[str, Any
         yield a
 
 
-class PipelineSkill(Skill):
+#: A pipeline skill's own ``Params``: :class:`PipelineParams` and what the skill adds.
+PipelineP = TypeVar("PipelineP", bound=PipelineParams)
+
+
+class PipelineSkill(Skill[PipelineP]):
     """Base of the perceive -> plan -> record -> move skills (not registered itself).
+
+    Generic in its params like :class:`~tracer_bt.skill.Skill`: a subclass is
+    ``PipelineSkill["MySkill.Params"]`` with ``MySkill.Params`` a :class:`PipelineParams`.
 
     A subclass names its affordances (:meth:`affordances`), plans (:meth:`plan`: steps via
     :meth:`move`, or :meth:`fail`), and may react to a failed motion (:meth:`on_failure`) and to
@@ -116,7 +123,7 @@ class PipelineSkill(Skill):
     #: The journal event each plan is written as (``pick_place_plan``).
     plan_event: ClassVar[str] = ""
 
-    def __init__(self, name: str, params: Any = None):
+    def __init__(self, name: str, params: PipelineP | None = None):
         super().__init__(name, params)
         self.sequence: MotionSequence | None = None
         self.attempt = 0  # perceive -> plan -> move rounds started by this run of the skill

@@ -34,7 +34,9 @@ from tracer_bt.tacot import Ask, Feedback, Gate, make_layer
 __all__ = ["NodeBuilder"]
 
 Behaviour = py_trees.behaviour.Behaviour
-_PARALLEL = {
+#: A node's fields as :func:`~tracer_bt.loader.fields.read_fields` returns them.
+Fields = dict[str, Any]
+_PARALLEL: dict[str, Callable[[bool], py_trees.common.ParallelPolicy.Base]] = {
     "success_on_all": lambda sync: py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=sync),
     "success_on_one": lambda sync: py_trees.common.ParallelPolicy.SuccessOnOne(),
 }
@@ -56,7 +58,7 @@ class NodeBuilder:
 
     def __init__(
         self,
-        skills: Mapping[str, type[Skill]],
+        skills: Mapping[str, type[Skill[Any]]],
         out: Collector,
         board: TypedBlackboard,
         include: Callable[..., Behaviour | None],
@@ -105,11 +107,12 @@ class NodeBuilder:
         fields = read_fields(NODE_KINDS[kind], body, where, self.out, f"{article} {kind} node")
         if fields.get("name") is MISSING:  # reported (``name: 5``); build on to find the rest
             fields["name"] = None
-        return getattr(self, f"_{kind}")(fields, body, where, scope)
+        build: Callable[[Fields, YMap, str, Scope], Behaviour | None] = getattr(self, f"_{kind}")
+        return build(fields, body, where, scope)
 
     # ------------------------------------------------------------------ helpers
     def _children(
-        self, fields: dict, body: YMap, path: str, scope: Scope
+        self, fields: Fields, body: YMap, path: str, scope: Scope
     ) -> list[Behaviour] | None:
         items = fields["children"]
         if items is MISSING:
@@ -145,19 +148,26 @@ class NodeBuilder:
         return None
 
     # ------------------------------------------------------------------ composites
-    def _sequence(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _sequence(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         return self._memory_composite(py_trees.composites.Sequence, f, body, path, scope)
 
-    def _selector(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _selector(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         return self._memory_composite(py_trees.composites.Selector, f, body, path, scope)
 
-    def _memory_composite(self, cls: type, f: dict, body: YMap, path: str, scope: Scope):
+    def _memory_composite(
+        self,
+        cls: type[py_trees.composites.Sequence | py_trees.composites.Selector],
+        f: Fields,
+        body: YMap,
+        path: str,
+        scope: Scope,
+    ) -> Behaviour | None:
         children = self._children(f, body, path, scope)
         if children is None or f["memory"] is MISSING:
             return None
         return cls(f["name"] or cls.__name__.lower(), memory=f["memory"], children=children)
 
-    def _parallel(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _parallel(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         children = self._children(f, body, path, scope)
         if children is None or MISSING in (f["policy"], f["synchronise"]):
             return None
@@ -166,7 +176,7 @@ class NodeBuilder:
             f["name"] or "parallel", policy=policy, children=children
         )
 
-    def _layer(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _layer(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         children = self._children(f, body, path, scope)
         if children is None or MISSING in (f["kind"], f["composite"], f["memory"]):
             return None
@@ -174,14 +184,14 @@ class NodeBuilder:
         return make_layer(name, f["kind"], children, composite=f["composite"], memory=f["memory"])
 
     # ------------------------------------------------------------------ TA-CoT
-    def _gate(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _gate(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         condition = self._condition(f["condition"], body, "condition", path, scope)
         branch = self._node_field(f, body, "branch", path, scope)
         if condition is None or branch is None:
             return None
         return Gate(f["name"] or f"gate: {condition.name}", condition, branch)
 
-    def _feedback(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _feedback(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         verify = self._condition(f["verify"], body, "verify", path, scope)
         act = self._node_field(f, body, "act", path, scope)
         if verify is None or act is None or f["max_attempts"] is MISSING:
@@ -189,7 +199,7 @@ class NodeBuilder:
         default = f"feedback: {verify.name}"
         return Feedback(f["name"] or default, verify, act, max_attempts=f["max_attempts"])
 
-    def _ask(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _ask(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         key, answers = f["key"], f["answers"]
         ok = MISSING not in (key, answers, f["question"])
         if isinstance(key, str) and key not in scope.keys:
@@ -224,7 +234,7 @@ class NodeBuilder:
             return None
         return Ask(f["name"] or f"ask {key}", f["question"], answers, key, self.board)
 
-    def _check(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _check(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         if f["expr"] is MISSING:
             return None
         return compile_check(
@@ -232,12 +242,12 @@ class NodeBuilder:
         )
 
     # ------------------------------------------------------------------ leaves and includes
-    def _skill(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _skill(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         if MISSING in (f["skill"], f["params"]):
             return None
         return build_skill(f["skill"], f["name"], f["params"], body, path, self.skills, self.out)
 
-    def _subtree(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _subtree(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         reference, params = f["tree"], f["params"]
         if MISSING in (reference, params):
             return None
@@ -262,7 +272,7 @@ class NodeBuilder:
             root.name = f["name"]
         return root
 
-    def _retry(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _retry(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         child = self._child(f, body, path, scope)
         if child is None or f["attempts"] is MISSING:
             return None
@@ -270,7 +280,7 @@ class NodeBuilder:
             f["name"] or f"retry x{f['attempts']}", child, num_failures=f["attempts"]
         )
 
-    def _timeout(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _timeout(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         child = self._child(f, body, path, scope)
         if child is None or f["seconds"] is MISSING:
             return None
@@ -279,13 +289,13 @@ class NodeBuilder:
             f["name"] or f"timeout {seconds:g} s", child, duration=seconds
         )
 
-    def _inverter(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _inverter(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         child = self._child(f, body, path, scope)
         return (
             None if child is None else py_trees.decorators.Inverter(f["name"] or "inverter", child)
         )
 
-    def _oneshot(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _oneshot(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         child = self._child(f, body, path, scope)
         if child is None or f["policy"] is MISSING:
             return None
@@ -293,11 +303,11 @@ class NodeBuilder:
             f["name"] or "oneshot", child, policy=_ONESHOT[f["policy"]]
         )
 
-    def _child(self, f: dict, body: YMap, path: str, scope: Scope) -> Behaviour | None:
+    def _child(self, f: Fields, body: YMap, path: str, scope: Scope) -> Behaviour | None:
         return self._node_field(f, body, "child", path, scope)
 
     def _node_field(
-        self, f: dict, body: YMap, field: str, path: str, scope: Scope
+        self, f: Fields, body: YMap, field: str, path: str, scope: Scope
     ) -> Behaviour | None:
         """The node under ``field`` (``branch``, ``act``, ``child``); ``None`` if missing or bad."""
         if f[field] is MISSING:

@@ -53,7 +53,7 @@ def make_layer(
     *,
     composite: str = "sequence",
     memory: bool = True,
-) -> Layer:
+) -> LayerSequence | LayerSelector:
     """Build a layer.
 
     Raises:
@@ -62,7 +62,9 @@ def make_layer(
     """
     if kind not in LAYER_KINDS:
         raise ValueError(f"layer kind {kind!r} is not one of {list(LAYER_KINDS)}")
-    classes = {cls.composite: cls for cls in (LayerSequence, LayerSelector)}
+    classes: dict[str, type[LayerSequence | LayerSelector]] = {
+        cls.composite: cls for cls in (LayerSequence, LayerSelector)
+    }
     if composite not in classes:
         raise ValueError(f"layer composite {composite!r} is not one of {sorted(classes)}")
     layer = classes[composite](name=name, memory=memory, children=list(children))

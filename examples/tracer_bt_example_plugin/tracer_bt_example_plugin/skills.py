@@ -7,11 +7,12 @@ tracer-bt imports it when it looks for skills.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 import py_trees
 
 from tracer_bt import Skill, register_skill
+from tracer_bt.protocols import MotionHandle, Robot
 
 __all__ = ["WaveArm"]
 
@@ -19,7 +20,7 @@ Status = py_trees.common.Status
 
 
 @register_skill("wave_arm")
-class WaveArm(Skill):
+class WaveArm(Skill["WaveArm.Params"]):
     """Swing one arm's first joint by ``amplitude`` [rad] and back, ``times`` times."""
 
     @dataclass
@@ -36,13 +37,16 @@ class WaveArm(Skill):
         times: int = 2
         amplitude: float = 0.3
 
-    handle: Any = None
+    # Skill["WaveArm.Params"] above types self.params: self.params.arm is "left" | "right".
+    handle: MotionHandle | None = None
 
     def start(self) -> None:
-        if self.context.robot is None:
+        robot = self.context.robot
+        if robot is None:
             self.fail("wave_arm needs a robot (run with a backend)")
             return
-        self._home = list(self.context.robot.state().arms[self.params.arm].q)
+        self._robot: Robot = robot
+        self._home = list(robot.state().arms[self.params.arm].q)
         self._moves_left = 2 * self.params.times
         self._next_move()
 
@@ -50,10 +54,11 @@ class WaveArm(Skill):
         outward = self._moves_left % 2 == 0
         target = list(self._home)
         target[0] += self.params.amplitude if outward else 0.0
-        self.handle = self.context.robot.move_joints({self.params.arm: target})
+        self.handle = self._robot.move_joints({self.params.arm: target})
         self._moves_left -= 1
 
     def poll(self) -> Status:
+        assert self.handle is not None  # poll() runs only after start() began a move
         failure = self.handle.failure
         if failure is not None:  # a kind to branch on (tracer_bt.failures) and the message
             return self.fail(failure.prefixed("wave interrupted"))
