@@ -5,13 +5,14 @@ no colour at all. From the RGB-D frame, its intrinsics and the hand-eye pose:
 
 1. the frame is subsampled to about 160 px wide (the shapes asked about are centimetres);
 2. the object mask comes from depth (:func:`tracer_bt.perception.mask.object_mask`: table
-   plane by RANSAC, what stands above it, the arms' capsules painted out);
+   plane by RANSAC with 32 hypotheses, what stands above it, the arms' capsules painted out);
 3. the mask's pixels are deprojected to world points; heights are taken above the table
    (the median height of the table pixels around the object);
 4. the points are binned on a top-down grid of ``GRID`` x ``GRID`` cells of ``CELL`` metres,
    centred on the object's footprint, world-aligned (x away from the robot, y to its left):
    channel 0 occupancy, 1 the highest point, 2 the lowest point of each cell, heights scaled
-   by 1 / ``HEIGHT_SCALE``;
+   by 1 / ``HEIGHT_SCALE``; channel 3 is the side elevation (rows: height in ``ELEVATION``
+   steps, columns: y as in the map), the shape of an object hanging in the air;
 5. a few global numbers: footprint area and extents, height percentiles, the fractions of
    points above 2, 5 and 15 cm, the fraction of the footprint with a second layer.
 
@@ -28,19 +29,25 @@ import numpy as np
 
 from tracer_bt.protocols import CameraFrame, CameraIntrinsics
 
-__all__ = ["CELL", "GRID", "N_SCALARS", "Features", "features", "subsample"]
+__all__ = ["CELL", "CHANNELS", "GRID", "N_SCALARS", "Features", "features", "subsample"]
 
 GRID = 40
 CELL = 0.025  # [m]: 40 x 2.5 cm = 1 m square
 HEIGHT_SCALE = 0.1  # [m]
 LAYER = 0.006  # [m] a second layer stands at least this much above the first
+ELEVATION = 0.0125  # [m] per row of the side elevation (40 rows: 0.5 m)
+CHANNELS = 4
+VERSION = 2  # bump when the features change: cached feature tables are then rebuilt
 N_SCALARS = 12
 WIDTH = 160  # [px] working width
+# The table is most of the view (inlier share > 0.6): 32 hypotheses miss it with p < 1e-3, and
+# the plane search is most of a question's time.
+RANSAC_ITERATIONS = 32
 
 
 @dataclasses.dataclass(frozen=True)
 class Features:
-    """The height map (3, GRID, GRID) float32 and the scalars (N_SCALARS,) float32."""
+    """The maps (CHANNELS, GRID, GRID) float32 and the scalars (N_SCALARS,) float32."""
 
     grid: np.ndarray
     scalars: np.ndarray
@@ -71,17 +78,17 @@ def features(frame: CameraFrame, capsules: Sequence = ()) -> Features:
     Raises:
         ValueError: the frame has no depth, or no table is in view.
     """
-    from tracer_bt.perception.mask import object_mask
+    from tracer_bt.perception.mask import MaskOptions, object_mask
     from tracer_bt.robots.camera import deproject_image
 
     if frame.depth is None:
         raise ValueError("the vision backend needs a depth image (the frame has none)")
     small = subsample(frame)
-    mask = object_mask(small, capsules)
+    mask = object_mask(small, capsules, MaskOptions(iterations=RANSAC_ITERATIONS))
     pts = deproject_image(small.depth, small.intrinsics, small.camera_in_world)
     valid = np.isfinite(pts[..., 2])
     obj = pts[mask & valid]
-    grid = np.zeros((3, GRID, GRID), np.float32)
+    grid = np.zeros((CHANNELS, GRID, GRID), np.float32)
     scalars = np.zeros(N_SCALARS, np.float32)
     if len(obj) < 5:
         return Features(grid, scalars, int(mask.sum()))
@@ -104,6 +111,8 @@ def features(frame: CameraFrame, capsules: Sequence = ()) -> Features:
     grid[0] = occupancy.reshape(GRID, GRID)
     grid[1] = np.clip(top / HEIGHT_SCALE, 0, 4).reshape(GRID, GRID)
     grid[2] = np.clip(bottom / HEIGHT_SCALE, 0, 4).reshape(GRID, GRID)
+    rows = np.clip((hs / ELEVATION).astype(int), 0, GRID - 1)
+    grid[3].reshape(-1)[np.unique(rows * GRID + ij[:, 1])] = 1.0
     cells = max(int(occupancy.sum()), 1)
     span = np.percentile(obj[:, :2], 98, axis=0) - np.percentile(obj[:, :2], 2, axis=0)
     base = np.percentile(hs, 10) if len(hs) else 0.0

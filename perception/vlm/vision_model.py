@@ -1,9 +1,9 @@
 """The vision backend's network: a small CNN over the height map with one head per topic.
 
 One forward pass answers every question about a frame: a shared trunk (three 3x3 conv +
-max-pool stages over the 3 x 40 x 40 height map, the global scalars joined after) and a
-linear head per topic whose classes are that topic's answers. About 60 k parameters: it
-ships in the package (``perception/weights/vision_vlm.pt``, ~250 kB) and answers in about a
+max-pool stages over the 4 x 40 x 40 maps, the global scalars joined after) and a
+linear head per topic whose classes are that topic's answers. About 30 k parameters: it
+ships in the package (``perception/weights/vision_vlm.pt``, ~70 kB) and answers in about a
 millisecond on a CPU core.
 """
 
@@ -58,7 +58,7 @@ HEADS: dict[str, tuple[str, ...]] = {
 WEIGHTS = Path(__file__).resolve().parents[1] / "weights" / "vision_vlm.pt"
 
 
-def build_net(n_scalars: int, heads: Mapping[str, tuple[str, ...]] = HEADS):
+def build_net(n_scalars: int, heads: Mapping[str, tuple[str, ...]] = HEADS, channels: int = 4):
     """A fresh, untrained torch network: ``net(grid, scalars) -> {topic: logits}``."""
     import torch
     from torch import nn
@@ -67,18 +67,18 @@ def build_net(n_scalars: int, heads: Mapping[str, tuple[str, ...]] = HEADS):
         def __init__(self) -> None:
             super().__init__()
             self.trunk = nn.Sequential(
-                nn.Conv2d(3, 16, 3, padding=1),
+                nn.Conv2d(channels, 8, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
-                nn.Conv2d(16, 24, 3, padding=1),
+                nn.Conv2d(8, 16, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
-                nn.Conv2d(24, 32, 3, padding=1),
+                nn.Conv2d(16, 16, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
                 nn.Flatten(),
             )
-            self.joint = nn.Sequential(nn.Linear(32 * 5 * 5 + n_scalars, 64), nn.ReLU())
+            self.joint = nn.Sequential(nn.Linear(16 * 5 * 5 + n_scalars, 64), nn.ReLU())
             self.heads = nn.ModuleDict({t: nn.Linear(64, len(c)) for t, c in heads.items()})
 
         def forward(self, grid: torch.Tensor, scalars: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -104,7 +104,7 @@ def load_net(path: Path | str = WEIGHTS):
         )
     saved = torch.load(path, map_location="cpu", weights_only=True)
     heads = {t: tuple(c) for t, c in saved["heads"].items()}
-    net = build_net(int(saved["n_scalars"]), heads)
+    net = build_net(int(saved["n_scalars"]), heads, int(saved.get("channels", 4)))
     net.load_state_dict(saved["state"])
     net.eval()
     return net, heads, dict(saved.get("meta", {}))

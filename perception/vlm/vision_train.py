@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from tracer_bt.perception.vlm.vision_features import N_SCALARS, features
+from tracer_bt.perception.vlm.vision_features import CHANNELS, N_SCALARS, VERSION, features
 from tracer_bt.perception.vlm.vision_model import HEADS, WEIGHTS, build_net
 
 __all__ = ["feature_table", "gripper_capsules", "main", "predict", "train"]
@@ -46,7 +46,7 @@ def feature_table(folder: Path) -> tuple[np.ndarray, np.ndarray, list[dict], lis
     from tracer_bt.perception.vlm.vision_data import load_states
 
     cache = folder / "features.npz"
-    files = sorted(p.name for p in folder.glob("*-*.npz"))
+    files = [VERSION, *sorted(p.name for p in folder.glob("*-*.npz"))]
     if cache.exists():
         z = np.load(cache)
         if json.loads(str(z["files"])) == files:
@@ -83,11 +83,11 @@ def train(
     scalars: np.ndarray,
     truths: list[dict],
     *,
-    epochs: int = 60,
+    steps: int = 1500,
     seed: int = 0,
     log=print,
 ):
-    """Train a fresh network; returns it in eval mode."""
+    """Train a fresh network for ``steps`` batches of 64; returns it in eval mode."""
     import torch
 
     torch.manual_seed(seed)
@@ -95,10 +95,11 @@ def train(
     net = build_net(N_SCALARS)
     targets = {t: torch.as_tensor(v) for t, v in _targets(truths).items()}
     g_all, s_all = torch.as_tensor(grids), torch.as_tensor(scalars)
-    optimiser = torch.optim.Adam(net.parameters(), lr=2e-3, weight_decay=1e-4)
+    n = len(grids)
+    epochs = max(1, round(steps / -(-n // 64)))
+    optimiser = torch.optim.Adam(net.parameters(), lr=3e-3, weight_decay=1e-4)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, epochs)
     loss_fn = torch.nn.CrossEntropyLoss(ignore_index=-1, reduction="sum")
-    n = len(grids)
     for epoch in range(epochs):
         net.train()
         order = rng.permutation(n)
@@ -116,9 +117,9 @@ def train(
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
-            total += float(loss) * len(idx)
+            total += float(loss.detach()) * len(idx)
         schedule.step()
-        if epoch % 10 == 9 or epoch == epochs - 1:
+        if epoch % max(1, epochs // 10) == 0 or epoch == epochs - 1:
             log(f"epoch {epoch + 1:3d}  loss {total / n:.4f}")
     net.eval()
     return net
@@ -154,13 +155,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, required=True, help="training states (vision_data)")
     parser.add_argument("--heldout", type=Path, help="held-out states, reported only")
     parser.add_argument("--out", type=Path, default=WEIGHTS, help="weights file")
-    parser.add_argument("--epochs", type=int, default=60)
+    parser.add_argument("--steps", type=int, default=1500, help="batches of 64 (1500)")
     args = parser.parse_args(argv)
-    torch.set_num_threads(2)
+    torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
     grids, scalars, truths, metas = feature_table(args.data)
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
-    net = train(grids, scalars, truths, epochs=args.epochs)
+    net = train(grids, scalars, truths, steps=args.steps)
     report = {"train": _evaluate(net, grids, scalars, truths)}
     if args.heldout:
         hg, hs, ht, _ = feature_table(args.heldout)
@@ -169,12 +170,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "states": len(grids),
         "textures": sorted({m["texture"] for m in metas}),
         "seeds": sorted({m["seed"] for m in metas}),
-        "epochs": args.epochs,
+        "steps": args.steps,
         "report": report,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
-    torch.save({"state": state, "heads": HEADS, "n_scalars": N_SCALARS, "meta": meta}, args.out)
+    torch.save(
+        {
+            "state": state,
+            "heads": HEADS,
+            "n_scalars": N_SCALARS,
+            "channels": CHANNELS,
+            "meta": meta,
+        },
+        args.out,
+    )
     print(json.dumps(report, indent=1))
     print(f"saved {args.out} ({args.out.stat().st_size / 1024:.0f} kB)")
     return 0
