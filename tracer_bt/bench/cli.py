@@ -86,19 +86,22 @@ def _tasks(trees: list[str]) -> list[tuple[str, str]]:
 
 
 def _textures(words: list[str]) -> list[Texture]:
+    """The texture columns; image files must exist, and run by absolute path from any worker."""
     if not words:
         return [Texture(DRAWN, None)]
-    textures = [texture_of(w) for w in words]
-    for t in textures:
-        if t.value is not None and t.family.startswith("file:"):
-            if not Path(t.value).is_file():
-                raise BenchInputError(f"texture file {t.value!r} not found")
+    textures = []
+    for word in words:
+        texture = texture_of(word)
+        if texture.family.startswith("file:"):
+            if not Path(word).is_file():
+                raise BenchInputError(f"texture file {word!r} not found")
+            texture = Texture(texture.family, str(Path(word).resolve()))
+        textures.append(texture)
     families = [t.family for t in textures]
     twice = sorted({f for f in families if families.count(f) > 1})
     if twice:
         raise BenchInputError(f"texture column named twice: {', '.join(twice)}")
-    return [Texture(t.family, str(Path(t.value).resolve())) if t.family.startswith("file:")
-            else t for t in textures]  # fmt: skip
+    return textures
 
 
 def _check_providers(args: argparse.Namespace) -> None:
@@ -166,11 +169,16 @@ def main(args: argparse.Namespace) -> int:
           f"({args.executor}); output {out}", flush=True)  # fmt: skip
     results: list[EpisodeResult] = []
     progress = Progress(len(work))
+
+    def done(result: EpisodeResult) -> None:
+        results.append(result)
+        progress(result)
+
     start = time.monotonic()
     code = None
     try:
         execute(work, executor=args.executor, workers=args.workers, address=args.address,
-                on_done=lambda r: (results.append(r), progress(r)))  # fmt: skip
+                on_done=done)  # fmt: skip
     except KeyboardInterrupt:
         code = EXIT_INTERRUPTED
     except BaseException:  # bad input met late, a dead worker: keep what finished, then say it

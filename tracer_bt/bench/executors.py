@@ -25,8 +25,8 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Callable, Iterator, Sequence
-from typing import Any
+from collections.abc import Callable, Generator, Sequence
+from typing import Any, NoReturn
 
 from tracer_bt.bench.harness import EpisodeResult, InputProblem, run_episode
 from tracer_bt.bench.plan import Episode
@@ -37,6 +37,7 @@ __all__ = ["EXECUTORS", "BenchInputError", "WorkerDied", "check_executor", "exec
 EXECUTORS = ("process", "ray")
 
 OnDone = Callable[[EpisodeResult], None]
+_Results = Generator[EpisodeResult | InputProblem, None, None]  # an executor, as finished
 #: How long a stopped worker may take to halt its episode and brake [s].
 STOP_WAIT_S = 30.0
 
@@ -49,7 +50,7 @@ class WorkerDied(TracerError):
     """A worker process of the pool died mid-episode: the bench stops."""
 
 
-def _raise(problem: InputProblem, episodes: Sequence[Episode]) -> None:
+def _raise(problem: InputProblem, episodes: Sequence[Episode]) -> NoReturn:
     where = episodes[problem.index]
     if problem.module:
         raise ModuleNotFoundError(problem.message, name=problem.module)
@@ -82,7 +83,7 @@ def _stop_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
         process.join(timeout=STOP_WAIT_S)
 
 
-def _process_pool(episodes: Sequence[Episode], workers: int) -> Iterator[Any]:
+def _process_pool(episodes: Sequence[Episode], workers: int) -> _Results:
     blocked = sorted(name for name, module in list(sys.modules.items()) if module is None)
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers,
@@ -108,7 +109,7 @@ def _process_pool(episodes: Sequence[Episode], workers: int) -> Iterator[Any]:
         pool.shutdown(wait=True)
 
 
-def _ray(episodes: Sequence[Episode], workers: int, address: str | None) -> Iterator[Any]:
+def _ray(episodes: Sequence[Episode], workers: int, address: str | None) -> _Results:
     try:
         import ray
     except ImportError as exc:

@@ -97,9 +97,10 @@ class InputProblem:
 def _header(run_dir: Path) -> dict[str, Any]:
     try:
         with (run_dir / "journal.jsonl").open(encoding="utf-8") as f:
-            return json.loads(f.readline())
+            header = json.loads(f.readline())
     except (OSError, ValueError):
         return {}
+    return header if isinstance(header, dict) else {}
 
 
 def _record(episode: Episode, start: float, **values: Any) -> EpisodeResult:

@@ -62,9 +62,9 @@ class Progress:
         if bar:
             try:
                 from tqdm import tqdm
-            except ImportError:
-                tqdm = None
-            if tqdm is not None:
+            except ImportError:  # plain lines
+                pass
+            else:
                 self._bar = tqdm(total=total, file=self.stream, unit="episode", dynamic_ncols=True,
                                  smoothing=0.1, desc="bench")  # fmt: skip
                 self._bar.refresh()
