@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from tracer_bt.errors import Diagnostic
 from tracer_bt.loader.yamlpos import Mark
@@ -35,7 +36,7 @@ class Collector:
 
         A subtree included twice reports a problem once, at its first include site.
         """
-        seen: set[tuple] = set()
+        seen: set[tuple[Any, ...]] = set()
         kept: list[Diagnostic] = []
         for d in self.diagnostics:
             key = (d.file, d.line, d.column, d.key_path, d.message)

@@ -7,9 +7,12 @@ a diagnostic pointing at the name's own column.
 
 from __future__ import annotations
 
-from tracer_bt.blackboard import TypedBlackboard
+from collections.abc import Iterator
+
+from tracer_bt.blackboard import KeySpec, TypedBlackboard
 from tracer_bt.errors import did_you_mean
-from tracer_bt.expr import CONSTANTS, ExprError, parse
+from tracer_bt.expr import CONSTANTS, ExprError, Getter, parse
+from tracer_bt.expr_syntax import AstNode
 from tracer_bt.loader.diagnostics import Collector
 from tracer_bt.loader.scope import Scope
 from tracer_bt.loader.yamlpos import Mark
@@ -29,11 +32,11 @@ def _quoted(source: str) -> str:
     return repr(source) if len(source) <= 120 else f"{source[:100]!r}... ({len(source)} characters)"
 
 
-def _constant(value: object):
+def _constant(value: object) -> Getter:
     return lambda: value
 
 
-def _comparisons(node: tuple):
+def _comparisons(node: AstNode) -> Iterator[AstNode]:
     """The comparison nodes of an AST, in source order."""
     if node[0] in ("and", "or", "not"):
         for child in node[1:]:
@@ -42,7 +45,7 @@ def _comparisons(node: tuple):
         yield node
 
 
-def _literal_problems(ast: tuple, keys: dict) -> list[tuple[str, str, str]]:
+def _literal_problems(ast: AstNode, keys: dict[str, KeySpec]) -> list[tuple[str, str, str]]:
     """``(key, message, hint)`` for comparisons of a declared key with a literal it can never equal.
 
     ``sleeve == "lnog"`` against ``enum: [long, short]`` is silently false on every tick; it is

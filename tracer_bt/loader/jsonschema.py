@@ -45,7 +45,7 @@ __all__ = ["SCHEMA_PATH", "generate_schema", "main", "schema_text", "shipped_ski
 SCHEMA_PATH = pathlib.Path(__file__).resolve().parent.parent / "schema.json"
 
 
-def shipped_skills() -> dict[str, type[Skill]]:
+def shipped_skills() -> dict[str, type[Skill[Any]]]:
     """The skills tracer-bt itself ships: what the committed ``schema.json`` enumerates.
 
     Skills of other packages (installed plug-ins, a test's decorated classes) are left out, so
@@ -58,7 +58,7 @@ def shipped_skills() -> dict[str, type[Skill]]:
     }
 
 
-def generate_schema(skills: Mapping[str, type[Skill]] | None = None) -> dict[str, Any]:
+def generate_schema(skills: Mapping[str, type[Skill[Any]]] | None = None) -> dict[str, Any]:
     """The schema as a dict (deterministic: same tables and skills, same output).
 
     Args:
@@ -106,7 +106,7 @@ def generate_schema(skills: Mapping[str, type[Skill]] | None = None) -> dict[str
     }
 
 
-def schema_text(skills: Mapping[str, type[Skill]] | None = None) -> str:
+def schema_text(skills: Mapping[str, type[Skill[Any]]] | None = None) -> str:
     """The schema as the committed file holds it (sorted keys off, 2-space indent, newline)."""
     return json.dumps(generate_schema(skills), indent=2) + "\n"
 

@@ -97,7 +97,7 @@ def _display(path: pathlib.Path) -> str:
 class _Load:
     """The state of one load: diagnostics, the shared blackboard, parsed files."""
 
-    def __init__(self, skills: Mapping[str, type[Skill]]):
+    def __init__(self, skills: Mapping[str, type[Skill[Any]]]):
         self.out = Collector("")
         self.board = TypedBlackboard({})
         self.parsed: dict[pathlib.Path, TreeFile | None] = {}
@@ -130,8 +130,12 @@ class _Load:
         return self.parsed[key]
 
     def bind(
-        self, tree: TreeFile, given: Mapping, marks: Mapping, site: tuple[str, Mark | None, str]
-    ) -> dict:
+        self,
+        tree: TreeFile,
+        given: Mapping[str, Any],
+        marks: Mapping[Any, Mark],
+        site: tuple[str, Mark | None, str],
+    ) -> dict[str, Any]:
         """Param values for one use of ``tree``; problems are reported at the using site."""
         file, mark, where = site
         values: dict[str, Any] = {}
@@ -176,11 +180,11 @@ class _Load:
         self,
         path: pathlib.Path,
         display: str,
-        given: Mapping,
-        marks: Mapping,
+        given: Mapping[str, Any],
+        marks: Mapping[Any, Mark],
         site: tuple[str, Mark | None, str] | None,
         chain: tuple[pathlib.Path, ...],
-    ):
+    ) -> tuple[TreeFile | None, py_trees.behaviour.Behaviour | None, dict[str, Any]]:
         previous = self.out.file
         tree = self.read(path, display)
         if tree is None:
@@ -208,7 +212,14 @@ class _Load:
         self.out.file = previous
         return tree, root, values
 
-    def include(self, target: pathlib.Path, params: Mapping, marks: Mapping, site, chain):
+    def include(
+        self,
+        target: pathlib.Path,
+        params: Mapping[str, Any],
+        marks: Mapping[Any, Mark],
+        site: tuple[str, Mark | None, str],
+        chain: tuple[pathlib.Path, ...],
+    ) -> py_trees.behaviour.Behaviour | None:
         """Build an included file; its problems say where it was included from."""
         display, first = _display(target), len(self.out.diagnostics)
         _, root, _ = self.build(target, display, params, marks, site, chain)
@@ -222,7 +233,12 @@ class _Load:
         return root
 
 
-def _run(path: pathlib.Path, display: str, params: Mapping | None, skills) -> tuple[_Load, Any]:
+def _run(
+    path: pathlib.Path,
+    display: str,
+    params: Mapping[str, Any] | None,
+    skills: Mapping[str, type[Skill[Any]]] | None,
+) -> tuple[_Load, Any]:
     load = _Load(default_skills() if skills is None else skills)
     result = load.build(path, display, dict(params or {}), {}, None, ())
     return load, result
@@ -231,8 +247,8 @@ def _run(path: pathlib.Path, display: str, params: Mapping | None, skills) -> tu
 def load_tree(
     name_or_path: str,
     *,
-    params: dict | None = None,
-    skills: Mapping[str, type[Skill]] | None = None,
+    params: dict[str, Any] | None = None,
+    skills: Mapping[str, type[Skill[Any]]] | None = None,
 ) -> LoadedTree:
     """Load and build a tree file (by path or installed name), all or nothing.
 
@@ -277,7 +293,9 @@ def load_tree(
 
 
 def _load_xml(
-    path: pathlib.Path, params: dict | None, skills: Mapping[str, type[Skill]] | None
+    path: pathlib.Path,
+    params: dict[str, Any] | None,
+    skills: Mapping[str, type[Skill[Any]]] | None,
 ) -> LoadedTree:
     """A BehaviorTree.CPP v4 file: imported into a scratch folder, then loaded from there."""
     import tempfile
@@ -324,7 +342,7 @@ def expand_paths(paths: Sequence[str]) -> list[str]:
 
 
 def validate_files(
-    paths: Sequence[str], *, skills: Mapping[str, type[Skill]] | None = None
+    paths: Sequence[str], *, skills: Mapping[str, type[Skill[Any]]] | None = None
 ) -> list[Diagnostic]:
     """Every diagnostic of every file (an empty list: all of them load).
 
@@ -343,7 +361,9 @@ def validate_files(
             from tracer_bt.btcpp import XmlImportError
 
             try:
-                _load_xml(path, None, skills).store.release()
+                store = _load_xml(path, None, skills).store
+                if store is not None:  # a loaded tree always has one
+                    store.release()
             except TreeLoadError as exc:
                 found.extend(exc.diagnostics)
             except XmlImportError as exc:

@@ -127,7 +127,7 @@ def _params_then(params: dict[str, Any], required: bool) -> dict[str, Any]:
 
 
 def skill_node(
-    skills: Mapping[str, type[Skill]], defs: dict[str, Any], names: dict[str, Names]
+    skills: Mapping[str, type[Skill[Any]]], defs: dict[str, Any], names: dict[str, Names]
 ) -> dict[str, Any]:
     body = object_schema(NODE_KINDS["skill"])
     body["properties"]["skill"] = {

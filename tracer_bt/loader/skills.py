@@ -20,7 +20,7 @@ from tracer_bt.skill import Skill, registered_skills
 __all__ = ["build_skill", "default_skills"]
 
 
-def default_skills() -> dict[str, type[Skill]]:
+def default_skills() -> dict[str, type[Skill[Any]]]:
     """The runtime registry's skills (entry points included) when it exists, else decorated ones."""
     if importlib.util.find_spec("tracer_bt.registry") is not None:
         from tracer_bt import registry  # noqa: PLC0415 - lazily: entry points load packages
@@ -35,9 +35,9 @@ def build_skill(
     raw_params: Any,
     body: YMap,
     path: str,
-    skills: Mapping[str, type[Skill]],
+    skills: Mapping[str, type[Skill[Any]]],
     out: Collector,
-) -> Skill | None:
+) -> Skill[Any] | None:
     """``cls(name, cls.Params(**typed params))`` for a skill node; ``None`` after reporting."""
     cls = skills.get(skill_name)
     if cls is None:

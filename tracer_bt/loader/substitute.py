@@ -31,7 +31,7 @@ def _text(value: str, params: Mapping[str, Any], mark: Mark, path: str, out: Col
     if "$" not in value:
         return value
 
-    def replace(match: re.Match) -> str:
+    def replace(match: re.Match[str]) -> str:
         if match.group(1):
             return "$"
         name = match.group(2) or match.group(3)

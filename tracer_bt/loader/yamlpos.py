@@ -30,7 +30,7 @@ class Mark(NamedTuple):
     raw: str | None = None  # the scalar as written (``yes`` that YAML read as true)
 
 
-class YMap(dict):
+class YMap(dict[Any, Any]):
     """A mapping with ``mark`` (itself), ``key_marks`` and ``marks`` (of the values) per key."""
 
     __slots__ = ("mark", "key_marks", "marks")
@@ -42,7 +42,7 @@ class YMap(dict):
         self.marks: dict[Any, Mark] = {}
 
 
-class YList(list):
+class YList(list[Any]):
     """A sequence with ``mark`` (itself) and ``marks`` (of each item)."""
 
     __slots__ = ("mark", "marks")
@@ -53,7 +53,7 @@ class YList(list):
         self.marks: list[Mark] = []
 
 
-def key_path(parts: tuple) -> str:
+def key_path(parts: tuple[Any, ...]) -> str:
     """``root.sequence.children[2]`` from linked ``(parent, key)`` parts (built on errors only)."""
     keys = []
     while parts:
