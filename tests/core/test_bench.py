@@ -187,6 +187,10 @@ def test_bad_input_stops_the_bench_with_one_line(tmp_path, capsys):
     assert "texture file 'nope.png' not found" in capsys.readouterr().err
     assert main(["bench", REACH, *FAKE, "--address", "x:1", "--out", str(tmp_path)]) == 2
     assert "add --executor ray" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", REACH, "--bar", "90"])
+    assert exit_info.value.code == 2
+    assert "a success rate is in 0..1 (0.9 = 90 %), got '90'" in capsys.readouterr().err
 
 
 def test_a_terminal_gets_a_tqdm_bar_from_the_start_and_failures_on_their_own_lines():

@@ -28,7 +28,7 @@ from tracer_bt.bench.harness import EpisodeResult
 from tracer_bt.bench.plan import DEFAULT_TASKS, DRAWN, Texture, plan, texture_of
 from tracer_bt.bench.progress import Progress, duration
 from tracer_bt.bench.table import markdown, success_table, to_json
-from tracer_bt.cli.argtypes import finite_positive, positive_int, seed
+from tracer_bt.cli.argtypes import finite_non_negative, finite_positive, positive_int, seed
 from tracer_bt.cli.parser import _key_value, nest_settings
 from tracer_bt.result import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
 from tracer_bt.terminal import printable
@@ -42,6 +42,14 @@ EXAMPLES = """examples:
   tracer-bt bench fold_towel --texture plaid my_cloth.png --vlm oracle vision --workers 2
   tracer-bt bench fold_towel --executor ray --address 10.0.0.5:6379 --workers 32
 repeat one episode: the command printed for a failed one, or bench.json's "repeat"."""
+
+
+def _rate(text: str) -> float:
+    """A success rate in [0, 1]."""
+    value = finite_non_negative(text)
+    if value > 1:
+        raise argparse.ArgumentTypeError(f"a success rate is in 0..1 (0.9 = 90 %), got {text!r}")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,7 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed-base", type=seed, default=0, help="mixed into every seed")
     parser.add_argument("--timeout", type=finite_positive, default=240.0,
                         help="tree-time limit per episode [s]")  # fmt: skip
-    parser.add_argument("--bar", type=float, default=0.9,
+    parser.add_argument("--bar", type=_rate, default=0.9,
                         help="success rate every row must reach")  # fmt: skip
     parser.add_argument("--set", action="append", type=_key_value, default=[], metavar="K=V",
                         help="backend/provider setting for every episode (repeatable)")  # fmt: skip
