@@ -106,6 +106,7 @@ class EgmProcess:
         self._fb[:] = 0.0
         self._fb_cache: list[np.ndarray | None] = [None, None]
         self._last_feed: tuple[int, dict[str, np.ndarray] | None] = (0, None)
+        self._died = False
         args = {
             "ports": dict(ports),
             "missing_cycles": missing_cycles,
@@ -208,7 +209,10 @@ class EgmProcess:
         while not self._stop.is_set():
             began = time.perf_counter()
             if self._proc.poll() is not None:  # keep advancing the handles: they end braked
-                self._raise_fault(f"EGM process died (exit code {self._proc.returncode})")
+                if not self._died:
+                    self._died = True
+                    code = self._proc.returncode
+                    self._raise_fault(f"EGM process died (exit code {code})", always=True)
                 self._on_cycle(self.now())
                 self._stop.wait(FEED_S)
                 continue
@@ -234,11 +238,15 @@ class EgmProcess:
                 self._stats = {"cycle": msg[1], "link": msg[2]}
                 self._stats_ready.set()
 
-    def _raise_fault(self, reason: str) -> None:
+    def _raise_fault(self, reason: str, *, always: bool = False) -> None:
+        """The first fault (later ones are consequences), or ``always`` (the process died:
+        reported once even after another fault, since nothing streams any more).
+        """
         with self._lock:
-            if self.fault is not None:
+            if self.fault is not None and not always:
                 return
-            self.fault, self.fault_at = reason, time.perf_counter()
+            if self.fault is None:
+                self.fault, self.fault_at = reason, time.perf_counter()
         self._on_fault(reason)
 
     # ------------------------------------------------------------------ control

@@ -51,10 +51,9 @@ def test_a_dead_egm_process_faults_the_main_side(cell):
     time.sleep(0.2)
     robot.driver._proc.kill()
     killed = time.perf_counter()
-    while not robot.faults():
-        assert time.perf_counter() - killed < 0.5, "no fault"
+    while not any(f.startswith("EGM process died") for f in robot.faults()):
+        assert time.perf_counter() - killed < 0.5, f"no fault for the death: {robot.faults()}"
         time.sleep(0.002)
-    assert robot.faults()[0].startswith("EGM process died")
     while not h.done:
         time.sleep(0.005)
     assert h.failure.kind == "fault"
