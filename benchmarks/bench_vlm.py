@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import statistics
-import time
+import pathlib
+import sys
 
 from tracer_bt.robots.gl import headless_gl
 
@@ -30,15 +30,8 @@ from tracer_bt.perception.vlm.vision_features import features, subsample  # noqa
 
 from tracer_bt.protocols import VLMQuery  # noqa: E402
 
-
-def _median_ms(fn, n: int) -> float:
-    fn()
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(times)
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from bench_world import _median_ms  # noqa: E402  (one timing helper for the world benches)
 
 
 def main() -> int:
