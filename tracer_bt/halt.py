@@ -23,7 +23,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import py_trees
 
@@ -74,7 +74,8 @@ class StopPath:
         self._brake_lock = threading.Lock()
         self._wake = threading.Event()
         self._closed = False
-        self._main = threading.main_thread().ident
+        # ident is None only for a thread not started yet; the main thread always runs.
+        self._main = cast(int, threading.main_thread().ident)
         self._previous: dict[int, Any] = {}
         self._thread: threading.Thread | None = None
 
@@ -197,7 +198,11 @@ class StopPath:
         for node in nodes:
             original = node.terminate
 
-            def terminate(new_status: Status, node=node, original=original) -> None:
+            def terminate(
+                new_status: Status,
+                node: py_trees.behaviour.Behaviour = node,
+                original: Callable[[Status], None] = original,
+            ) -> None:
                 guarded(self.problems, f"{node.name}: halt", original, new_status)
 
             node.terminate = terminate  # type: ignore[method-assign]
@@ -224,7 +229,7 @@ class StopPath:
         return bool(handle.done), spun
 
 
-def _halted_changes(watch: Any, running: list) -> Any:
+def _halted_changes(watch: Any, running: list[Any]) -> Any:
     watch.mark_halted(running)
     return watch.diff()
 

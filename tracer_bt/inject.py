@@ -183,7 +183,7 @@ class _EgmTamper:
 
     def __init__(self, injector: Injector):
         self.injector = injector
-        self._held: collections.deque = collections.deque()
+        self._held: collections.deque[tuple[float, Any]] = collections.deque()
 
     def __call__(self, feedback: Any) -> Any:
         inj = self.injector
@@ -311,7 +311,7 @@ class InjectedPerception:
         return getattr(self._model, name)
 
     def predict(self, frame: Any, affordance: str, object_name: str | None = None) -> np.ndarray:
-        heat = self._model.predict(frame, affordance, object_name)
+        heat: np.ndarray = self._model.predict(frame, affordance, object_name)
         if self._inj.active("perception_empty"):
             self._inj.counts["perception_empty"] += 1
             return np.zeros_like(np.asarray(heat, dtype=np.float32))

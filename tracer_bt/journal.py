@@ -85,7 +85,10 @@ def to_jsonable(
     enums -> their name; paths -> str; sets/tuples -> lists; NaN/inf -> strings ``"nan"``,
     ``"inf"``; anything else -> ``repr``.
     """
-    rec = lambda v, h=hint: to_jsonable(v, inline_limit=inline_limit, sink=sink, hint=h)  # noqa: E731
+
+    def rec(v: Any, h: str = hint) -> Any:
+        return to_jsonable(v, inline_limit=inline_limit, sink=sink, hint=h)
+
     if value is None or isinstance(value, bool | int | str):
         return value
     if isinstance(value, float):

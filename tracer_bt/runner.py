@@ -30,6 +30,7 @@ import concurrent.futures
 import time
 import traceback
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import py_trees
 
@@ -46,7 +47,10 @@ from tracer_bt.result import (
     RunResult,
     measure_line,
 )
-from tracer_bt.watch import TreeWatch
+from tracer_bt.watch import TickChanges, TreeWatch
+
+if TYPE_CHECKING:
+    from tracer_bt.render.model import NodeInfo
 
 __all__ = [
     "BRAKE_LIMIT_S",
@@ -115,8 +119,9 @@ class Runner:
     def _halt(self, reason: str) -> None:
         """Brake, stop every running node, journal and draw it, wait (bounded) for rest."""
 
-        def draw(changes) -> None:
-            self.display(self.watch, changes, self._ticks, self._ticks * self.dt)
+        def draw(changes: TickChanges) -> None:
+            if self.display is not None:  # passed below only when there is a display
+                self.display(self.watch, changes, self._ticks, self._ticks * self.dt)
 
         self.stop_path.halt(
             self.root,
@@ -140,7 +145,8 @@ class Runner:
         stop = self.stop_path.start()
         news: dict[str, int] = {}  # faults and warnings of the robot journalled so far
         robot = self.context.robot
-        faults_before = tuple(robot.faults()) if callable(getattr(robot, "faults", None)) else ()
+        faults = getattr(robot, "faults", None)  # an optional method of a backend
+        faults_before = tuple(faults()) if callable(faults) else ()
         timeout = self.options.timeout_s
         ticks, slow, outcome, reason = 0, 0, "", ""
         start = time.monotonic()
@@ -263,7 +269,7 @@ def _wait_for_background(
         _, pending = concurrent.futures.wait(pending, timeout=BACKGROUND_SLICE_S)
 
 
-def _journal_robot_news(robot: object, journal: object, seen: dict[str, int]) -> None:
+def _journal_robot_news(robot: object, journal: Any, seen: dict[str, int]) -> None:
     """Journal each fault and warning the robot reports that is new since the last call (a
     backend's own: lost EGM feedback, a clamped command); ``seen`` keeps the counts.
     """
@@ -287,7 +293,7 @@ def _failure_reason(watch: TreeWatch) -> str:
     view = watch.view()
     failed = [n for n in view.nodes if view.status.get(n.path) == "FAILURE"]
 
-    def describe(node) -> str:
+    def describe(node: NodeInfo) -> str:
         message = view.messages.get(node.path, "")
         return f"{node.name}: {message}" if message else f"{node.name} failed"
 
