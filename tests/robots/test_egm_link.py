@@ -176,3 +176,26 @@ def test_the_feedback_decoder_raises_only_value_error(buf):
     except ValueError:
         return
     assert fb.joints_deg.shape == (6,) and np.all(np.isfinite(fb.joints_deg))
+
+
+def test_tracer_bt_run_prints_the_link_warnings(tmp_path):
+    import io
+    from pathlib import Path
+
+    from tracer_bt.launch import run_task
+
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, loss=0.1, seed=5)).start()
+    extra = {"left_port": ports["left"], "right_port": ports["right"], "missing_cycles": 50}
+    extra.update({f"{a}_controller_port": stub.addresses[a][1] for a in ("left", "right")})
+    tree = Path(__file__).parents[1] / "core" / "data" / "slow_task.yaml"
+    out = io.StringIO()
+    options = RunOptions(
+        backend="abb", vlm="none", perception="none", run_dir=tmp_path / "run", extra=extra
+    )
+    try:
+        result = run_task(str(tree), options, live=False, stream=out)
+    finally:
+        stub.close()
+    assert result.outcome == "success", result.reason
+    assert "warning: EGM link of left loses" in out.getvalue()
