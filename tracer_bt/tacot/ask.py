@@ -60,13 +60,13 @@ def _ask_cached(vlm: Any, query: VLMQuery, cache: AnswerCache) -> tuple[Any, lis
     return reply, attempts, False
 
 
-def _submit(ask: Callable[[VLMQuery], Any], query: VLMQuery) -> concurrent.futures.Future:
+def _submit(ask: Callable[[VLMQuery], Any], query: VLMQuery) -> concurrent.futures.Future[Any]:
     """Run ``ask(query)`` on a daemon thread; the future holds its answer or exception.
 
     A daemon thread per query (not a pool): a VLM call that hangs must never keep the process
     alive after a halt or Ctrl-C, and a thread costs microseconds against a VLM's latency.
     """
-    future: concurrent.futures.Future = concurrent.futures.Future()
+    future: concurrent.futures.Future[Any] = concurrent.futures.Future()
 
     def work() -> None:
         if not future.set_running_or_notify_cancel():
@@ -106,7 +106,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         self.blackboard = blackboard
         self.answer: str | None = None
         self.reason = ""
-        self._future: concurrent.futures.Future | None = None
+        self._future: concurrent.futures.Future[Any] | None = None
         self._fresh = False  # the query was started in this tick
         self._asked_keys: tuple[str, ...] | None = None  # keys the tree's asks write
 
@@ -117,7 +117,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
             layer = getattr(node, "layer_kind", "")
             node = node.parent
         if self._asked_keys is None:
-            root = self
+            root: py_trees.behaviour.Behaviour = self
             while root.parent is not None:
                 root = root.parent
             keys = dict.fromkeys(n.key for n in root.iterate() if isinstance(n, Ask))
@@ -201,7 +201,7 @@ class Ask(ContextMixin, py_trees.behaviour.Behaviour):
         )
         return Status.SUCCESS
 
-    def background(self) -> concurrent.futures.Future | None:
+    def background(self) -> concurrent.futures.Future[Any] | None:
         """The query in flight; the runner's fast mode waits on it so a run is repeatable."""
         return self._future
 

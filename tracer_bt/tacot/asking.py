@@ -25,8 +25,9 @@ import dataclasses
 import hashlib
 import threading
 import time
-from collections.abc import Hashable
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -56,7 +57,7 @@ class Attempt:
     latency_s: float
     problem: str = ""
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """Journal form."""
         return dataclasses.asdict(self)
 
@@ -125,7 +126,8 @@ class AnswerCache:
     @staticmethod
     def key(query: VLMQuery) -> tuple[str, Hashable]:
         """(observation digest, question key) of a query."""
-        concluded = query.context.get("concluded", {})
+        # Ask.tacot_context puts the other asks' answers there as a mapping (key -> answer).
+        concluded = cast(Mapping[Any, Any], query.context.get("concluded", {}))
         items = tuple(sorted((str(k), str(v)) for k, v in dict(concluded).items()))
         return observation_digest(query), (query.topic, query.question, query.answers, items)
 
