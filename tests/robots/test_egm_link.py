@@ -25,10 +25,17 @@ HOME = home_joints()
 STEP = np.array([0.6, 0.3, -0.4, 0.5, -0.3, 0.6])
 
 
-def start_cell(missing_cycles=50, **stub_config):
+def start_cell(missing_cycles=50, process=False, **stub_config):
+    """A stub on free ports and an AbbRobot trusting it (its EGM loop in a process or not)."""
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, **stub_config)).start()
-    robot = AbbRobot(ports, missing_cycles=missing_cycles, controller=stub.addresses)
+    robot = AbbRobot(
+        ports,
+        missing_cycles=missing_cycles,
+        controller=stub.addresses,
+        process=process,
+        connect_timeout_s=15 if process else 2,
+    )
     return robot, stub, ports
 
 

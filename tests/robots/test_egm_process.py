@@ -4,11 +4,9 @@ import time
 
 import numpy as np
 import pytest
-from tracer_bt.robots.abb.robot import AbbRobot
-from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
 from tracer_bt.robots.models import home_joints
 
-from tests.robots.test_abb import free_ports
+from tests.robots.test_egm_link import start_cell
 
 HOME = home_joints()
 STEP = np.array([0.8, 0.3, -0.4, 0.6, 0.4, -0.8])
@@ -16,11 +14,7 @@ STEP = np.array([0.8, 0.3, -0.4, 0.6, 0.4, -0.8])
 
 @pytest.fixture
 def cell():
-    ports = free_ports()
-    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
-    robot = AbbRobot(
-        ports, missing_cycles=50, controller=stub.addresses, process=True, connect_timeout_s=15
-    )
+    robot, stub, _ = start_cell(process=True)
     yield robot, stub
     robot.close()
     stub.close()

@@ -52,14 +52,9 @@ def mujoco_robot(model):
 
 @pytest.fixture
 def abb_robot():
-    from tracer_bt.robots.abb.robot import AbbRobot
-    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+    from tests.robots.test_egm_link import start_cell
 
-    from tests.robots.test_abb import free_ports
-
-    ports = free_ports()
-    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
-    robot = AbbRobot(ports, missing_cycles=50, controller=stub.addresses)
+    robot, stub, _ = start_cell()
     yield robot
     robot.close()
     stub.close()
@@ -67,16 +62,9 @@ def abb_robot():
 
 @pytest.fixture
 def abb_process_robot():
-    from tracer_bt.robots.abb.robot import AbbRobot
-    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+    from tests.robots.test_egm_link import start_cell
 
-    from tests.robots.test_abb import free_ports
-
-    ports = free_ports()
-    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
-    robot = AbbRobot(
-        ports, missing_cycles=50, controller=stub.addresses, process=True, connect_timeout_s=15
-    )
+    robot, stub, _ = start_cell(process=True)
     yield robot
     robot.close()
     stub.close()
