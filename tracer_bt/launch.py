@@ -233,7 +233,8 @@ def run_task(
             seed=options.seed,
             session=session.describe(),
             structure=[n.to_dict() for n in nodes],
-            blackboard=loaded.store.snapshot(),  # the defaults; later writes are records
+            # the defaults; later writes are records (a loaded tree always has its store)
+            blackboard=loaded.store.snapshot() if loaded.store is not None else {},
             started=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         )
         journal.flush()

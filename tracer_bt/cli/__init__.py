@@ -37,7 +37,7 @@ def _missing_sim_module(exc: BaseException) -> str | None:
     current: BaseException | None = exc
     while current is not None and id(current) not in seen:
         seen.add(id(current))
-        name = getattr(current, "name", None) if isinstance(current, ImportError) else None
+        name = current.name if isinstance(current, ImportError) else None
         if name and name.split(".")[0] in _SIM_MODULES:
             return name.split(".")[0]
         current = current.__cause__ or current.__context__

@@ -130,7 +130,8 @@ def _cmd_trees(args: argparse.Namespace) -> int:
         except (OSError, UnicodeDecodeError):
             data = {}
         data = data if isinstance(data, dict) else {}
-        task = data.get("task") if isinstance(data.get("task"), dict) else {}
+        task = data.get("task")
+        task = task if isinstance(task, dict) else {}
         obj = f"[{task['object']}]" if task.get("object") else ""
         description = " ".join(str(data.get("description", "")).split())
         rows.append((name, obj, description))

@@ -105,7 +105,7 @@ def _verb(sub: Any, name: str, help: str, description: str, epilog: str = "") ->
 class _StyleAction(argparse.Action):
     """``--style``; ``--format`` (show's old spelling) still works, with a warning."""
 
-    def __call__(self, parser: Any, namespace: Any, values: Any, option: str | None = None):
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: str | None = None) -> None:
         if option == "--format":
             import sys
 
