@@ -11,7 +11,7 @@ float32 depth in metres (0 where invalid).
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, runtime_checkable
@@ -327,7 +327,7 @@ def camera_frame(robot: Robot, *, depth: bool = True, segmentation: bool = True)
     ~24 ms without segmentation and ~9 ms as RGB alone, against a 20 ms tick.
     """
     try:
-        params = inspect.signature(robot.camera).parameters.values()
+        params: Iterable[inspect.Parameter] = inspect.signature(robot.camera).parameters.values()
     except (TypeError, ValueError):  # a builtin or C-implemented camera(): no keywords known
         params = ()
     if any(p.name == "depth" or p.kind is p.VAR_KEYWORD for p in params):
