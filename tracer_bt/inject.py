@@ -32,13 +32,15 @@ EGM loop on a thread of this process).
 from __future__ import annotations
 
 import collections
+import math
 import re
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 from tracer_bt.errors import TracerError, VLMError, did_you_mean
 from tracer_bt.failures import Failure, FailureKind
@@ -98,7 +100,7 @@ def parse_fault(text: str, where: str = "--inject") -> FaultSpec:
         start = float(at) if at is not None else 0.0
     except ValueError:
         raise InjectError(f"{pre}{text!r}: the value and the time must be numbers") from None
-    if not (start >= 0.0 and np.isfinite(start)) or (
+    if not (start >= 0.0 and math.isfinite(start)) or (
         number is not None and not (0.0 <= number < 1e6)
     ):
         raise InjectError(f"{pre}{text!r}: the value and the time must be finite, >= 0")
@@ -125,6 +127,8 @@ class Injector:
         self.faults = tuple(faults)
         self.journal = journal
         self.time_s = 0.0  # tree time, advanced by the wrapped robot's spin
+        import numpy as np  # the loader imports this module: keep its import light
+
         self._rng = np.random.default_rng(seed)
         self._started: set[FaultSpec] = set()
         self.counts: collections.Counter[str] = collections.Counter()  # effects applied
@@ -314,5 +318,7 @@ class InjectedPerception:
         heat: np.ndarray = self._model.predict(frame, affordance, object_name)
         if self._inj.active("perception_empty"):
             self._inj.counts["perception_empty"] += 1
+            import numpy as np
+
             return np.zeros_like(np.asarray(heat, dtype=np.float32))
         return heat
