@@ -139,6 +139,11 @@ def test_fake_bench_writes_json_markdown_png_and_its_repeats_reproduce(tmp_path,
     assert main(args) == 1  # bench_short never passes
     data = json.loads((out / "bench.json").read_text())
     assert data["bench"]["complete"] and data["bench"]["seed_base"] == 0
+    assert data["bench"]["repeat"] == shlex.join(
+        ["tracer-bt", "bench", REACH, SHORT, "--episodes", "2", "--texture", "plaid", "dots",
+         "--perception", "none", "--vlm", "none", "--backend", "fake", "--seed-base", "0",
+         "--timeout", "240"]
+    )  # fmt: skip
     rows = {r["task"]: (r["passed"], r["episodes"]) for r in data["table"]["rows"]}
     assert rows == {"bench_reach": (4, 4), "bench_short": (0, 4)}
     episodes = data["episodes"]
@@ -161,7 +166,9 @@ def test_fake_bench_writes_json_markdown_png_and_its_repeats_reproduce(tmp_path,
               for line in captured.out.splitlines() if "repeat: " in line]  # fmt: skip
     assert len(repeat) == 4
     words = shlex.split(repeat[0])
-    assert words[words.index("--seed") + 1] == str(short[0]["seed"])
+    assert {int(shlex.split(r)[shlex.split(r).index("--seed") + 1]) for r in repeat} == {
+        e["seed"] for e in short
+    }  # in the order they finished
     assert main([*words[1:], "--run-dir", str(tmp_path / "again"), "-q"]) == 1  # same failure
     again = capsys.readouterr().out
     assert "measure final_fold = 0.3 (threshold 0.5): FAIL" in again

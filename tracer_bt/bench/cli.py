@@ -17,7 +17,9 @@ from __future__ import annotations
 import argparse
 import datetime
 import itertools
+import json
 import os
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -151,6 +153,18 @@ def _write(out: Path, results: list[EpisodeResult], bench: dict[str, Any], bar: 
     return text
 
 
+def _repeat(args: argparse.Namespace, tasks: list[tuple[str, str]], textures: list[Texture]) -> str:
+    """The ``tracer-bt bench`` command line that runs this bench's episodes again."""
+    words = ["tracer-bt", "bench", *(tree for _, tree in tasks), "--episodes", str(args.episodes)]
+    if textures[0].value is not None:
+        words += ["--texture", *(t.value or "" for t in textures)]
+    words += ["--perception", *args.perception, "--vlm", *args.vlm, "--backend", args.backend,
+              "--seed-base", str(args.seed_base), "--timeout", f"{args.timeout:g}"]  # fmt: skip
+    for key, value in args.set:
+        words += ["--set", f"{key}={value if isinstance(value, str) else json.dumps(value)}"]
+    return shlex.join(words)
+
+
 def main(args: argparse.Namespace) -> int:
     """Run the bench; exit 0 when every row meets the bar, 1 otherwise (130: interrupted)."""
     check_executor(args.executor, args.address)
@@ -171,6 +185,7 @@ def main(args: argparse.Namespace) -> int:
         "executor": args.executor, "address": args.address, "workers": args.workers,
         "cpus": os.cpu_count(),
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "repeat": _repeat(args, tasks, textures),
     }  # fmt: skip
     print(f"bench: {len(work)} episodes ({len(tasks)} task(s) x {len(textures)} texture(s) x "
           f"{len(providers)} provider set(s) x {args.episodes}), {args.workers} at a time "
