@@ -241,3 +241,16 @@ def test_sigterm_halts_the_running_episode_and_writes_what_finished(tmp_path):
     summary = json.loads(journal.read_text().splitlines()[-1])
     assert summary["type"] == "summary" and summary["outcome"] == "interrupted"  # halted, braked
     assert "Traceback" not in err
+
+
+def test_a_later_episode_that_cannot_open_is_an_error_episode_not_a_stop(tmp_path):
+    from tracer_bt.bench import InputProblem, run_episode
+
+    first, later = plan([("bench_reach", REACH)], [Texture("plaid", "plaid")], [("none", "none")],
+                        2, backend="fake", extra={"fake_sped": 2}, runs_dir=tmp_path)  # fmt: skip
+    problem = run_episode(first)
+    assert isinstance(problem, InputProblem) and "fake_sped" in problem.message
+    recorded = run_episode(later)
+    assert isinstance(recorded, EpisodeResult)
+    assert (recorded.outcome, recorded.passed, recorded.episode) == ("error", False, 1)
+    assert "fake_sped" in recorded.reason and recorded.seed == later.seed

@@ -9,6 +9,9 @@ the episode.
 a failed, timed-out or crashed run is an :class:`EpisodeResult` with its reason. Bad input
 (an unknown texture or provider, a tree with errors, a missing extra) is different: the same
 input fails every episode, so it comes back as an :class:`InputProblem` and the bench stops.
+Bad input shows in a cell's first episode (episode 0 of every cell runs first); a later
+episode that fails to open is recorded as an ``error`` episode instead (a night's bench is not
+lost to one seed whose scene cannot be built).
 """
 
 from __future__ import annotations
@@ -127,8 +130,12 @@ def run_episode(episode: Episode) -> EpisodeResult | InputProblem:
     episode = _with_run_dir(episode, str(run_dir))
     try:
         result = run_task(episode.tree, episode.options(run_dir), stream=io.StringIO(), live=False)
-    except TracerError as exc:  # the same input would fail every episode
-        return InputProblem(episode.index, str(exc))
+    except TracerError as exc:
+        if episode.episode == 0:  # the cell's first scene: bad input, the same for every episode
+            return InputProblem(episode.index, str(exc))
+        # a later one: its cell's first episode opened with the same input, so it is this
+        # seed's scene (or variant) that failed to open; recorded, the bench goes on
+        return _record(episode, start, outcome="error", passed=False, reason=str(exc))
     except ImportError as exc:
         return InputProblem(episode.index, str(exc), exc.name or "")
     except Exception as exc:  # a crash of this episode: recorded, the bench goes on
