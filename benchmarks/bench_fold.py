@@ -3,7 +3,8 @@
 Two parts, each measured side by side in one run (the machine is shared and noisy: compare
 only the ratios of one run):
 
-- ``physics``: ms per ``mj_step`` and ms per simulated second for the full cell (arms, table,
+- ``physics``: CPU ms per ``mj_step`` and CPU s per simulated second (process time: the wall
+  clock of a shared machine mostly measures the other processes) for the full cell (arms, table,
   the hoodie at rest) and for the cloth alone (the world's test fixture, during a scripted
   fold step, so contacts and grasps are live), for each (solver, timestep) variant, with
   MuJoCo's own stage timers (collision, constraint build, solver) and contact/row counts.
@@ -95,17 +96,17 @@ def _time_steps(model, data, seconds: float) -> dict:
     for _ in range(min(n, 25)):  # warm up (and let the cloth touch down)
         mujoco.mj_step(model, data)
     before = _timers(data)
-    start = time.perf_counter()
+    start, iterations = time.process_time(), 0
     for _ in range(n):
         mujoco.mj_step(model, data)
-    wall = time.perf_counter() - start
-    step_ms = 1e3 * wall / n
+        iterations += int(data.solver_niter[0])
+    cpu = time.process_time() - start
     return {
-        "ms_per_step": round(step_ms, 3),
-        "wall_s_per_sim_s": round(wall / (n * model.opt.timestep), 3),
+        "ms_per_step": round(1e3 * cpu / n, 3),
+        "cpu_s_per_sim_s": round(cpu / (n * model.opt.timestep), 3),
         "ncon": int(data.ncon),
         "nefc": int(data.nefc),
-        "solver_iter": int(data.solver_niter[0]),
+        "solver_iter": round(iterations / n, 1),
         **{k: round(v, 3) for k, v in _stage_ms(before, _timers(data)).items()},
     }
 
@@ -115,18 +116,19 @@ def _time_fold_step(model, data, world) -> dict:
 
     mujoco.mj_step(model, data)
     before = _timers(data)
-    start = time.perf_counter()
+    start = time.process_time()
     t0 = data.time
     fold_step(world, "hood_folded")
-    wall = time.perf_counter() - start
+    cpu = time.process_time() - start
     sim = data.time - t0
     steps = sim / model.opt.timestep
     measure = world.measure("hood_folded")
     return {
-        "ms_per_step": round(1e3 * wall / max(steps, 1), 3),
-        "wall_s_per_sim_s": round(wall / max(sim, 1e-9), 3),
+        "ms_per_step": round(1e3 * cpu / max(steps, 1), 3),
+        "cpu_s_per_sim_s": round(cpu / max(sim, 1e-9), 3),
         "ncon": int(data.ncon),
         "nefc": int(data.nefc),
+        "solver_iter": float(data.solver_niter[0]),  # of the last step
         "hood_folded": bool(measure.passed),
         **{k: round(v, 3) for k, v in _stage_ms(before, _timers(data)).items()},
     }
@@ -145,7 +147,7 @@ def bench_physics(seconds: float, seed: int) -> dict:
     for label in rows:
         for scene, row in rows[label].items():
             row["speedup_vs_ref"] = round(
-                ref[scene]["wall_s_per_sim_s"] / max(row["wall_s_per_sim_s"], 1e-9), 2
+                ref[scene]["cpu_s_per_sim_s"] / max(row["cpu_s_per_sim_s"], 1e-9), 2
             )
     return rows
 
@@ -213,14 +215,13 @@ def bench_fold(args: argparse.Namespace) -> dict:
 
 
 def _print_physics(rows: dict) -> None:
-    print(
-        f"{'variant':14s} {'scene':22s} {'ms/step':>8s} {'wall/sim':>9s} {'x ref':>6s}  ncon nefc"
-    )
+    print(f"{'variant':14s} {'scene':22s} {'ms/step':>8s} {'cpu/sim':>8s} {'x ref':>6s}  ncon nefc")
     for label, scenes in rows.items():
         for scene, r in scenes.items():
             print(
-                f"{label:14s} {scene:22s} {r['ms_per_step']:8.2f} {r['wall_s_per_sim_s']:9.2f}"
+                f"{label:14s} {scene:22s} {r['ms_per_step']:8.2f} {r['cpu_s_per_sim_s']:8.2f}"
                 f" {r['speedup_vs_ref']:6.2f}  {r['ncon']:4d} {r['nefc']:4d}"
+                f" {r['solver_iter']:5.1f}"
             )
 
 
