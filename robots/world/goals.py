@@ -90,9 +90,9 @@ FOLD_STEPS: dict[str, tuple[FoldStep, ...]] = {
         _TOP_FINAL,
     ),
     "short_T-shirt": (
-        FoldStep(
-            "sleeves_at_center", _pair("left_cuff", "body_center", u=0.85, v="pick", keep="body")
-        ),
+        # the cuff laid on the body half way to the centre line: the sleeve folds along its
+        # seam (the side line), where two arms laying both cuffs at once can put it
+        FoldStep("sleeves_at_center", _pair("left_cuff", "body", u=0.5, v="pick", keep="body")),
         _TOP_FINAL,
     ),
     "cloth_sleeveless": (
