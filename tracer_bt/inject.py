@@ -209,6 +209,40 @@ class _EgmTamper:
         return None
 
 
+class RefusedHandle:
+    """A command refused at once by an injected fault (a :class:`MotionHandle`, already done).
+
+    Built here rather than with the backends' handles: the core imports no backend.
+    """
+
+    def __init__(self, what: str, failure: Failure):
+        self.what, self._failure = what, failure
+
+    @property
+    def done(self) -> bool:
+        return True
+
+    @property
+    def progress(self) -> float:
+        return 0.0
+
+    @property
+    def error(self) -> str | None:
+        return self._failure.message
+
+    @property
+    def failure(self) -> Failure | None:
+        return self._failure
+
+    def cancel(self, failure: Failure | None = None) -> None:
+        """Nothing moves: nothing to brake."""
+
+
+def failed(what: str, failure: Failure) -> RefusedHandle:
+    """The handle of a command that an injected fault refused."""
+    return RefusedHandle(what, failure)
+
+
 class InjectedRobot:
     """A robot whose commands and time go through the injector first."""
 
@@ -221,8 +255,6 @@ class InjectedRobot:
         return getattr(self._robot, name)
 
     def _refused(self, what: str) -> Any:
-        from tracer_bt.robots.handles import failed
-
         if self._estop is not None:
             return failed(what, Failure(FailureKind.FAULT, self._estop))
         return None
@@ -231,8 +263,6 @@ class InjectedRobot:
         return self._refused("move_joints") or self._robot.move_joints(targets)
 
     def move_poses(self, targets: Mapping[str, Any], *, linear: bool = False) -> Any:
-        from tracer_bt.robots.handles import failed
-
         refused = self._refused("move_poses")
         if refused is not None:
             return refused
