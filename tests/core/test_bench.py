@@ -19,6 +19,7 @@ from tracer_bt.bench import (
     repeat_words,
     success_table,
     texture_of,
+    thread_env,
     wilson,
 )
 from tracer_bt.bench.progress import Progress, duration
@@ -71,6 +72,12 @@ def test_work_is_episode_major_with_alternating_objects_and_own_folders(tmp_path
     assert work[1].run_dir == str(tmp_path / "fold_tshirt-file-mine-oracle-oracle-e000")
 
 
+def test_thread_settings_default_to_one_thread_and_keep_the_callers():
+    assert thread_env({}) == {"OMP_NUM_THREADS": "1"}
+    given = {"OMP_NUM_THREADS": "4", "OPENBLAS_NUM_THREADS": "2", "PATH": "/bin"}
+    assert thread_env(given) == {"OMP_NUM_THREADS": "4", "OPENBLAS_NUM_THREADS": "2"}
+
+
 def test_texture_words_are_families_or_files():
     assert texture_of("plaid") == Texture("plaid", "plaid")
     assert texture_of("my.jpg") == Texture("file:my", "my.jpg")
@@ -80,8 +87,10 @@ def test_texture_words_are_families_or_files():
 def test_repeat_words_name_seed_texture_providers_settings_and_timeout():
     (episode,) = plan([("fold_tshirt", "fold_tshirt")], [Texture("plaid", "plaid")],
                       [("model", "oracle")], 1, seed_base=3, timeout_s=120.0,
-                      extra={"world": {"grasp": {"slip_probability": 0.2}}})  # fmt: skip
+                      extra={"world": {"grasp": {"slip_probability": 0.2}}},
+                      env={"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "2"})  # fmt: skip
     assert shlex.join(repeat_words(episode)) == (
+        "MKL_NUM_THREADS=2 OMP_NUM_THREADS=1 "
         f"tracer-bt run fold_tshirt --seed {derive_seed(3, 'fold_tshirt', 'plaid', 0)} "
         "--perception model --texture plaid --set world.grasp.slip_probability=0.2 "
         "--set object=short_T-shirt --timeout 120"
@@ -166,6 +175,9 @@ def test_fake_bench_writes_json_markdown_png_and_its_repeats_reproduce(tmp_path,
               for line in captured.out.splitlines() if "repeat: " in line]  # fmt: skip
     assert len(repeat) == 4
     words = shlex.split(repeat[0])
+    env = words[: words.index("tracer-bt")]  # the threads the episode ran with
+    assert env == [f"{k}={v}" for k, v in sorted(thread_env().items())] and env
+    words = words[len(env) :]
     assert {int(shlex.split(r)[shlex.split(r).index("--seed") + 1]) for r in repeat} == {
         e["seed"] for e in short
     }  # in the order they finished

@@ -3,7 +3,10 @@ episode's repeat command gives the same measure again.
 """
 
 import json
+import os
 import shlex
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -36,11 +39,14 @@ def test_sim_bench_uses_each_texture_and_its_repeat_reproduces_the_measure(tmp_p
         header = json.loads((Path(e["run_dir"]) / "journal.jsonl").read_text().splitlines()[0])
         assert header["seed"] == e["seed"] and header["session"]["texture"] == e["texture_used"]
     assert [c["texture"] for c in data["table"]["cells"]] == ["plaid", "file:cloth"]
-    capsys.readouterr()
-    words = shlex.split(plaid["repeat"])
-    assert main([*words[1:], "--run-dir", str(tmp_path / "again"), "-q"]) == 1
-    again = capsys.readouterr().out
-    assert f"error {plaid['figures']['error']:.4g} < 0.1" in again
+    words = shlex.split(plaid["repeat"])  # OMP_NUM_THREADS=1 tracer-bt run ...
+    env = dict(w.split("=", 1) for w in words[: words.index("tracer-bt")])
+    assert env == {"OMP_NUM_THREADS": "1"} or "OMP_NUM_THREADS" in os.environ
+    args = [sys.executable, "-m", "tracer_bt", *words[words.index("tracer-bt") + 1 :]]
+    again = subprocess.run([*args, "--run-dir", str(tmp_path / "again"), "-q"], env={
+        **os.environ, **env}, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert again.returncode == 1, again.stderr
+    assert f"error {plaid['figures']['error']:.4g} < 0.1" in again.stdout
 
 
 @pytest.mark.slow

@@ -23,6 +23,7 @@ from tracer_bt.bench.plan import (
     plan,
     repeat_words,
     texture_of,
+    thread_env,
 )
 from tracer_bt.bench.table import markdown, success_table, timing, to_json, wilson
 
@@ -43,6 +44,7 @@ __all__ = [
     "run_episode",
     "success_table",
     "texture_of",
+    "thread_env",
     "timing",
     "to_json",
     "wilson",

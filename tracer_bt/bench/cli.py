@@ -142,7 +142,7 @@ def _write(out: Path, results: list[EpisodeResult], bench: dict[str, Any], bar: 
     table = success_table(results, bar)
     (out / "bench.json").write_text(to_json(table, results, bench), encoding="utf-8")
     text = markdown(table, results, title="Success table" + ("" if bench["complete"]
-                                                             else " (interrupted)"))  # fmt: skip
+                                                             else " (incomplete)"))  # fmt: skip
     (out / "bench.md").write_text(text, encoding="utf-8")
     try:
         from tracer_bt.bench.plot import plot_success

@@ -25,7 +25,7 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Callable, Generator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from typing import Any, NoReturn
 
 from tracer_bt.bench.harness import EpisodeResult, InputProblem, run_episode
@@ -83,6 +83,28 @@ def _stop_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
         process.join(timeout=STOP_WAIT_S)
 
 
+@contextlib.contextmanager
+def _environment(env: dict[str, str]) -> Iterator[None]:
+    """``env`` in ``os.environ`` while workers are spawned (they copy it as they start)."""
+    before = {name: os.environ.get(name) for name in env}
+    os.environ.update(env)
+    try:
+        yield
+    finally:
+        for name, value in before.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _worker_env(episodes: Sequence[Episode]) -> dict[str, str]:
+    envs = {tuple(sorted(e.env.items())) for e in episodes}
+    if len(envs) > 1:
+        raise ValueError(f"episodes of one bench with different thread settings: {envs}")
+    return dict(envs.pop()) if envs else {}
+
+
 def _process_pool(episodes: Sequence[Episode], workers: int) -> _Results:
     blocked = sorted(name for name, module in list(sys.modules.items()) if module is None)
     pool = concurrent.futures.ProcessPoolExecutor(
@@ -92,7 +114,8 @@ def _process_pool(episodes: Sequence[Episode], workers: int) -> _Results:
         initargs=(blocked,),
     )
     try:
-        futures = [pool.submit(run_episode, episode) for episode in episodes]
+        with _environment(_worker_env(episodes)):  # every worker starts on the first submits
+            futures = [pool.submit(run_episode, episode) for episode in episodes]
         for future in concurrent.futures.as_completed(futures):
             try:
                 out = future.result()
@@ -122,7 +145,8 @@ def _ray(episodes: Sequence[Episode], workers: int, address: str | None) -> _Res
     elif started:
         ray.init(num_cpus=workers, include_dashboard=False, _node_ip_address="127.0.0.1",
                  log_to_driver=False)  # fmt: skip
-    remote = ray.remote(num_cpus=1, max_retries=0)(run_episode)
+    env = {"env_vars": _worker_env(episodes)}  # workers started with these thread settings
+    remote = ray.remote(num_cpus=1, max_retries=0, runtime_env=env)(run_episode)
     queue = list(episodes)
     pending: list[Any] = []
     try:

@@ -14,6 +14,7 @@ stopped early has a few episodes of every cell rather than all of a few.
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +31,7 @@ __all__ = [
     "plan",
     "repeat_words",
     "texture_of",
+    "thread_env",
 ]
 
 #: Tasks benched when none are named, and the objects their episodes alternate between.
@@ -39,6 +41,21 @@ _OBJECT_BY_EPISODE: dict[str, tuple[str, ...]] = {
 }
 #: Label of the texture column when no ``--texture`` is given (the backend draws one per seed).
 DRAWN = "drawn"
+#: Thread counts of the numeric libraries (OpenBLAS and torch read ``OMP_NUM_THREADS``): they
+#: change the rounding of the physics and planning, so a fold's figures differ in the fourth
+#: digit between 1 and 2 threads. Every episode runs with the same ones, whatever the executor.
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def thread_env(environ: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The thread settings episodes run with: the caller's, ``OMP_NUM_THREADS=1`` by default
+    (one thread per worker: ``--workers`` processes share the cores).
+    """
+    environ = os.environ if environ is None else environ
+    found = {name: environ[name] for name in THREAD_VARIABLES if name in environ}
+    return {"OMP_NUM_THREADS": "1", **found}
+
+
 _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".webp")
 
 
@@ -79,6 +96,7 @@ class Episode:
         timeout_s: tree-time limit [s] (``None``: none).
         extra: ``--set`` settings (the object of a variant included).
         run_dir: the run folder this episode creates.
+        env: the thread settings of the process that runs it (:func:`thread_env`).
     """
 
     index: int
@@ -94,6 +112,7 @@ class Episode:
     timeout_s: float | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
     run_dir: str = ""
+    env: Mapping[str, str] = field(default_factory=thread_env)
 
     @property
     def cell(self) -> tuple[str, str, str, str]:
@@ -148,6 +167,7 @@ def plan(
     timeout_s: float | None = None,
     extra: Mapping[str, Any] | None = None,
     runs_dir: Path = Path("runs"),
+    env: Mapping[str, str] | None = None,
 ) -> list[Episode]:
     """Every episode of a bench, episode-major.
 
@@ -161,7 +181,9 @@ def plan(
         timeout_s: tree-time limit per episode [s].
         extra: ``--set`` settings for every episode.
         runs_dir: where the episodes' run folders go.
+        env: thread settings of the worker processes (default: :func:`thread_env`).
     """
+    env = dict(thread_env() if env is None else env)
     work: list[Episode] = []
     for n in range(episodes):
         for task, tree in tasks:
@@ -173,16 +195,19 @@ def plan(
                     folder = _folder_name(task, texture, perception, vlm, n)
                     work.append(
                         Episode(len(work), task, tree, texture, perception, vlm, n, seed, obj,
-                                backend, timeout_s, settings, str(runs_dir / folder))
+                                backend, timeout_s, settings, str(runs_dir / folder), env)
                     )  # fmt: skip
     return work
 
 
 def repeat_words(episode: Episode) -> list[str]:
-    """The ``tracer-bt run`` command line that repeats ``episode`` alone."""
+    """The command line that repeats ``episode`` alone: its thread settings, then
+    ``tracer-bt run`` (``OMP_NUM_THREADS=1 tracer-bt run fold_towel --seed ...``).
+    """
     from tracer_bt.launch import repeat_command
 
-    words = repeat_command(episode.tree, episode.options())
+    env = [f"{name}={value}" for name, value in sorted(episode.env.items())]
+    words = env + repeat_command(episode.tree, episode.options())
     if episode.timeout_s is not None:
         words += ["--timeout", f"{episode.timeout_s:g}"]
     return words
