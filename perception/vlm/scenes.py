@@ -9,7 +9,8 @@ the body, cuffs to the hem, ...), each move going a random fraction (0.4 .. 1.15
 garment folds as kinematic folds (folds.py; or carried, ``physics=True``), the tissue, the
 curtain and lifted objects carried with the world's real grasp. A frame is taken in the
 initial state and after every move, and the truth of each question comes from the world's
-own facts and measures (what the oracle answers). The frames carry RGB and depth only:
+own facts and measures (what the oracle answers). The camera stands anywhere between the test
+cell's and the dual-arm cell's (``CAMERAS``). The frames carry RGB and depth only:
 segmentation is dropped here.
 """
 
@@ -209,6 +210,21 @@ def _grippers(model, data) -> dict[str, list[float]]:
     }
 
 
+#: The test cell's camera and the dual-arm cell's (both look at the workspace centre): scenes
+#: are seen from anywhere between them, so what is learnt on one holds on the other.
+CAMERAS = ((0.05, 0.0, 0.95), (-0.1, 0.0, 1.1))
+
+
+def _place_camera(spec, rng: np.random.Generator) -> None:
+    from tracer_bt.robots.world.fixture import CAMERA_TARGET, look_at_quat
+
+    u = float(rng.uniform(0.0, 1.0))
+    pos = (1 - u) * np.asarray(CAMERAS[0]) + u * np.asarray(CAMERAS[1])
+    camera = spec.camera("ego_camera")
+    camera.pos = pos
+    camera.quat = look_at_quat(pos, CAMERA_TARGET)
+
+
 def _shot(world, model, data, camera, seed: int, step: str) -> SceneState:
     from tracer_bt.robots.world import render_frame
 
@@ -253,6 +269,7 @@ def scene_states(
         for i, seed in enumerate(seeds):
             texture = textures[i % len(textures)]
             spec = fixture_spec()
+            _place_camera(spec, np.random.default_rng([seed, 11]))
             for arm in ("left", "right"):  # a robot paints its own gripper out of the mask
                 for geom in spec.body(f"{arm}_gripper").geoms:
                     geom.rgba = [0.2, 0.2, 0.2, 0.0]

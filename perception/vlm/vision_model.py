@@ -78,7 +78,9 @@ def build_net(n_scalars: int, heads: Mapping[str, tuple[str, ...]] = HEADS, chan
                 nn.MaxPool2d(2),
                 nn.Flatten(),
             )
-            self.joint = nn.Sequential(nn.Linear(16 * 5 * 5 + n_scalars, 64), nn.ReLU())
+            self.joint = nn.Sequential(
+                nn.Linear(16 * 5 * 5 + n_scalars, 64), nn.ReLU(), nn.Dropout(0.2)
+            )
             self.heads = nn.ModuleDict({t: nn.Linear(64, len(c)) for t, c in heads.items()})
 
         def forward(self, grid: torch.Tensor, scalars: torch.Tensor) -> dict[str, torch.Tensor]:

@@ -147,24 +147,36 @@ def _evaluate(net, grids, scalars, truths) -> dict:
     return score(zip(truths, answers), layers).accuracy()
 
 
+def _tables(folders: Sequence[Path]) -> tuple[np.ndarray, np.ndarray, list, list]:
+    parts = [feature_table(f) for f in folders]
+    return (
+        np.concatenate([p[0] for p in parts]),
+        np.concatenate([p[1] for p in parts]),
+        [t for p in parts for t in p[2]],
+        [m for p in parts for m in p[3]],
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: train, report, save."""
     import torch
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", type=Path, required=True, help="training states (vision_data)")
-    parser.add_argument("--heldout", type=Path, help="held-out states, reported only")
+    parser.add_argument(
+        "--data", type=Path, nargs="+", required=True, help="folders of training states"
+    )
+    parser.add_argument("--heldout", type=Path, nargs="*", default=[], help="reported only")
     parser.add_argument("--out", type=Path, default=WEIGHTS, help="weights file")
     parser.add_argument("--steps", type=int, default=1500, help="batches of 64 (1500)")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
-    grids, scalars, truths, metas = feature_table(args.data)
+    grids, scalars, truths, metas = _tables(args.data)
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
     net = train(grids, scalars, truths, steps=args.steps)
     report = {"train": _evaluate(net, grids, scalars, truths)}
     if args.heldout:
-        hg, hs, ht, _ = feature_table(args.heldout)
+        hg, hs, ht, _ = _tables(args.heldout)
         report["heldout"] = _evaluate(net, hg, hs, ht)
     meta = {
         "states": len(grids),
