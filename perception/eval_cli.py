@@ -32,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--icrf", nargs=2, type=int, default=(2, 2), metavar=("N", "M"))
     parser.add_argument("--sweep", nargs="*", default=[], metavar="NxM",
                         help="also score ICRF at these N x M, e.g. 1x1 4x2")  # fmt: skip
+    parser.add_argument("--streams", action="store_true",
+                        help="also score each stream alone (image, mask-guided)")  # fmt: skip
     parser.add_argument("--limit", type=int, default=0, help="score at most this many samples")
     parser.add_argument("--json", help="write all results to this JSON file")
     parser.add_argument("--overlays", help="folder for overlays.png")
@@ -53,12 +55,14 @@ def _table(results: dict) -> str:
 def main(args: argparse.Namespace) -> int:
     """Evaluate; 0 on success, 2 on bad arguments or files."""
     import numpy as np
+    import torch
     from tracer_bt.perception.dataset import build
     from tracer_bt.perception.evaluate import evaluate, model_variant, overlays, variants
     from tracer_bt.perception.predict import Predictor
     from tracer_bt.perception.provider import checkpoint_path
     from tracer_bt.perception.trainset import load_samples
 
+    torch.set_num_threads(1)  # on 2 shared, busy cores a second thread is several x slower
     if not args.data and not args.texture:
         print("tracer-bt eval-affordance: give --data DIR and/or --texture FILE...")
         return 2
@@ -85,6 +89,10 @@ def main(args: argparse.Namespace) -> int:
         runs = variants(bce, scbr, tuple(args.icrf))
         for n, m in sweep:
             runs[f"scbr+icrf {n}x{m}"] = model_variant(scbr, (n, m))
+        if args.streams:
+            for name, p in (("bce", bce), ("scbr", scbr)):
+                for stream in ("img", "sem") if p is not None else ():
+                    runs[f"{name} {stream} stream"] = model_variant(p, None, stream=stream)
         results = evaluate(samples, runs)
         out[label] = results
         print(f"== {label}: {len(samples)} samples")
