@@ -11,17 +11,20 @@ __all__ = ["Progress"]
 class Progress:
     """``Progress(total, "render")``; ``update(k, **info)`` redraws ``[####  ] 12/40 eta 31 s``."""
 
-    def __init__(self, total: int, label: str, *, stream=None, width: int = 24):
+    def __init__(
+        self, total: int, label: str, *, done: int = 0, stream=None, width: int = 24
+    ):  # ``done``: steps finished before (a resumed run), left out of the rate
         self.total, self.label, self.width = max(int(total), 1), label, width
         self.stream = stream or sys.stderr
         self.start = time.monotonic()
-        self.done = 0
+        self.done = self.first = int(done)
 
     def update(self, step: int = 1, **info: object) -> None:
         """Advance by ``step`` and redraw, with ``info`` as ``key=value`` after the bar."""
         self.done = min(self.done + step, self.total)
         elapsed = time.monotonic() - self.start
-        eta = elapsed / self.done * (self.total - self.done) if self.done else 0.0
+        rate = elapsed / max(self.done - self.first, 1)
+        eta = rate * (self.total - self.done)
         fill = int(self.width * self.done / self.total)
         extra = " ".join(
             f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in info.items()

@@ -121,9 +121,7 @@ def train(
         if s == 2 and stage == 1:  # entering stage 2
             step, opt = 0, torch.optim.Adam(refiner.parameters(), lr=config.lr2)
         stage = s
-        bar = None if quiet else Progress(total, f"stage {s}")
-        if bar:
-            bar.done = step
+        bar = None if quiet else Progress(total, f"stage {s}", done=step)
         net.train(s == 1)
         start = time.monotonic() - seconds[f"stage{s}"]
         while step < total:

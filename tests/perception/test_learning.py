@@ -133,3 +133,16 @@ def test_crop_and_paste_round_trip():
     heat = crop(mask.astype(np.float32), box, s)
     back = _paste(heat, box, mask.shape)
     assert np.array_equal(back > 0.5, mask)
+
+
+def test_progress_bar_counts_and_ends_its_line():
+    import io
+
+    from tracer_bt.perception.progress import Progress
+
+    out = io.StringIO()
+    bar = Progress(4, "stage 1", done=2, stream=out)
+    bar.update(sup=0.25)
+    assert "3/4" in out.getvalue() and "sup=0.25" in out.getvalue()
+    bar.update()
+    assert out.getvalue().endswith("\n") and "4/4" in out.getvalue()
