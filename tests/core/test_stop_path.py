@@ -16,6 +16,8 @@ from tracer_bt.providers import RunOptions
 from tracer_bt.runner import EXIT_FAILURE, EXIT_INTERRUPTED, Runner
 from tracer_bt.testing import FakeRobot, Misbehave, MoveJoints, ScriptedSkill
 
+pytestmark = pytest.mark.usefixtures("absorb_stray_sigint")
+
 Status = py_trees.common.Status
 
 
@@ -159,6 +161,7 @@ def test_ctrl_c_brakes_within_half_a_second_while_a_leaf_blocks_the_tick(tmp_pat
         signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
 
     threading.Timer(0.4, interrupt).start()  # the blocker starts on tick 5 (0.1 s)
+    before = signal.getsignal(signal.SIGINT)
     result = runner.run()
     journal.close()
     ended = time.monotonic()
@@ -170,7 +173,7 @@ def test_ctrl_c_brakes_within_half_a_second_while_a_leaf_blocks_the_tick(tmp_pat
     assert moving.handle.cancelled and at_rest(robot)
     records = list(read_journal(tmp_path / "journal.jsonl"))
     assert records[-1]["event"] == "robot_stopped" and records[-1]["at_rest"] is True
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
 
 
 @pytest.mark.skipif(os.name != "posix", reason="signals")

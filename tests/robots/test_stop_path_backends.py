@@ -21,6 +21,8 @@ from tracer_bt.providers import RunOptions
 from tracer_bt.runner import EXIT_INTERRUPTED, TICK_GRACE_S, Runner
 from tracer_bt.testing import Misbehave, MoveJoints, ScriptedSkill
 
+pytestmark = pytest.mark.usefixtures("absorb_stray_sigint")
+
 HOME = home_joints()
 STEP = np.array([1.0, 0.3, -0.5, 0.8, -0.6, 1.0])  # [rad] within the limits from home
 
