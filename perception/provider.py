@@ -93,6 +93,9 @@ class ModelAffordance:
         box, rgb, cmask = self._prepare(frame)
         heat = p.heatmaps(rgb[None], cmask[None], [p.affordances.index(affordance)],
                           [p.objects.index(object_name)], self.icrf)[0]  # fmt: skip
+        # The skills threshold at 0.5 (the GT's half-way); the net's probabilities are low
+        # everywhere on unseen looks, so the map is scaled to peak 1, as the metrics' min-max.
+        heat = heat / max(float(heat.max()), 1e-6)
         return _paste(heat, box, frame.rgb.shape[:2])
 
 

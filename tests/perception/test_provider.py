@@ -64,7 +64,8 @@ def test_shipped_checkpoint_is_small_and_predicts_inside_the_object():
     frame, cloth = _synthetic_frame()
     model = ModelAffordance(None)
     heat = model.predict(frame, "pick", "towel")
-    assert heat.shape == cloth.shape and 0.0 <= heat.min() <= heat.max() <= 1.0
+    assert heat.shape == cloth.shape and 0.0 <= heat.min()
+    assert heat.max() > 0.8  # scaled to peak 1 (before resizing to the box) for the 0.5 cut
     assert heat[~cloth].sum() < heat.sum()  # most of the heat is on the cloth
     with pytest.raises(PerceptionError, match="did you mean 'pick'"):
         model.predict(frame, "pik", "towel")
