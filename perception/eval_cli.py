@@ -32,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--icrf", nargs=2, type=int, default=(2, 2), metavar=("N", "M"))
     parser.add_argument("--sweep", nargs="*", default=[], metavar="NxM",
                         help="also score ICRF at these N x M, e.g. 1x1 4x2")  # fmt: skip
+    parser.add_argument("--icrf-zero-v0", action="store_true",
+                        help="also score ICRF from v0 = 0 (not 0.1 randn)")  # fmt: skip
     parser.add_argument("--streams", action="store_true",
                         help="also score each stream alone (image, mask-guided)")  # fmt: skip
     parser.add_argument("--limit", type=int, default=0, help="score at most this many samples")
@@ -89,6 +91,9 @@ def main(args: argparse.Namespace) -> int:
         runs = variants(bce, scbr, tuple(args.icrf))
         for n, m in sweep:
             runs[f"scbr+icrf {n}x{m}"] = model_variant(scbr, (n, m))
+        if args.icrf_zero_v0:
+            n, m = args.icrf
+            runs[f"scbr+icrf {n}x{m} v0=0"] = model_variant(scbr, (n, m), noise=0.0)
         if args.streams:
             for name, p in (("bce", bce), ("scbr", scbr)):
                 for stream in ("img", "sem") if p is not None else ():

@@ -30,14 +30,18 @@ KEYS = ("kld", "sim", "nss", "overflow", "fragmentation")
 
 
 def model_variant(
-    predictor: Predictor, icrf: tuple[int, int] | None, orb: bool = False, stream: str = "fused"
+    predictor: Predictor,
+    icrf: tuple[int, int] | None,
+    orb: bool = False,
+    stream: str = "fused",
+    noise: float = 0.1,
 ) -> Variant:
     """A variant running ``predictor`` (ICRF ``icrf``; ``orb``: times (1 + ORB prior))."""
 
     def run(s: Samples, idx: np.ndarray) -> np.ndarray:
         f = s.frame[idx]
         out = predictor.heatmaps(
-            s.rgb[f], s.cmask[f], s.affordance[idx], s.obj[idx], icrf, stream=stream
+            s.rgb[f], s.cmask[f], s.affordance[idx], s.obj[idx], icrf, stream=stream, noise=noise
         )
         if orb:
             out = np.stack([apply_orb_prior(p, orb_prior(s.rgb[j])) for p, j in zip(out, f)])

@@ -127,14 +127,16 @@ def icrf_integrate(
     outer: int = 2,
     inner: int = 2,
     seed: int = 0,
+    noise: float = 0.1,
 ) -> torch.Tensor:
     """Refined logits: the nested Euler integration of ICRF (``outer`` N x ``inner`` M).
 
-    The inner loop integrates dv/dtau = a_theta from v_0 (0.1 randn, the training's v_0) to
-    v_{tau=1} at the current state; the outer loop moves the state x += v_{tau=1} / N.
+    The inner loop integrates dv/dtau = a_theta from v_0 (``noise`` randn: 0.1 as in training
+    and the public code) to v_{tau=1} at the current state; the outer loop moves the state
+    x += v_{tau=1} / N.
     """
     gen = torch.Generator().manual_seed(seed)
-    v0 = 0.1 * torch.randn(x0.shape, generator=gen)
+    v0 = noise * torch.randn(x0.shape, generator=gen)
     x = x0.clone()
     b = x0.shape[0]
     for i in range(outer):

@@ -61,11 +61,13 @@ class Predictor:
         objects: np.ndarray,
         icrf: tuple[int, int] | None = DEFAULT_ICRF,
         stream: str = "fused",
+        noise: float = 0.1,
     ) -> np.ndarray:
         """Probabilities (B, S, S) float32 for uint8 RGB (B, S, S, 3) and 0/1 masks (B, S, S).
 
         ``affordances`` / ``objects`` are indices into ``self.affordances`` / ``self.objects``;
-        ``stream``: ``fused`` (the mean of both streams' logits), ``img`` or ``sem`` alone.
+        ``stream``: ``fused`` (the mean of both streams' logits), ``img`` or ``sem`` alone;
+        ``noise``: the scale of ICRF's initial velocity v_0.
         """
         image, mask = to_input(rgb, cmask)
         aff = torch.as_tensor(np.asarray(affordances)).long()
@@ -73,5 +75,5 @@ class Predictor:
         p_img, p_sem, feats = self.net.streams(image, mask, aff, obj)
         logits = {"fused": 0.5 * (p_img + p_sem), "img": p_img, "sem": p_sem}[stream]
         if icrf and icrf[0] > 0 and icrf[1] > 0 and self.has_refiner:
-            logits = icrf_integrate(self.refiner, logits, feats, icrf[0], icrf[1])
+            logits = icrf_integrate(self.refiner, logits, feats, icrf[0], icrf[1], noise=noise)
         return torch.sigmoid(logits)[:, 0].numpy()

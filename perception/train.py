@@ -37,6 +37,8 @@ class TrainConfig:
     lr1: float = 2e-3
     lr2: float = 1e-3
     scbr: bool = True
+    con_weight: float = 0.1  # c_con of lambda_con = c_con / (L_sup + eps)
+    grad_weight: float = 0.05  # c_grad of lambda_grad
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -131,7 +133,10 @@ def train(
             image, mask, aff, obj, gt = samples.batch(idx, rng)
             if s == 1:
                 p_img, p_sem, _ = net.streams(image, mask, aff, obj)
-                loss, parts = scbr_loss(p_img, p_sem, gt, scbr=config.scbr)
+                loss, parts = scbr_loss(
+                    p_img, p_sem, gt, scbr=config.scbr, c_con=config.con_weight,
+                    c_grad=config.grad_weight,
+                )  # fmt: skip
             else:
                 with torch.no_grad():
                     p_img, p_sem, feats = net.streams(image, mask, aff, obj)

@@ -26,6 +26,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", required=True, help="dataset folder (tracer-bt dataset --out)")
     parser.add_argument("--out", default="runs/affordance", help="run folder (runs/affordance)")
     parser.add_argument("--loss", choices=("scbr", "bce"), default="scbr", help="stage-1 loss")
+    parser.add_argument("--con-weight", type=float, default=d.con_weight,
+                        help="SCBR c_con: lambda_con = c_con / (L_sup + eps)")  # fmt: skip
+    parser.add_argument("--grad-weight", type=float, default=d.grad_weight,
+                        help="SCBR c_grad: lambda_grad = c_grad / (L_sup + eps)")  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps)
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
     parser.add_argument("--batch", type=int, default=d.batch)
@@ -58,7 +62,8 @@ def main(args: argparse.Namespace) -> int:
         return 2
     config = TrainConfig(
         stage1_steps=args.stage1_steps, stage2_steps=args.stage2_steps, batch=args.batch,
-        scbr=args.loss == "scbr", seed=args.seed, size=args.size, threads=args.threads,
+        scbr=args.loss == "scbr", con_weight=args.con_weight, grad_weight=args.grad_weight,
+        seed=args.seed, size=args.size, threads=args.threads,
     )  # fmt: skip
     try:
         if args.render:
