@@ -1,14 +1,15 @@
 r"""Train the vision backend's network on rendered scene states (the documented command).
 
-    python -m tracer_bt.perception.vlm.vision_data --out data/vision/train --seeds 0:40 \
+    python -m tracer_bt.perception.vlm.vision_data --out data/vision/train --seeds 100:140 \
         --textures solid stripes dots noise
-    python -m tracer_bt.perception.vlm.vision_data --out data/vision/heldout --seeds 1000:1012 \
+    python -m tracer_bt.perception.vlm.vision_data --out data/vision/heldout --seeds 2000:2012 \
         --textures plaid print
     python -m tracer_bt.perception.vlm.vision_train --data data/vision/train \
-        --heldout data/vision/heldout
+        --heldout data/vision/heldout --steps 4500
 
-trains on the first folder (textures solid, stripes, dots, noise; seeds 0-39) and reports
-accuracy on the second (textures plaid and print, seeds from 1000, never seen in training).
+trains on the first folder (textures solid, stripes, dots, noise) and reports accuracy on the
+second (textures plaid and print, other seeds, never seen in training); docs/vlm.md has the
+figures of the shipped weights.
 Each head learns only from states where its topic applies. Augmentation: the scene mirrored
 left to right (every object and label is symmetric) and shifted by up to two cells. The
 weights go to ``perception/weights/vision_vlm.pt`` with what they were trained on.

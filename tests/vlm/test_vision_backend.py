@@ -61,9 +61,11 @@ def test_accuracy_on_a_fixed_rendered_set(rendered, vlm):
             answers[topic] = vlm.ask(query).answer
         items.append((s.truth, answers))
     acc = score(items, {t: q.layer for t, q in questions.items()}).accuracy()
-    assert acc["per_question"]["category"] >= 0.85, acc
-    assert acc["all_questions"] >= 0.85, acc
-    assert acc["whole_path"] >= 0.6, acc
+    # held-out textures and seeds; the full held-out sets score 94 % of questions, 85 % of
+    # paths (docs/vlm.md): these bounds leave room for this small set's spread
+    assert acc["per_question"]["category"] >= 0.8, acc
+    assert acc["all_questions"] >= 0.88, acc
+    assert acc["whole_path"] >= 0.65, acc
 
 
 class StillCamera:
@@ -110,6 +112,10 @@ def test_universal_tree_routes_each_category_from_pixels(rendered, vlm, index, e
     py_trees.trees.setup(root, context=context)
     for _ in range(400):
         root.tick_once()
+        for node in root.iterate():  # as the runner's fast mode: wait for a query in flight
+            future = node.background() if isinstance(node, Ask) else None
+            if future is not None:
+                future.exception(timeout=30)
         skills = [
             n
             for n in root.iterate()
