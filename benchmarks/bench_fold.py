@@ -41,12 +41,14 @@ headless_gl()  # before mujoco is imported below
 
 import mujoco  # noqa: E402
 
-#: (label, solver, timestep [s]); the first is the reference of the ratios.
+#: (label, solver, timestep [s], sleep); the first (the cell before 4 ms and sleep) is the
+#: reference of the ratios, the last is what the cell ships.
 VARIANTS = (
-    ("newton 2 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.002),
-    ("cg 2 ms", mujoco.mjtSolver.mjSOL_CG, 0.002),
-    ("newton 4 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.004),
-    ("cg 4 ms", mujoco.mjtSolver.mjSOL_CG, 0.004),
+    ("newton 2 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.002, False),
+    ("cg 2 ms", mujoco.mjtSolver.mjSOL_CG, 0.002, False),
+    ("cg 4 ms", mujoco.mjtSolver.mjSOL_CG, 0.004, False),
+    ("newton 4 ms", mujoco.mjtSolver.mjSOL_NEWTON, 0.004, False),
+    ("newton 4 ms+sleep", mujoco.mjtSolver.mjSOL_NEWTON, 0.004, True),
 )
 _STAGES = ("POS_COLLISION", "POS_MAKE", "CONSTRAINT")
 
@@ -68,23 +70,31 @@ def _stage_ms(before: dict, after: dict) -> dict[str, float]:
     }
 
 
-def _full_cell(solver: int, dt: float, seed: int):
+def _options(spec: mujoco.MjSpec, solver: int, dt: float, sleep: bool) -> None:
+    spec.option.solver, spec.option.timestep = solver, dt
+    bit = mujoco.mjtEnableBit.mjENBL_SLEEP
+    spec.option.enableflags = (
+        (spec.option.enableflags | bit) if sleep else (spec.option.enableflags & ~bit)
+    )
+
+
+def _full_cell(solver: int, dt: float, sleep: bool, seed: int):
     from tracer_bt.robots.models import cell_spec
     from tracer_bt.robots.world import make_world
 
     spec = cell_spec()
     make_world(spec, "cloth_hat", seed=seed, texture="plaid")
-    spec.option.solver, spec.option.timestep = solver, dt
+    _options(spec, solver, dt, sleep)
     model = spec.compile()
     return model, mujoco.MjData(model), None
 
 
-def _fixture(solver: int, dt: float, seed: int):
+def _fixture(solver: int, dt: float, sleep: bool, seed: int):
     from tracer_bt.robots.world import fixture_spec, make_world
 
     spec = fixture_spec(timestep=dt)
     world = make_world(spec, "cloth_hat", seed=seed, texture="plaid")
-    spec.option.solver = solver
+    _options(spec, solver, dt, sleep)
     model = spec.compile()
     data = mujoco.MjData(model)
     world.bind(model, data)
@@ -137,11 +147,11 @@ def _time_fold_step(model, data, world) -> dict:
 def bench_physics(seconds: float, seed: int) -> dict:
     """Both scenes for every variant, the variants interleaved scene by scene."""
     rows = {}
-    for label, solver, dt in VARIANTS:
-        model, data, _ = _full_cell(solver, dt, seed)
+    for label, solver, dt, sleep in VARIANTS:
+        model, data, _ = _full_cell(solver, dt, sleep, seed)
         rows.setdefault(label, {})["full_cell_rest"] = _time_steps(model, data, seconds)
-    for label, solver, dt in VARIANTS:
-        model, data, world = _fixture(solver, dt, seed)
+    for label, solver, dt, sleep in VARIANTS:
+        model, data, world = _fixture(solver, dt, sleep, seed)
         rows[label]["cloth_only_fold_step"] = _time_fold_step(model, data, world)
     ref = rows[VARIANTS[0][0]]
     for label in rows:
@@ -215,11 +225,11 @@ def bench_fold(args: argparse.Namespace) -> dict:
 
 
 def _print_physics(rows: dict) -> None:
-    print(f"{'variant':14s} {'scene':22s} {'ms/step':>8s} {'cpu/sim':>8s} {'x ref':>6s}  ncon nefc")
+    print(f"{'variant':18s} {'scene':22s} {'ms/step':>8s} {'cpu/sim':>8s} {'x ref':>6s}  ncon nefc")
     for label, scenes in rows.items():
         for scene, r in scenes.items():
             print(
-                f"{label:14s} {scene:22s} {r['ms_per_step']:8.2f} {r['cpu_s_per_sim_s']:8.2f}"
+                f"{label:18s} {scene:22s} {r['ms_per_step']:8.2f} {r['cpu_s_per_sim_s']:8.2f}"
                 f" {r['speedup_vs_ref']:6.2f}  {r['ncon']:4d} {r['nefc']:4d}"
                 f" {r['solver_iter']:5.1f}"
             )
