@@ -88,6 +88,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0:16", help="a range 0:16 or a list 1,4,9")
     parser.add_argument("--objects", nargs="*", default=list(PLANS), help="object names")
     parser.add_argument("--textures", nargs="*", default=[], help="texture kinds, cycled")
+    parser.add_argument(
+        "--physics", action="store_true", help="carry garment folds with the grippers (slow)"
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
@@ -97,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if path.exists():
                 continue
             textures = [args.textures[seed % len(args.textures)]] if args.textures else [None]
-            states = list(scene_states([name], [seed], textures=textures))
+            states = list(scene_states([name], [seed], textures=textures, physics=args.physics))
             save_states(states, path)
             print(f"{time.perf_counter() - start:7.1f} s  {path.name}: {len(states)}", flush=True)
     return 0
