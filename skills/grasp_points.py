@@ -30,7 +30,9 @@ __all__ = [
     "Region",
     "find_regions",
     "left_arm_image_side",
+    "nearest_pixels",
     "pixels_per_arm",
+    "principal_axis",
     "split_region",
 ]
 
@@ -123,6 +125,30 @@ def find_regions(
     return regions
 
 
+def principal_axis(region: Region) -> np.ndarray:
+    """Unit (2,) direction ``(du, dv)`` of the region's longest extent (its pixels' first PC)."""
+    pts = region.pixels.astype(float)
+    _, _, vt = np.linalg.svd(pts - pts.mean(axis=0), full_matrices=False)
+    return np.asarray(vt[0])
+
+
+def nearest_pixels(
+    region: Region, targets: dict[str, tuple[int, int]], hot_fraction: float = 0.9
+) -> dict[str, tuple[int, int]]:
+    """Per key, the region's hot pixel (heat >= ``hot_fraction`` of its peak) nearest a target.
+
+    Two cuffs laid on one centre-line band each go to the band where it is nearest the cuff:
+    at the cuff's own height, on its own side (a split of the band along its length sends one
+    to its top and the other to its bottom, a diagonal drag).
+    """
+    hot = region.pixels[region.heat >= hot_fraction * region.heat.max()]
+    out = {}
+    for key, (u, v) in targets.items():
+        best = hot[np.argmin((hot[:, 0] - u) ** 2 + (hot[:, 1] - v) ** 2)]
+        out[key] = (int(best[0]), int(best[1]))
+    return out
+
+
 def split_region(region: Region, parts: int = 2, iterations: int = 20) -> list[Region]:
     """Split one region into ``parts`` by k-means on pixel coordinates (deterministic init).
 
@@ -131,8 +157,7 @@ def split_region(region: Region, parts: int = 2, iterations: int = 20) -> list[R
     """
     pts = region.pixels.astype(float)
     mean = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - mean, full_matrices=False)
-    axis = vt[0]
+    axis = principal_axis(region)
     proj = (pts - mean) @ axis
     qs = np.quantile(proj, [(i + 0.5) / parts for i in range(parts)])
     centres = mean + qs[:, None] * axis[None, :]

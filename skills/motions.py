@@ -241,13 +241,16 @@ def laying_points(start: np.ndarray, goal: np.ndarray, top: float) -> tuple[np.n
 def edge_places(
     picks: dict[str, np.ndarray], places: dict[str, np.ndarray], min_cos: float = 0.8
 ) -> dict[str, np.ndarray]:
-    """Release points for two arms that carry one edge: both move by their mean displacement.
+    """Release points for two arms that carry one edge: both move by one shift across the edge.
 
     Two grasps on one edge (a T-shirt's shoulders folded onto its hem) that travel in about the
     same direction (table-plane displacements with cosine >= ``min_cos``) lay the edge down
     rigidly: the same displacement for both keeps the edge's length and direction, where two
     release points chosen apart (the halves of a partly covered hem) squeeze or stretch it and
-    bunch the fold. Arms moving different ways (two cuffs to the centre) keep their own points.
+    bunch the fold. The shift is the mean displacement less its part along the edge: a fold
+    about a line parallel to the edge moves the edge straight across it, and the sideways part
+    (the visible halves of a hem the cuffs lie on are off centre) skews the fold. Arms moving
+    different ways (two cuffs to the centre) keep their own points.
     """
     if len(picks) != 2:
         return dict(places)
@@ -257,6 +260,10 @@ def edge_places(
     if norms <= 0 or float(da[:2] @ db[:2]) / norms < min_cos:
         return dict(places)
     shift = 0.5 * (da + db)
+    edge = np.asarray(picks[b], float)[:2] - np.asarray(picks[a], float)[:2]
+    if float(np.linalg.norm(edge)) > 0:
+        along = edge / np.linalg.norm(edge)
+        shift[:2] -= float(shift[:2] @ along) * along
     out = {arm: np.asarray(picks[arm], float) + shift for arm in picks}
     for arm in out:  # heights stay those of the chosen release points
         out[arm][2] = places[arm][2]

@@ -17,7 +17,9 @@ from tracer_bt.skills.grasp_points import (
     ChoiceProblem,
     PixelChoice,
     left_arm_image_side,
+    nearest_pixels,
     pixels_per_arm,
+    principal_axis,
 )
 from tracer_bt.skills.targets import pixel_to_world
 
@@ -119,6 +121,29 @@ def _deproject_all(frame: CameraFrame, pixels: dict[str, tuple[int, int]]) -> di
     return {arm: pixel_to_world(frame, px) for arm, px in pixels.items()}
 
 
+def _places_across(
+    picks: PixelChoice, places: PixelChoice, max_cos: float = 0.5
+) -> dict[str, tuple[int, int]]:
+    """Two arms' place pixels: each its own row of one place band that lies across the picks.
+
+    One place region for two arms is split along its length (the two ends of a hem). A band
+    lying across the line between the picks (a centre line, both cuffs either side of it;
+    ``|cos| < max_cos`` between its axis and that line) is not split: each arm lays its part
+    where the band is nearest it, at its own height, as the fold's goal does (a split sends one
+    cuff to the band's top, the other to its bottom: a diagonal drag, and arms that meet).
+    """
+    if len(picks.pixels) != 2 or len(places.regions) != 1:
+        return dict(places.pixels)
+    (pa, pb) = (np.asarray(p, float) for p in picks.pixels.values())
+    line = pb - pa
+    if float(np.linalg.norm(line)) == 0:
+        return dict(places.pixels)
+    along = abs(float(principal_axis(places.regions[0]) @ line)) / float(np.linalg.norm(line))
+    if along >= max_cos:
+        return dict(places.pixels)
+    return nearest_pixels(places.regions[0], picks.pixels)
+
+
 def plan_pick_place(
     frame: CameraFrame,
     pick_heat: np.ndarray,
@@ -170,12 +195,13 @@ def plan_pick_place(
         return PickPlacePlan(
             arms=arms, pick_choice=picks, place_choice=places, reason=f"place: {places.reason}"
         )
+    place_pixels = _places_across(picks, places)
     try:
         pick_world = _deproject_all(frame, picks.pixels)
-        place_world = _deproject_all(frame, places.pixels)
+        place_world = _deproject_all(frame, place_pixels)
     except PerceptionError as exc:
         return PickPlacePlan(arms=arms, pick_choice=picks, place_choice=places, reason=str(exc))
-    place_px = dict(places.pixels)
+    place_px = dict(place_pixels)
     if len(arms) == 2:  # pair picks with places along the shorter total path (arms never cross)
         a, b = arms
 

@@ -163,7 +163,9 @@ root:
                                                 - ask: {question: "Is the hood folded onto the body?", answers: ["yes", "no"], key: hood_folded}
                                                 - check: {expr: hood_folded == "yes"}
                                           act:
-                                            skill: {name: grasp_hat -> put_center, skill: pick_place, params: {pick: grasp_hat, place: put_center, arm: auto}}
+                                            # `place`: the hoodie's own place affordance (put_hood, just below the neckline, where
+                                            # the goal folds the hood); put_center overshot (a 0.30 m carry)
+                                            skill: {name: grasp_hat -> place, skill: pick_place, params: {pick: grasp_hat, place: place, arm: auto}}
                                   - check: {name: no hood, expr: hood == "no"}
                             - layer:
                                 kind: attribute

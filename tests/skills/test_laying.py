@@ -26,16 +26,27 @@ def test_laying_points_lift_carry_lower():
     assert lower == pytest.approx([0.2, 0.0, 0.02])
 
 
-def test_two_arms_on_one_edge_move_it_rigidly():
+def test_two_arms_on_one_edge_move_it_rigidly_across_itself():
     # shoulders 0.228 m apart folded onto a hem whose visible halves pull them 8 and 1.6 cm in
     picks = {"left": np.array([0.5, 0.077, 0.03]), "right": np.array([0.5, -0.151, 0.02])}
     places = {"left": np.array([0.28, -0.003, 0.006]), "right": np.array([0.28, -0.167, 0.006])}
     out = edge_places(picks, places)
-    shift = 0.5 * ((places["left"] - picks["left"]) + (places["right"] - picks["right"]))
-    assert out["left"][:2] == pytest.approx((picks["left"] + shift)[:2])
-    assert out["right"][:2] == pytest.approx((picks["right"] + shift)[:2])
-    assert out["left"][1] - out["right"][1] == pytest.approx(0.228)  # the edge keeps its length
+    # mean displacement (-0.22, -0.048); the edge lies along y, so its -0.048 m along the edge
+    # goes: both move 0.22 m straight across the edge
+    assert out["left"][:2] == pytest.approx([0.28, 0.077])
+    assert out["right"][:2] == pytest.approx([0.28, -0.151])
     assert out["left"][2] == 0.006  # heights stay the chosen ones
+
+
+def test_a_slanted_edge_moves_along_its_normal():
+    # edge from (0.5, -0.1) to (0.6, 0.1): direction (1, 2)/sqrt(5); mean shift (-0.2, 0)
+    picks = {"left": np.array([0.6, 0.1, 0.0]), "right": np.array([0.5, -0.1, 0.0])}
+    places = {"left": np.array([0.4, 0.1, 0.0]), "right": np.array([0.3, -0.1, 0.0])}
+    out = edge_places(picks, places)
+    # along part: (-0.2 * 1/sqrt5) * (1, 2)/sqrt5 = (-0.04, -0.08); the rest (-0.16, 0.08)
+    assert out["left"][:2] == pytest.approx([0.44, 0.18])
+    assert out["right"][:2] == pytest.approx([0.34, -0.02])
+    assert np.linalg.norm(out["left"][:2] - out["right"][:2]) == pytest.approx(np.sqrt(0.05))
 
 
 def test_arms_moving_different_ways_keep_their_points():

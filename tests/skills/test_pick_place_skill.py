@@ -80,9 +80,12 @@ def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, maps, 
     ]  # fmt: skip
     descend, lift, carry, lower = (robot.log[i][1] for i in (1, 4, 5, 6))
     np.testing.assert_allclose(descend["left"].position, [0.5, 0.4, 0.004])  # floor above table
-    # carry height: max(lift_height 0.08, 0.5 * carry distance 0.4 m) = 0.2 m
-    np.testing.assert_allclose(lift["right"].position, [0.5, -0.4, 0.2])
-    np.testing.assert_allclose(carry["right"].position, [0.1, -0.4, 0.2])
+    # the laying arc from the grasp (0.5, y, 0.004) to the release (0.1, y, 0.02), its top
+    # max(lift_height 0.08, lay_rise 0.3 x carry 0.4 m) = 0.12 m above their line: the lift a
+    # quarter of the way (1 - cos 60 deg) / 2 at sin 60 of the top, the carry three quarters
+    top = 0.12 * np.sin(np.pi / 3)
+    np.testing.assert_allclose(lift["right"].position, [0.4, -0.4, 0.004 + 0.25 * 0.016 + top])
+    np.testing.assert_allclose(carry["right"].position, [0.2, -0.4, 0.004 + 0.75 * 0.016 + top])
     np.testing.assert_allclose(lower["left"].position, [0.1, 0.4, 0.02])
     names = [e[0] for e in ctx.journal.events]
     assert names.count("pick_place_plan") == 1 and names[-1] == "pick_place_done"

@@ -84,3 +84,31 @@ def test_two_picks_that_came_together_become_one_arms(down_frame, blobs):
     plan = plan_pick_place(frame, pick, blobs([(120, 100), (60, 100)]), "both")
     assert plan.ok and plan.arms == ("right",)  # both at y < 0: the right arm's side
     assert plan.note.startswith("one arm: the two arms' pixels are 14 px apart")
+
+
+def band(u0, u1, v0, v1, shape=(120, 160)):
+    out = np.zeros(shape, np.float32)
+    out[v0 : v1 + 1, u0 : u1 + 1] = 1.0
+    return out
+
+
+def test_two_cuffs_go_to_their_own_rows_of_a_centre_band(down_frame, blobs):
+    # cuffs either side at rows 40 and 70; one vertical band u 76..84 between them: no split
+    # top / bottom (a diagonal drag), each cuff to the band's pixel nearest it
+    frame = down_frame()
+    plan = plan_pick_place(frame, blobs([(40, 40), (120, 70)]), band(76, 84, 20, 110), "both")
+    assert plan.ok, plan.reason
+    assert plan.place_px == {"left": (76, 40), "right": (84, 70)}
+    # 0.01 m a pixel: u 76 -> y 0.4 - 0.36, v 40 -> x 0.5 + 0.2
+    np.testing.assert_allclose(plan.place_world["left"], [0.7, 0.04, 0.0], atol=1e-9)
+    np.testing.assert_allclose(plan.place_world["right"], [0.4, -0.04, 0.0], atol=1e-9)
+
+
+def test_a_band_along_the_picks_still_splits_into_its_halves(down_frame, blobs):
+    # a hem u 20..140 below two cuffs: each arm gets its half's middle (u 50 and 110)
+    frame = down_frame()
+    plan = plan_pick_place(frame, blobs([(40, 40), (120, 40)]), band(20, 140, 96, 104), "both")
+    assert plan.ok, plan.reason
+    left, right = plan.place_px["left"], plan.place_px["right"]
+    assert 48 <= left[0] <= 52 and 108 <= right[0] <= 112
+    assert left[1] == right[1] == 100

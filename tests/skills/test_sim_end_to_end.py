@@ -78,7 +78,7 @@ def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
     assert result.exit_code == 0, result.summary()
     done = [e["node"] for e in events(recs, "pick_place_done")]
     assert done == [
-        "grasp_hat -> put_center",
+        "grasp_hat -> place",
         "grasp_sleeve -> put_hem",
         "grasp_shoulder -> put_hem",
     ]
@@ -100,10 +100,10 @@ def test_a_garment_without_hood_routes_past_the_hood_branch(tmp_path):
     labels = final_labels(recs)
     hood_branch = [n for n in labels if n.endswith("structure layer/hood/fold the hood back")]
     assert len(hood_branch) == 1 and labels[hood_branch[0]] == "dormant"
-    assert labels[hood_branch[0] + "/grasp_hat -> put_center"] == "dormant"
+    assert labels[hood_branch[0] + "/grasp_hat -> place"] == "dormant"
     answers = {e["key"]: e["answer"] for e in events(recs, "vlm_answer")}
     assert answers["hood"] == "no" and answers["category"] == "short_T-shirt"
-    assert not any(e["node"] == "grasp_hat -> put_center" for e in events(recs, "pick_place_plan"))
+    assert not any(e["node"] == "grasp_hat -> place" for e in events(recs, "pick_place_plan"))
 
 
 @pytest.mark.slow
