@@ -30,6 +30,7 @@ __all__ = [
     "SequenceState",
     "Step",
     "Wait",
+    "beyond",
     "edge_places",
     "handle_failure",
     "laying_points",
@@ -268,3 +269,16 @@ def edge_places(
     for arm in out:  # heights stay those of the chosen release points
         out[arm][2] = places[arm][2]
     return out
+
+
+def beyond(start: np.ndarray, goal: np.ndarray, distance: float) -> np.ndarray:
+    """``goal`` (3,) moved ``distance`` [m] further along the table-plane direction start -> goal.
+
+    Its height stays; a goal on the start (no direction) stays where it is.
+    """
+    goal = np.asarray(goal, float).copy()
+    step = goal[:2] - np.asarray(start, float)[:2]
+    norm = float(np.linalg.norm(step))
+    if norm > 0:
+        goal[:2] += distance * step / norm
+    return goal

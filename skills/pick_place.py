@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 import py_trees
-from tracer_bt.skills.motions import AllHandles, Step, Wait, edge_places, laying_points
+from tracer_bt.skills.motions import AllHandles, Step, Wait, beyond, edge_places, laying_points
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
@@ -55,6 +55,9 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             lift_ratio: carry height as a fraction of the carry distance (a fold lifts the
                 edge about half the distance it travels), when that is higher.
             place_height: TCP height above the place point when the gripper opens.
+            overshoot: release this far [m] beyond the place point, along the carry: a long
+                fold laid from a gripper slides back towards its fold line as it is let go
+                (a hoodie's shoulders carried onto its hem land ~5 cm short of it).
             lay: lift, carry and lower along the laying arc
                 (:func:`~tracer_bt.skills.motions.laying_points`, its top ``lay_rise`` times
                 the carry distance, at least ``lift_height``) instead of straight up, across
@@ -73,6 +76,7 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
         lift_height: float = 0.08
         lift_ratio: float = 0.5
         place_height: float = 0.02
+        overshoot: float = 0.0
         lay: bool = True
         lay_rise: float = 0.3
         attempts: int = 2
@@ -189,6 +193,8 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             return {a: tcp_pose_above(points[a] * [1, 1, 0], z) for a in arms}
 
         places = edge_places(plan.pick_world, plan.place_world) if p.lay else plan.place_world
+        if p.overshoot:
+            places = {a: beyond(plan.pick_world[a], q, p.overshoot) for a, q in places.items()}
         poses = {
             "approach": above(plan.pick_world, p.approach_height),
             "grasp": above(plan.pick_world, p.grasp_height),

@@ -279,7 +279,9 @@ root:
                                                 - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
                                                 - check: {expr: final_fold == "yes"}
                                           act:
-                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms}}
+                                            # overshoot: shoulders laid onto the hem slide back towards the fold line as they
+                                            # are let go (a hoodie's landed ~5 cm short); 2.5 cm tuned on hoodie seeds 1 and 3
+                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025}}
                                   - gate:
                                       name: pants and shorts
                                       condition: category in ["pants", "shorts"]

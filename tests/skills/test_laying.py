@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from tracer_bt.robots.world.laying import lay_path
-from tracer_bt.skills.motions import edge_places, laying_points
+from tracer_bt.skills.motions import beyond, edge_places, laying_points
 
 
 def test_lay_path_is_a_half_ellipse_over_the_fold_line():
@@ -57,3 +57,11 @@ def test_arms_moving_different_ways_keep_their_points():
     assert all(out[a] == pytest.approx(places[a]) for a in places)
     one = {"left": picks["left"]}
     assert edge_places(one, {"left": places["left"]})["left"] == pytest.approx(places["left"])
+
+
+def test_beyond_extends_the_carry_in_the_table_plane():
+    # carry (0.5, 0.1) -> (0.2, 0.5): 0.5 m along (-0.6, 0.8); 5 cm further, height kept
+    out = beyond(np.array([0.5, 0.1, 0.03]), np.array([0.2, 0.5, 0.006]), 0.05)
+    assert out == pytest.approx([0.2 - 0.03, 0.5 + 0.04, 0.006])
+    same = np.array([0.2, 0.5, 0.0])
+    assert beyond(same, same, 0.05) == pytest.approx(same)

@@ -96,6 +96,17 @@ def test_both_arms_run_the_eight_motions_in_order(fake_robot, down_frame, maps, 
     assert py_trees.blackboard.Blackboard.get("/skills/last_plan")["node"] == "fold sleeves"
 
 
+def test_overshoot_releases_beyond_the_place_along_the_carry(fake_robot, down_frame, maps):
+    robot = fake_robot(frame=down_frame())
+    params = {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both", "overshoot": 0.05}
+    skill, _ = make(robot, params, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    lower = robot.log[6][1]  # carried -x from x 0.5 to the place at 0.1: released at 0.05
+    np.testing.assert_allclose(lower["left"].position, [0.05, 0.4, 0.02])
+    np.testing.assert_allclose(lower["right"].position, [0.05, -0.4, 0.02])
+
+
 def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame())
     maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": maps["put_hem"]}
