@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import argparse
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "render an affordance dataset (RGB-D crops, GT heatmaps, camera masks, splits)"
+EXAMPLES = """examples:
+  tracer-bt dataset --out data/aff --n 60                 60 scenes, one process
+  tracer-bt dataset --out data/aff --n 400 --workers 2    the shipped model's data (resumes)
+  tracer-bt dataset --out data/tiny --n 4 --quiet         a tiny set for tests"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

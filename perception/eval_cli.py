@@ -13,9 +13,13 @@ import argparse
 import json
 import tempfile
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "evaluate affordance checkpoints (KLD/SIM/NSS/overflow/fragmentation, overlays)"
+EXAMPLES = """examples:
+  tracer-bt eval-affordance --data data/aff                     the shipped model, held-out splits
+  tracer-bt eval-affordance --data data/aff --checkpoint runs/scbr/model.pt --json out.json
+  tracer-bt eval-affordance --data data/aff --sweep 1x1 2x2 4x4  ICRF steps against time"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,12 +28,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--checkpoint", help="SCBR + ICRF model (default: the shipped one)")
     parser.add_argument("--bce-checkpoint", help="a BCE-only model for the ablation rows")
     parser.add_argument(
-        "--split", default="test_texture", choices=("train", "test_seed", "test_texture")
+        "--split",
+        default="test_texture",
+        choices=("train", "test_seed", "test_texture"),
+        help="the dataset split scored",
     )
     parser.add_argument("--texture", nargs="+", default=[], metavar="FILE",
                         help="image textures: render and score scenes with them too")  # fmt: skip
     parser.add_argument("--texture-scenes", type=int, default=15, help="scenes per --texture run")
-    parser.add_argument("--icrf", nargs=2, type=int, default=(2, 2), metavar=("N", "M"))
+    parser.add_argument(
+        "--icrf", nargs=2, type=int, default=(2, 2), metavar=("N", "M"), help="ICRF N x M steps"
+    )
     parser.add_argument("--sweep", nargs="*", default=[], metavar="NxM",
                         help="also score ICRF at these N x M, e.g. 1x1 4x2")  # fmt: skip
     parser.add_argument("--icrf-zero-v0", action="store_true",

@@ -13,9 +13,13 @@ from __future__ import annotations
 import argparse
 import shutil
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "train the affordance model (SCBR stage 1, ICRF stage 2) on a rendered dataset"
+EXAMPLES = """examples:
+  tracer-bt train-affordance --data data/aff --out runs/scbr       SCBR stage 1, then ICRF
+  tracer-bt train-affordance --data data/aff --loss bce --stage2-steps 0 --out runs/bce
+  tracer-bt train-affordance --data data/aff --out runs/scbr --resume   go on from last.pt"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,11 +34,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="SCBR c_con: lambda_con = c_con / (L_sup + eps)")  # fmt: skip
     parser.add_argument("--grad-weight", type=float, default=d.grad_weight,
                         help="SCBR c_grad: lambda_grad = c_grad / (L_sup + eps)")  # fmt: skip
-    parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps)
+    parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
-    parser.add_argument("--batch", type=int, default=d.batch)
+    parser.add_argument("--batch", type=int, default=d.batch, help="samples per step")
     parser.add_argument("--size", type=int, default=d.size, help="network input size [px]")
-    parser.add_argument("--seed", type=int, default=d.seed)
+    parser.add_argument("--seed", type=int, default=d.seed, help="weights and batches")
     parser.add_argument("--threads", type=int, default=d.threads, help="torch threads")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
     parser.add_argument(

@@ -20,9 +20,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["HELP", "add_arguments", "main"]
+__all__ = ["EXAMPLES", "HELP", "add_arguments", "main"]
 
 HELP = "score VLM backends on the TA-CoT questions of rendered scenes"
+EXAMPLES = """examples:
+  tracer-bt eval-cot --vlm vision --n 15                  one scene per object, offline backend
+  tracer-bt eval-cot --vlm vision oracle --n 30 --json cot.json   side by side
+  tracer-bt eval-cot --vlm openai --n 15                  a served model (TRACER_VLM_URL, ...)"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -242,7 +242,8 @@ def test_a_core_only_install_says_what_to_install(argv, tmp_path):
 
 
 SHIPPED_VERBS = ("run", "show", "validate", "trees", "skills", "replay", "schema", "import",
-                 "scene", "abb-stub", "bench")  # fmt: skip
+                 "scene", "abb-stub", "bench", "dataset", "train-affordance", "eval-affordance",
+                 "eval-cot")  # fmt: skip
 
 
 @pytest.mark.parametrize("verb", SHIPPED_VERBS)
