@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import statistics
-import time
+import pathlib
+import sys
 
 import numpy as np
 from tracer_bt.robots.gl import headless_gl
@@ -29,15 +29,8 @@ from tracer_bt.perception.oracle import OracleAffordance  # noqa: E402
 from tracer_bt.perception.provider import ModelAffordance  # noqa: E402
 from tracer_bt.perception.trainset import to_input  # noqa: E402
 
-
-def _median_ms(fn, n: int) -> float:
-    fn()
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(times)
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from _timing import median_ms  # noqa: E402  (one timing helper for the benchmarks)
 
 
 def main() -> None:
@@ -84,12 +77,12 @@ def main() -> None:
         "frame": "224x224",
         "network_input": f"{p.size}x{p.size}",
         "torch_threads": torch.get_num_threads(),
-        "oracle_ms": _median_ms(fresh_oracle, args.repeat),
-        "object_mask_ms": _median_ms(lambda: object_mask(frame), args.repeat),
-        "stage1_ms": _median_ms(stage1, args.repeat),
+        "oracle_ms": median_ms(fresh_oracle, args.repeat),
+        "object_mask_ms": median_ms(lambda: object_mask(frame), args.repeat),
+        "stage1_ms": median_ms(stage1, args.repeat),
     }
     for n, m in ((1, 1), (2, 2), (4, 2), (4, 4)):
-        res[f"icrf_{n}x{m}_ms"] = _median_ms(
+        res[f"icrf_{n}x{m}_ms"] = median_ms(
             lambda n=n, m=m: icrf_integrate(p.refiner, x0, feats, n, m), args.repeat
         )
     res["stage1_plus_icrf_2x2_ms"] = res["stage1_ms"] + res["icrf_2x2_ms"]
@@ -97,7 +90,7 @@ def main() -> None:
     def whole():
         model.predict(dataclasses.replace(frame), "pick", "towel")  # a new frame: no cache
 
-    res["provider_predict_ms"] = _median_ms(whole, args.repeat)
+    res["provider_predict_ms"] = median_ms(whole, args.repeat)
     res["provider_vs_oracle"] = res["provider_predict_ms"] / res["oracle_ms"]
     res["params_stage1"] = sum(q.numel() for q in p.net.parameters())
     res["params_refiner"] = sum(q.numel() for q in p.refiner.parameters())

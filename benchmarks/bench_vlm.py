@@ -31,7 +31,7 @@ from tracer_bt.perception.vlm.vision_features import features, subsample  # noqa
 from tracer_bt.protocols import VLMQuery  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from bench_world import _median_ms  # noqa: E402  (one timing helper for the world benches)
+from _timing import median_ms  # noqa: E402  (one timing helper for the benchmarks)
 
 
 def main() -> int:
@@ -59,17 +59,17 @@ def main() -> int:
         small = subsample(frame)
         grid = features(frame)
         with torch.no_grad():
-            net_ms = _median_ms(
+            net_ms = median_ms(
                 lambda g=grid: vlm.net(
                     torch.as_tensor(g.grid[None]), torch.as_tensor(g.scalars[None])
                 ),
                 args.n,
             )
         rows[name] = {
-            "first_question_ms": _median_ms(fresh_question, args.n),
-            "cached_question_ms": _median_ms(lambda q=query: vlm.ask(q), args.n),
-            "mask_ms": _median_ms(lambda s=small: object_mask(s), args.n),
-            "features_ms": _median_ms(lambda f=frame: features(f), args.n),
+            "first_question_ms": median_ms(fresh_question, args.n),
+            "cached_question_ms": median_ms(lambda q=query: vlm.ask(q), args.n),
+            "mask_ms": median_ms(lambda s=small: object_mask(s), args.n),
+            "features_ms": median_ms(lambda f=frame: features(f), args.n),
             "network_ms": net_ms,
         }
     import mujoco
@@ -82,7 +82,7 @@ def main() -> int:
     data = mujoco.MjData(model)
     world.bind(model, data)
     camera = MujocoCamera(model)
-    render_ms = _median_ms(lambda: render_frame(camera, data), args.n)
+    render_ms = median_ms(lambda: render_frame(camera, data), args.n)
     camera.close()
     first = float(np.mean([r["first_question_ms"] for r in rows.values()]))
     out = {

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import pathlib
 import statistics
+import sys
 import time
 from functools import partial
 
@@ -25,15 +27,8 @@ from tracer_bt.robots.models import cell_spec  # noqa: E402
 from tracer_bt.robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
 from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
 
-
-def _median_ms(fn, n: int) -> float:
-    fn()
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(times)
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from _timing import median_ms  # noqa: E402  (one timing helper for the benchmarks)
 
 
 def _fresh_heatmap(world, frame) -> None:
@@ -62,7 +57,7 @@ def bench_render(name: str, n: int) -> dict:
     out = {label: 1e3 * statistics.median(ts[1:]) for label, ts in times.items()}
     cam, data, world = scenes["render_224_ms"]
     frame = render_frame(cam, data)
-    out["gt_heatmap_224_ms"] = _median_ms(partial(_fresh_heatmap, world, frame), n)
+    out["gt_heatmap_224_ms"] = median_ms(partial(_fresh_heatmap, world, frame), n)
     for cam, _, _ in scenes.values():
         cam.close()
     return out

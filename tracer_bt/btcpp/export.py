@@ -15,6 +15,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from typing import Any
 
+from tracer_bt.btcpp.nodes_model import NodesModel, Port
 from tracer_bt.btcpp.spelling import CUSTOM, MEMORY_TAGS, btcpp_type, encode
 from tracer_bt.errors import TracerError
 from tracer_bt.loader.resolve import find_tree, resolve_subtree
@@ -37,32 +38,10 @@ class _Document:
     def __init__(self) -> None:
         self.trees: dict[str, ET.Element] = {}
         self.sources: dict[str, pathlib.Path] = {}
-        self.models: dict[str, tuple[str, dict[str, tuple[str, str, str, str]]]] = {}
-
-    def model(
-        self, node_id: str, category: str, ports: Mapping[str, tuple[str, str, str, str]]
-    ) -> None:
-        """Declare a custom node; ports: name -> (direction, BT.CPP type, default, description)."""
-        known = self.models.setdefault(node_id, (category, {}))[1]
-        for name, port in ports.items():
-            known.setdefault(name, port)
-
-    def model_element(self) -> ET.Element:
-        element = ET.Element("TreeNodesModel")
-        for node_id in sorted(self.models):
-            category, ports = self.models[node_id]
-            node = ET.SubElement(element, category, {"ID": node_id})
-            for name in sorted(ports):
-                direction, type_name, default, description = ports[name]
-                attrs = {"name": name, "type": type_name}
-                if default:
-                    attrs["default"] = default
-                port = ET.SubElement(node, f"{direction}_port", attrs)
-                port.text = description or None
-        return element
+        self.nodes = NodesModel()
 
 
-def _field_ports(kind: str, skip: tuple[str, ...] = ()) -> dict[str, tuple[str, str, str, str]]:
+def _field_ports(kind: str, skip: tuple[str, ...] = ()) -> dict[str, Port]:
     """The input ports of a custom node: its scalar fields in the loader's schema."""
     ports = {}
     for name, spec in NODE_KINDS[kind].items():
@@ -124,7 +103,7 @@ class _Exporter:
         self.doc.trees[tree_id] = element  # before the body: an include cycle stops here
         element.append(self.node(data["root"], path))
         params = data.get("params") or {}
-        self.doc.model(
+        self.doc.nodes.add(
             tree_id,
             "SubTree",
             {
@@ -162,7 +141,7 @@ class _Exporter:
         if kind == "subtree":
             return self._subtree(fields, attrs, here)
         tag, category = CUSTOM[kind]
-        self.doc.model(tag, category, _field_ports(kind))
+        self.doc.nodes.add(tag, category, _field_ports(kind))
         children = []
         for name, spec in NODE_KINDS[kind].items():
             if name not in fields:
@@ -202,13 +181,13 @@ class _Exporter:
         from tracer_bt.registry import skill_info
 
         name = str(fields["skill"])
-        ports: dict[str, tuple[str, str, str, str]] = {}
+        ports: dict[str, Port] = {}
         cls = default_skills().get(name)
         if cls is not None:
             for p in skill_info(cls).params:
                 default = "" if p.required else encode(p.default)
                 ports[p.name] = ("input", btcpp_type(p.type), default, p.doc)
-        self.doc.model(name, "Action", ports)
+        self.doc.nodes.add(name, "Action", ports)
         for key, value in (fields.get("params") or {}).items():
             attrs[str(key)] = encode(value)
         return ET.Element(name, attrs)
@@ -244,6 +223,6 @@ def export_xml(name_or_path: str | pathlib.Path) -> str:
     main = _Exporter(document).tree(path)
     root = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": main})
     root.extend(document.trees.values())
-    root.append(document.model_element())
+    root.append(document.nodes.element())
     ET.indent(root, space="  ")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

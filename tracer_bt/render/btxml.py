@@ -18,6 +18,7 @@ from typing import Any
 
 import py_trees
 
+from tracer_bt.btcpp.nodes_model import NodesModel, Port
 from tracer_bt.node_kinds import NodeKind, kind_of
 from tracer_bt.registry import skill_info
 from tracer_bt.skill import Skill
@@ -35,9 +36,6 @@ _DECORATORS = {
 #: A TA-CoT layer's ID by the composite it is (``Layer.composite``).
 _LAYER_IDS = {"sequence": "LayerSequence", "selector": "LayerSelector"}
 
-#: A port of ``<TreeNodesModel>``: (direction "input" | "output", type, default, description).
-Port = tuple[str, str, str, str]
-
 
 def _port_text(value: Any) -> str:
     """BT.CPP ports are strings; vectors are ``;``-separated (BT.CPP's own convention)."""
@@ -50,33 +48,12 @@ def _port_text(value: Any) -> str:
     return "" if value is None else str(value)
 
 
-class _Model:
-    """Collects the custom node types (ID -> category, ports) for ``<TreeNodesModel>``."""
+class _Model(NodesModel):
+    """The node types of one export, and each skill class's introspection (done once)."""
 
     def __init__(self) -> None:
-        self.nodes: dict[str, tuple[str, dict[str, Port]]] = {}
-        self.skills: dict[type, Any] = {}  # skill class -> SkillInfo (one introspection each)
-
-    def add(self, node_id: str, category: str, ports: dict[str, Port]) -> None:
-        """ports: name -> (direction "input"|"output", type, default, description)."""
-        known = self.nodes.setdefault(node_id, (category, {}))[1]
-        for name, port in ports.items():
-            known.setdefault(name, port)
-
-    def element(self) -> ET.Element:
-        model = ET.Element("TreeNodesModel")
-        for node_id in sorted(self.nodes):
-            category, ports = self.nodes[node_id]
-            el = ET.SubElement(model, category, {"ID": node_id})
-            for name in sorted(ports):
-                direction, type_name, default, description = ports[name]
-                attrs = {"name": name, "type": type_name}
-                if default:
-                    attrs["default"] = default
-                port = ET.SubElement(el, f"{direction}_port", attrs)
-                if description:  # BT.CPP and Groot2 read a port's description as its text
-                    port.text = description
-        return model
+        super().__init__()
+        self.skills: dict[type, Any] = {}  # skill class -> SkillInfo
 
 
 def _skill_element(node: Skill[Any], model: _Model) -> ET.Element:
