@@ -57,7 +57,8 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             place_height: TCP height above the place point when the gripper opens.
             overshoot: release this far [m] beyond the place point, along the carry: a long
                 fold laid from a gripper slides back towards its fold line as it is let go
-                (a hoodie's shoulders carried onto its hem land ~5 cm short of it).
+                (a hoodie's shoulders carried onto its hem land ~5 cm short of it); negative:
+                short of it (a short sleeve's cuff laid before the centre line).
             lay: lift, carry and lower along the laying arc
                 (:func:`~tracer_bt.skills.motions.laying_points`, its top ``lay_rise`` times
                 the carry distance, at least ``lift_height``) instead of straight up, across

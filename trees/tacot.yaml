@@ -214,7 +214,10 @@ root:
                                                                 - ask: {question: "Are the sleeves folded to the centre?", answers: ["yes", "no"], key: sleeves_at_center}
                                                                 - check: {expr: sleeves_at_center == "yes"}
                                                           act:
-                                                            skill: {name: grasp_sleeve -> put_center, skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms}}
+                                                            # 3 cm short of the centre line's edge: the goal lays the cuff half way to
+                                                            # the centre line (a fold along the seam); carried onto the line, the cuff
+                                                            # drags the body's sides in (6 cm; measured on short T-shirt 1072402925)
+                                                            skill: {name: grasp_sleeve -> put_center, skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms, overshoot: -0.03}}
                                                   - gate:
                                                       name: long sleeves
                                                       condition: sleeve == "long"
