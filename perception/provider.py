@@ -34,6 +34,10 @@ def checkpoint_path() -> Path:
 class ModelAffordance:
     """The learned provider; ``factory(session)`` of the provider seam (session may be None)."""
 
+    #: Imported before a backend opens (tracer_bt.launch): torch's import would stall a live
+    #: EGM link for seconds.
+    PRELOAD = ("torch", "tracer_bt.perception.predict")
+
     def __init__(self, session: object = None, *, checkpoint: str | Path | None = None,
                  icrf: tuple[int, int] = (2, 2)):  # fmt: skip
         import torch

@@ -57,6 +57,19 @@ __all__ = ["repeat_command", "run_task"]
 log = logging.getLogger(__name__)
 
 
+def _preload(*factories: Any) -> None:
+    """Import what providers list in ``PRELOAD`` before the backend opens.
+
+    A real robot's EGM link is live once its backend opens, and a heavy first import there
+    (torch holds the GIL for seconds) stalls the threads that feed the arms: the link faults.
+    """
+    import importlib
+
+    for factory in factories:
+        for module in getattr(factory, "PRELOAD", ()):
+            importlib.import_module(module)
+
+
 def _snapshot(session: Any, path: Path, journal: Journal) -> None:
     try:
         session.snapshot(path)
@@ -195,6 +208,7 @@ def run_task(
     log.info("run folder %s", run_dir)
     session = None
     try:
+        _preload(make_perception, make_vlm)
         log.info("opening backend %r (seed %s)", options.backend, options.seed)
         opened = time.perf_counter()
         session = open_backend(loaded.task, options)

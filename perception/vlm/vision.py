@@ -34,6 +34,10 @@ class VisionVLM:
     needs_depth = True  # the ask node sends the RGB-D frame (never segmentation)
     cache_answers = True
 
+    #: Imported before a backend opens (tracer_bt.launch): torch's import would stall a live
+    #: EGM link for seconds.
+    PRELOAD = ("torch",)
+
     def __init__(self, session: Any = None, *, weights: Path | str | None = None):
         import torch
         from tracer_bt.perception.vlm.vision_model import WEIGHTS, load_net
