@@ -224,7 +224,9 @@ class VLMQuery:
 
 @dataclass(frozen=True)
 class VLMAnswer:
-    """The chosen answer (always one of the query's answers), a confidence and the raw text."""
+    """The chosen answer (always one of the query's answers), a confidence, the raw text and
+    how long the backend took [s] (0 when it did not say).
+    """
 
     answer: str
     confidence: float = 1.0
