@@ -246,6 +246,7 @@ def test_sigterm_halts_the_running_episode_and_writes_what_finished(tmp_path):
     os.kill(proc.pid, signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
+    assert (tmp_path / "b" / "bench.json").is_file(), "".join(lines) + out + err
     data = json.loads((tmp_path / "b" / "bench.json").read_text())
     assert data["bench"]["complete"] is False
     assert [e["task"] for e in data["episodes"]] == ["bench_reach"]

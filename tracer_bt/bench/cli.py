@@ -15,13 +15,17 @@ Exit 0 when every row (task x providers over its textures) meets ``--bar``, 1 ot
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import itertools
 import json
 import os
 import shlex
+import signal
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -165,6 +169,20 @@ def _repeat(args: argparse.Namespace, tasks: list[tuple[str, str]], textures: li
     return shlex.join(words)
 
 
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Ignore SIGINT and SIGTERM (main thread only) while the results are written."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in held.items():
+            signal.signal(sig, handler)
+
+
 def main(args: argparse.Namespace) -> int:
     """Run the bench; exit 0 when every row meets the bar, 1 otherwise (130: interrupted)."""
     check_executor(args.executor, args.address)
@@ -214,7 +232,8 @@ def main(args: argparse.Namespace) -> int:
     bench.update(wall_s=round(time.monotonic() - start, 1), complete=code is None)
     if not results:
         return code or EXIT_FAILURE
-    text = _write(out, results, bench, args.bar)
+    with _signals_held():  # a second Ctrl-C / SIGTERM must not lose the episodes that finished
+        text = _write(out, results, bench, args.bar)
     shown = text.split("\n## Failed episodes")[0].split("\n## Times")[0].rstrip()
     print("\n".join(printable(line) for line in shown.splitlines()))
     print(f"\n{len(results)}/{len(work)} episodes in {duration(bench['wall_s'])}; "
