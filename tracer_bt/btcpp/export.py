@@ -80,6 +80,24 @@ def _read(path: pathlib.Path) -> dict[str, Any]:
 class _Exporter:
     def __init__(self, document: _Document):
         self.doc = document
+        self._skills: dict[str, Any] | None = None  # registered skills, looked up once
+
+    def _skill_ports(self, name: str) -> dict[str, Port]:
+        """A skill's input ports from its Params (once per skill: the model keeps the first)."""
+        from tracer_bt.loader.skills import default_skills
+        from tracer_bt.registry import skill_info
+
+        if name in self.doc.nodes.nodes:
+            return {}
+        if self._skills is None:
+            self._skills = default_skills()
+        cls = self._skills.get(name)
+        if cls is None:
+            return {}
+        return {
+            p.name: ("input", btcpp_type(p.type), "" if p.required else encode(p.default), p.doc)
+            for p in skill_info(cls).params
+        }
 
     def tree(self, path: pathlib.Path) -> str:
         """Add the file's ``<BehaviorTree>`` (and its includes'); returns its ID."""
@@ -177,17 +195,8 @@ class _Exporter:
         return self._children(ET.Element(tag, attrs), [fields["child"]], here)
 
     def _skill(self, fields: dict[str, Any], attrs: dict[str, str]) -> ET.Element:
-        from tracer_bt.loader.skills import default_skills
-        from tracer_bt.registry import skill_info
-
         name = str(fields["skill"])
-        ports: dict[str, Port] = {}
-        cls = default_skills().get(name)
-        if cls is not None:
-            for p in skill_info(cls).params:
-                default = "" if p.required else encode(p.default)
-                ports[p.name] = ("input", btcpp_type(p.type), default, p.doc)
-        self.doc.nodes.add(name, "Action", ports)
+        self.doc.nodes.add(name, "Action", self._skill_ports(name))
         for key, value in (fields.get("params") or {}).items():
             attrs[str(key)] = encode(value)
         return ET.Element(name, attrs)
