@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import pathlib
 import sys
 
@@ -30,7 +29,8 @@ from tracer_bt.perception.provider import ModelAffordance  # noqa: E402
 from tracer_bt.perception.trainset import to_input  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from _timing import median_ms  # noqa: E402  (one timing helper for the benchmarks)
+from _report import report  # noqa: E402  (one way to report, one timing helper)
+from _timing import median_ms  # noqa: E402
 
 
 def main() -> None:
@@ -95,13 +95,7 @@ def main() -> None:
     res["params_stage1"] = sum(q.numel() for q in p.net.parameters())
     res["params_refiner"] = sum(q.numel() for q in p.refiner.parameters())
     robot.close()
-    print(json.dumps(res, indent=1, default=float))
-    for key, value in res.items():
-        if isinstance(value, float):
-            print(f"{key:28s} {value:10.2f}")
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(res, f, indent=1, default=float)
+    report(res, args.json, digits=2)
     np.set_printoptions(precision=3)
 
 

@@ -10,7 +10,6 @@ the empty cell (render, physics without cloth) so the ratios show what the cloth
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import statistics
 import sys
@@ -28,7 +27,8 @@ from tracer_bt.robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
 from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from _timing import median_ms  # noqa: E402  (one timing helper for the benchmarks)
+from _report import report  # noqa: E402  (one way to report, one timing helper)
+from _timing import median_ms  # noqa: E402
 
 
 def _fresh_heatmap(world, frame) -> None:
@@ -145,13 +145,7 @@ def main() -> None:
         "fine_fixture_grasped_rtf >= 0.5": res["fine_fixture_grasped_rtf"] >= 0.5,
         "build_settle_0.5s_s < 3": res["build_settle_0.5s_s"] < 3,
     }
-    print(json.dumps(res, indent=1, default=float))
-    for key, value in res.items():
-        if isinstance(value, float):
-            print(f"{key:28s} {value:10.3f}")
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(res, f, indent=1, default=float)
+    report(res, args.json, digits=3)
 
 
 if __name__ == "__main__":
