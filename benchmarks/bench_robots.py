@@ -204,7 +204,7 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
             while not h.done and time.monotonic() < t_end:
                 time.sleep(0.01)
             sign = -sign
-        tag = "egm_plan" if planning else "egm_rt" if rt_priority else "egm"
+        tag = "egm" + ("_plan" if planning else "") + ("_rt" if rt_priority else "")
         tag += "_proc" if process else ""
         stats = {
             f"{tag}_{a}_{k}": v
@@ -219,6 +219,66 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
         robot.close()
         stub.terminate()
         stub.wait(5)
+
+
+def _udp_sender(port, cycle_s, n, rt_priority):
+    import os
+
+    if rt_priority:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    t = time.perf_counter()
+    for _ in range(n):
+        t += cycle_s
+        if t > time.perf_counter():
+            time.sleep(t - time.perf_counter())
+        s.sendto(b"x" * 200, ("127.0.0.1", port))
+    s.close()
+
+
+def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004):
+    """The loopback link alone: a bare sender process every ``cycle_s``, a bare receiver here.
+
+    No EGM, no protobuf, no planning: the jitter this machine's scheduler and network stack
+    give any two processes talking over UDP at 250 Hz (both SCHED_FIFO when allowed). The EGM
+    rows are read against it: the driver cannot beat the link it listens on.
+    """
+    import multiprocessing
+    import os
+
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
+        prior = "SCHED_FIFO"
+    except (AttributeError, OSError):
+        rt_priority, prior = 0, "normal scheduling"
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(2.0)
+    n = int(seconds / cycle_s)
+    tx = multiprocessing.get_context("spawn").Process(
+        target=_udp_sender, args=(rx.getsockname()[1], cycle_s, n, rt_priority)
+    )
+    tx.start()
+    times = []
+    try:
+        while len(times) < n:
+            rx.recv(1024)
+            times.append(time.perf_counter())
+    except TimeoutError:
+        pass
+    finally:
+        if rt_priority:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        tx.join(5)
+        rx.close()
+    d = np.diff(times[10:])
+    jitter = np.abs(d - cycle_s) * 1000
+    return {
+        "udp_floor_p50_jitter_ms": float(np.percentile(jitter, 50)),
+        "udp_floor_p99_jitter_ms": float(np.percentile(jitter, 99)),
+        "udp_floor_max_interval_ms": float(d.max() * 1000),
+        "udp_floor_scheduling": prior,
+    }
 
 
 def bench_mujoco(sim_seconds):
@@ -263,6 +323,8 @@ def main():
     r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
     r.update(bench_egm(1.5 if a.quick else 4.0, planning=True))
     r.update(bench_egm(1.5 if a.quick else 4.0, planning=True, process=True))
+    r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10, planning=True, process=True))
+    r.update(bench_udp_floor(1.5 if a.quick else 4.0))
     r.update(bench_mujoco(2.0 if a.quick else 5.0))
     rows = [
         ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
@@ -279,6 +341,8 @@ def main():
         ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
         ("EGM p99 jitter, left, lines planned meanwhile", f"{r.get('egm_plan_left_p99_jitter_ms', 0):.3f} ms", "< 4 ms", f"{r.get('egm_plan_left_p99_jitter_ms', 0) / max(r.get('egm_left_p99_jitter_ms', 0), 1e-9):.2f}x idle; max gap {r.get('egm_plan_left_max_interval_ms', 0):.1f} ms"),
         ("EGM p99 jitter, left, lines planned, own process", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0) / max(r.get('egm_plan_left_p99_jitter_ms', 0), 1e-9):.2f}x in-process; p50 {r.get('egm_plan_proc_left_p50_jitter_ms', 0):.3f} vs {r.get('egm_plan_left_p50_jitter_ms', 0):.3f} ms"),
+        ("EGM p99 jitter, lines planned, own process, SCHED_FIFO", f"{r.get('egm_plan_rt_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_rt_proc_left_p99_jitter_ms', 0) / max(r['udp_floor_p99_jitter_ms'], 1e-9):.2f}x the bare link; max gap {r.get('egm_plan_rt_proc_left_max_interval_ms', 0):.1f} ms"),
+        ("bare loopback UDP link, 250 Hz (the floor)", f"{r['udp_floor_p99_jitter_ms']:.3f} ms", "", f"{r['udp_floor_scheduling']}; p50 {r['udp_floor_p50_jitter_ms']:.3f} ms, max gap {r['udp_floor_max_interval_ms']:.1f} ms"),
         ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
     ]  # fmt: skip
     w = max(len(x[0]) for x in rows)

@@ -41,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the stub until Ctrl-C (or ``--duration``); returns an exit code."""
-    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig, try_realtime
     from tracer_bt.robots.models import home_joints
 
     if not 0.0 <= args.loss < 1.0:
@@ -59,6 +59,9 @@ def main(args: argparse.Namespace) -> int:
         source_ports={"left": args.left_source_port, "right": args.right_source_port},
     )
     stub = EgmControllerStub(config).start()
+    # This thread wakes every 50 ms and takes the GIL: at normal priority it can be preempted
+    # while holding it, and the real-time stub thread then waits a whole time slice for it.
+    try_realtime(args.rt_priority)
     sys.stdout.write(
         f"abb-stub: two EGM controllers on 127.0.0.1 -> sensor ports left {args.left_port}, "
         f"right {args.right_port}, {1 / config.cycle_s:.0f} Hz, loss {args.loss:.0%}, "

@@ -33,6 +33,7 @@ __all__ = ["serve"]
 def serve(name: str, conn, args: dict) -> None:
     """The EGM process: a driver whose setpoints come from the shared buffer."""
     from tracer_bt.robots.abb.driver import EgmDriver
+    from tracer_bt.robots.abb.stub import try_realtime
     from tracer_bt.robots.limits import arm_limits
     from tracer_bt.robots.trajectory import plan_brake
 
@@ -107,6 +108,9 @@ def serve(name: str, conn, args: dict) -> None:
     conn.send(("ready", driver.ports, links))
     driver._t0 = args["t0"]
     driver.start()
+    # The main thread only waits from here on, but it took the GIL a moment ago: real-time too,
+    # so that no normal-priority slice of this process can hold the GIL the loop needs.
+    try_realtime(args["rt_priority"])
     try:
         driver._thread.join()
     finally:
