@@ -208,6 +208,9 @@ class StopPath:
             node.terminate = terminate  # type: ignore[method-assign]
         try:
             guarded(self.problems, "stopping the tree", root.stop, Status.INVALID)
+            for node in nodes:  # interrupted inside start(): never RUNNING, so root.stop skipped it
+                if getattr(node, "in_progress", False):
+                    node.terminate(Status.INVALID)
         finally:
             for node in nodes:
                 node.__dict__.pop("terminate", None)

@@ -85,6 +85,17 @@ class Skill(py_trees.behaviour.Behaviour, Generic[P]):
         self.context: RunContext = _UNSET_CONTEXT  # replaced by setup(context=...)
         self.reason: str = ""  # why the last run failed, for the journal and the status tree
         self.failure: Failure | None = None  # the same with its kind (None: no kind given)
+        self._in_progress = False  # start() was called and terminate() not since
+
+    @property
+    def in_progress(self) -> bool:
+        """``start()`` was called and the leaf was not terminated since.
+
+        True also for a leaf interrupted inside ``start()`` (a blocking start aborted by the stop
+        path): py_trees never set it RUNNING, so stopping the tree skips it, and the stop path
+        halts such leaves itself (:class:`tracer_bt.halt.StopPath`).
+        """
+        return self._in_progress
 
     # -- py_trees life cycle (not overridden by skills) -------------------------------------
     def setup(self, **kwargs: Any) -> None:
@@ -95,6 +106,7 @@ class Skill(py_trees.behaviour.Behaviour, Generic[P]):
     def initialise(self) -> None:
         self.reason = ""
         self.failure = None
+        self._in_progress = True
         self.start()
 
     def update(self) -> Status:
@@ -103,6 +115,7 @@ class Skill(py_trees.behaviour.Behaviour, Generic[P]):
         return self.poll()
 
     def terminate(self, new_status: Status) -> None:
+        self._in_progress = False
         if new_status == Status.INVALID:
             self.halt()
 

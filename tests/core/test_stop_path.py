@@ -171,6 +171,7 @@ def test_ctrl_c_brakes_within_half_a_second_while_a_leaf_blocks_the_tick(tmp_pat
     assert first_stop - sent[0] < 0.5 and thread == "stop-path"  # braked while blocked
     assert ended - sent[0] < TICK_GRACE_S + 1.0  # not the 10 s of the blocking leaf
     assert moving.handle.cancelled and at_rest(robot)
+    assert blocker.halts == 1 and not blocker.in_progress  # interrupted inside start(): halted
     records = list(read_journal(tmp_path / "journal.jsonl"))
     assert records[-1]["event"] == "robot_stopped" and records[-1]["at_rest"] is True
     assert signal.getsignal(signal.SIGINT) is before  # restored
@@ -187,6 +188,7 @@ def test_a_second_ctrl_c_aborts_the_blocking_tick_at_once():
     result = runner.run()
     assert result.exit_code == EXIT_INTERRUPTED
     assert time.monotonic() - start < 0.3 + TICK_GRACE_S / 2
+    assert runner.root.halts == 1  # the aborted start() is halted once, like any running leaf
 
 
 def test_cli_ctrl_c_with_a_blocking_raising_leaf_exits_130_with_the_summary(tmp_path):

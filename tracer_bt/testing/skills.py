@@ -126,6 +126,10 @@ class Misbehave(Skill["Misbehave.Params"]):
         block_start_s: float = 0.0
         raise_on_halt: bool = False
 
+    def __init__(self, name: str, params: Misbehave.Params | None = None):
+        super().__init__(name, params)
+        self.halts = 0  # how many times halt() was called
+
     def start(self) -> None:
         if self.params.block_start_s > 0:
             time.sleep(self.params.block_start_s)
@@ -134,5 +138,6 @@ class Misbehave(Skill["Misbehave.Params"]):
         return Status.RUNNING
 
     def halt(self) -> None:
+        self.halts += 1
         if self.params.raise_on_halt:
             raise RuntimeError(f"{self.name} cannot halt")
