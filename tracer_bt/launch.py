@@ -43,6 +43,7 @@ from tracer_bt.providers import (
     RunOptions,
     needed,
     no_provider,
+    refuse_none,
 )
 from tracer_bt.render.live import LiveDisplay
 from tracer_bt.render.model import structure
@@ -191,6 +192,7 @@ def run_task(
     loaded = load_tree(tree, params=dict(params or {}))
     faults = parse_faults(options.inject) + loaded.faults  # bad specs fail before anything opens
     uses = needed(loaded.root)
+    refuse_none(loaded.root, loaded.name, {"vlm": options.vlm, "perception": options.perception})
     make_perception = (
         PERCEPTION.resolve(options.perception) if "perception" in uses else no_provider
     )

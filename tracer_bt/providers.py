@@ -35,6 +35,8 @@ __all__ = [
     "RunOptions",
     "needed",
     "no_provider",
+    "refuse_none",
+    "users",
 ]
 
 
@@ -187,6 +189,41 @@ _SIM_HINT = "install the simulation extras: pip install 'tracer-bt[sim]'"
 BACKENDS = ProviderRegistry("backend", "tracer_bt.backends", _SIM_HINT)
 PERCEPTION = ProviderRegistry("perception model", "tracer_bt.perception", _SIM_HINT)
 VLMS = ProviderRegistry("VLM", "tracer_bt.vlms", _SIM_HINT)
+
+
+def users(root: Any, provider: str) -> list[str]:
+    """Names of the tree's nodes that use ``provider`` (``"vlm"``, ``"perception"``), in order."""
+    out: list[str] = []
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if provider in getattr(type(node), "providers", ()):
+            out.append(node.name)
+        stack.extend(reversed(getattr(node, "children", ()) or ()))
+    return out
+
+
+def refuse_none(root: Any, tree: str, chosen: dict[str, str]) -> None:
+    """Raise :class:`ProviderError` before a run starts when a provider the tree uses is ``none``.
+
+    Args:
+        root: the loaded tree.
+        tree: its name, for the message.
+        chosen: provider -> chosen name, e.g. ``{"vlm": "none", "perception": "oracle"}``.
+    """
+    flags = {"vlm": ("--vlm", VLMS), "perception": ("--perception", PERCEPTION)}
+    for provider, name in chosen.items():
+        if name != "none":
+            continue
+        nodes = users(root, provider)
+        if nodes:
+            flag, registry = flags[provider]
+            shown = ", ".join(repr(n) for n in nodes[:3]) + (", ..." if len(nodes) > 3 else "")
+            others = ", ".join(n for n in registry.names() if n != "none")
+            raise ProviderError(
+                f"tree {tree!r} uses a {registry.kind} in {len(nodes)} node(s) ({shown}), "
+                f"but {flag} none gives it none; choose one of: {others}"
+            )
 
 
 def needed(root: Any) -> set[str]:

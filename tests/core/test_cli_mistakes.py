@@ -135,12 +135,20 @@ def test_a_backend_that_fails_to_open_leaves_no_run_folder(capsys, tmp_path):
     assert no_run_folders(tmp_path)
 
 
-def test_a_tree_that_asks_with_no_vlm_ends_in_a_clear_failure(capsys, tmp_path):
-    code = main(["run", "fold_towel", "--backend", "fake", "--vlm", "none", "--quiet"])
-    captured = capsys.readouterr()
-    assert code in (1, 2) and "Traceback" not in captured.err and "KeyError" not in captured.err
-    text = captured.out + captured.err
-    assert "no VLM" in text or "cannot measure" in text
+def test_a_tree_that_asks_with_no_vlm_is_refused_before_it_starts(capsys, tmp_path):
+    assert one_line_error(capsys, ["run", "fold_towel", "--backend", "fake", "--vlm", "none"]) == (
+        "error: tree 'fold_towel' uses a VLM in 16 node(s) ('ask category', 'ask tissue_pulled', "
+        "'ask curtains_pulled', ...), but --vlm none gives it none; choose one of: openai, oracle, "
+        "scripted, vision"
+    )
+    assert no_run_folders(tmp_path)
+
+
+def test_a_tree_that_grounds_skills_with_no_perception_is_refused_before_it_starts(capsys):
+    argv = ["run", "fold_towel", "--backend", "fake", "--perception", "none"]
+    error = one_line_error(capsys, argv)
+    assert error.startswith("error: tree 'fold_towel' uses a perception model in ")
+    assert error.endswith("but --perception none gives it none; choose one of: model, oracle")
 
 
 def test_the_repeat_hint_names_the_path_and_no_object_without_a_task(capsys):
