@@ -58,10 +58,19 @@ class FoldMove:
 
 @dataclass(frozen=True)
 class FoldStep:
-    """A fold step: the measure that checks it and the moves that make it."""
+    """A fold step: the measure that checks it and the moves that make it.
+
+    ``edge``: the two moves carry one edge (a top's shoulders onto its hem), so both share one
+    fold line: each pick moves by the mean displacement less its part along the edge (the
+    edge laid straight across itself, as ``tracer_bt.skills.motions.edge_places`` moves it).
+    Each move's own bisector would tilt the fold by the mesh's small left-right asymmetry
+    (a short T-shirt's shoulders lie 1.6 cm off symmetric: a line tilted 4.3 degrees, its folded
+    half turned 8.6 degrees), a fold no neat two-arm fold makes.
+    """
 
     measure: str
     moves: tuple[FoldMove, ...]
+    edge: bool = False
 
 
 def _pair(pick: str, place: str, **kw: float | str | None) -> tuple[FoldMove, FoldMove]:
@@ -73,7 +82,7 @@ def _pair(pick: str, place: str, **kw: float | str | None) -> tuple[FoldMove, Fo
     return FoldMove(pick, place, **kw), FoldMove(right(pick), right(place), **kw)
 
 
-_TOP_FINAL = FoldStep("final_fold", _pair("shoulder_left", "hem_left"))
+_TOP_FINAL = FoldStep("final_fold", _pair("shoulder_left", "hem_left"), edge=True)
 _STRAP_FINAL = FoldStep("final_fold", _pair("left_strap", "hem", u="pick"))
 _HOOD = FoldStep("hood_folded", (FoldMove("hood_tip", "put_hood"),))
 
@@ -141,6 +150,16 @@ def _place(move: FoldMove, uvh: np.ndarray, pick: np.ndarray, regions: dict, key
     return place
 
 
+def _edge_places(picks: list[np.ndarray], places: list[np.ndarray]) -> list[np.ndarray]:
+    """Places of two picks on one edge moved by one shift across it (``FoldStep.edge``)."""
+    shift = np.mean([q - p for p, q in zip(picks, places)], axis=0)
+    edge = picks[1] - picks[0]
+    if np.linalg.norm(edge) > 0:
+        along = edge / np.linalg.norm(edge)
+        shift = shift - (shift @ along) * along
+    return [p + shift for p in picks]
+
+
 def _landed_heights(before: np.ndarray, landed: np.ndarray, folded: np.ndarray) -> np.ndarray:
     """Heights of folded vertices: upside down, one layer above what they land on.
 
@@ -163,18 +182,28 @@ def _landed_heights(before: np.ndarray, landed: np.ndarray, folded: np.ndarray) 
 
 
 def build_goals(
-    flat_uv: np.ndarray, regions: dict, keypoints: dict, steps: tuple[FoldStep, ...]
+    flat_uv: np.ndarray,
+    regions: dict,
+    keypoints: dict,
+    steps: tuple[FoldStep, ...],
+    heights: np.ndarray | None = None,
 ) -> list[StepGoal]:
-    """The goal after each step, from the flat (scaled) mesh ``flat_uv`` (n, 2) [m]."""
-    uvh = np.column_stack([flat_uv, np.zeros(len(flat_uv))])
+    """The goal after each step, from the flat (scaled) mesh ``flat_uv`` (n, 2) [m].
+
+    ``heights`` (n,) [m]: each vertex's flat height over the lowest layer (a two-layer
+    garment's front lies a gap above its back; a folded part flips, its back landing on top).
+    """
+    uvh = np.column_stack([flat_uv, np.zeros(len(flat_uv)) if heights is None else heights])
     out = []
     for step in steps:
         before = uvh.copy()
         folded = np.zeros(len(uvh), bool)
         places = []
-        for move in step.moves:
-            pick = _point(before, move.pick, regions, keypoints)
-            place = _place(move, before, pick, regions, keypoints)
+        picks = [_point(before, m.pick, regions, keypoints) for m in step.moves]
+        targets = [_place(m, before, p, regions, keypoints) for m, p in zip(step.moves, picks)]
+        if step.edge and len(picks) == 2:
+            targets = _edge_places(picks, targets)
+        for move, pick, place in zip(step.moves, picks, targets):
             n = (pick - place) / np.linalg.norm(pick - place)
             o = 0.5 * (pick + place)
             side = ((before[:, :2] - o) @ n > 0) & ~folded
@@ -205,5 +234,9 @@ def on_table(uv: np.ndarray, flat_uv: np.ndarray, rest: np.ndarray) -> np.ndarra
 
 
 def goal_configuration(uvh: np.ndarray, flat_uv: np.ndarray, rest: np.ndarray) -> np.ndarray:
-    """Flat-frame goal (n, 3) placed on the table (:func:`on_table`); heights add to the rest's."""
-    return np.column_stack([on_table(uvh[:, :2], flat_uv, rest), rest[:, 2] + uvh[:, 2]])
+    """Flat-frame goal (n, 3) placed on the table (:func:`on_table`).
+
+    Heights add to the lowest rest height (where a flat sheet, or a two-layer garment's back,
+    lies).
+    """
+    return np.column_stack([on_table(uvh[:, :2], flat_uv, rest), rest[:, 2].min() + uvh[:, 2]])

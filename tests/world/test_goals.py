@@ -32,6 +32,34 @@ def test_a_move_reflects_the_pick_side_across_the_bisector():
     assert goal.uvh[:, 2] == pytest.approx([0, 0, LAYER, 0, 0, LAYER])
 
 
+def test_two_picks_on_one_edge_share_one_fold_line():
+    # picks (0.08, 0.3) and (-0.1, 0.3) onto (0.1, 0) and (-0.1, 0): displacements (0.02, -0.3)
+    # and (0, -0.3); their mean less its part along the edge (u) is (0, -0.3), so both picks go
+    # straight down and the fold line is v = 0.15 (each move's own bisector tilts 1.9 degrees)
+    uv = np.array([[0.08, 0.3], [-0.1, 0.3], [0.1, 0.0], [-0.1, 0.0], [0.05, 0.25], [0, 0.1]])
+    keypoints = {"top_left": 0, "top_right": 1, "low_left": 2, "low_right": 3}
+    moves = (FoldMove("top_left", "low_left"), FoldMove("top_right", "low_right"))
+    (goal,) = build_goals(uv, {}, keypoints, (FoldStep("final_fold", moves, edge=True),))
+    places = np.array([place for _, place in goal.places])
+    assert places == pytest.approx(np.array([[0.08, 0], [-0.1, 0]]))
+    assert goal.uvh[[0, 1, 4], :2] == pytest.approx(np.array([[0.08, 0], [-0.1, 0], [0.05, 0.05]]))
+    assert sorted(goal.moved) == [0, 1, 4]
+    (tilted,) = build_goals(uv, {}, keypoints, (FoldStep("final_fold", moves),))
+    assert tilted.uvh[4, 0] != pytest.approx(0.05, abs=0.005)  # the left move's line turns it
+
+
+def test_a_tops_shoulders_fold_straight_onto_its_hem():
+    # the short T-shirt's shoulder keypoints lie 1.6 cm off symmetric: the fold is still one
+    # line parallel to the shoulders (the shoulders land at the hem's height, straight below)
+    world, _, _ = build("short_T-shirt")
+    b = world.built
+    final = build_goals(b.flat_uv, b.regions, b.keypoints, FOLD_STEPS["short_T-shirt"])[-1]
+    shoulders = [b.keypoints["shoulder_left"], b.keypoints["shoulder_right"]]
+    hem_v = b.flat_uv[b.keypoints["hem_left"], 1]
+    assert final.uvh[shoulders, 1] == pytest.approx([hem_v, hem_v], abs=1e-9)
+    assert final.uvh[shoulders, 0] == pytest.approx(b.flat_uv[shoulders, 0], abs=1e-9)
+
+
 def test_towel_goal_is_the_far_half_on_the_near_half_one_layer_up():
     world, _, _ = build("towel")
     b = world.built
