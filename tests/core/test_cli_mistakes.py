@@ -14,6 +14,7 @@ import pytest
 import tracer_bt.testing  # noqa: F401  (registers the test-double skills for in-process calls)
 from tracer_bt.cli import build_parser, main
 from tracer_bt.journal import Journal
+from tracer_bt.providers import RunOptions
 from tracer_bt.run_folder import RunFolderError, create_run_dir, free_run_dir
 
 DATA = Path(__file__).parent / "data"
@@ -334,3 +335,11 @@ def test_settings_are_converted_to_their_declared_types_and_undeclared_providers
     assert check_settings({"anything": 1}, [("backend 'b'", backend), ("VLM 'p'", plugin)]) == {
         "anything": 1
     }
+
+
+def test_a_texture_the_fake_backend_cannot_show_is_warned_about(caplog):
+    from tracer_bt.testing import open_fake
+
+    with caplog.at_level("WARNING"):
+        open_fake(None, RunOptions(texture="plaid"))
+    assert "the fake backend draws no scene: --texture 'plaid' has no effect" in caplog.text

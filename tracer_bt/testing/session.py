@@ -7,6 +7,7 @@ run against it unchanged.
 
 from __future__ import annotations
 
+import logging
 import struct
 import zlib
 from collections.abc import Callable, Mapping
@@ -19,6 +20,8 @@ import numpy as np
 from tracer_bt.protocols import CameraFrame, Measure
 from tracer_bt.testing.robot import FakeRobot
 from tracer_bt.vocabulary import OBJECT_SPECS
+
+log = logging.getLogger(__name__)
 
 __all__ = ["FakeSession", "FakeWorld", "open_fake", "write_png"]
 
@@ -105,6 +108,9 @@ def open_fake(task: Any, options: Any) -> FakeSession:
     ``options.extra["fake_speed"]`` sets the joint speed [rad/s] (default 1.0).
     """
     extra = getattr(options, "extra", {}) or {}
+    texture = getattr(options, "texture", None)
+    if texture is not None:  # said once, not silently dropped: the fake backend has no cloth
+        log.warning("the fake backend draws no scene: --texture %r has no effect", texture)
     robot = FakeRobot(max_speed=float(extra.get("fake_speed", 1.0)))
     obj = getattr(task, "object", None) or "towel"
     spec = OBJECT_SPECS.get(obj)
