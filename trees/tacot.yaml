@@ -216,8 +216,11 @@ root:
                                                           act:
                                                             # 3 cm short of the centre line's edge: the goal lays the cuff half way to
                                                             # the centre line (a fold along the seam); carried onto the line, the cuff
-                                                            # drags the body's sides in (6 cm; measured on short T-shirt 1072402925)
-                                                            skill: {name: grasp_sleeve -> put_center, skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms, overshoot: -0.03}}
+                                                            # drags the body's sides in (6 cm; measured on short T-shirt 1072402925).
+                                                            # Laid low (arc top 3 cm): a cuff lifted 8 cm on an 8 cm sleeve pulls the
+                                                            # shoulder corner in 5-8 cm, and the final fold's shoulder grasp with it
+                                                            # (sleeve region error 0.147 -> 0.118 on seed 3, 0.149 -> 0.099 on seed 4)
+                                                            skill: {name: grasp_sleeve -> put_center, skill: pick_place, params: {pick: grasp_sleeve, place: put_center, arm: $arms, overshoot: -0.03, lift_height: 0.03, lay_rise: 0.2}}
                                                   - gate:
                                                       name: long sleeves
                                                       condition: sleeve == "long"
