@@ -144,6 +144,56 @@ def _time_fold_step(model, data, world) -> dict:
     }
 
 
+#: What the folded layers cost, on the shipped variant's cloth at rest after a scripted hood
+#: fold: (label, model edit). Diagnostics, not options: each changes how the cloth behaves
+#: (docs/performance.md says what each did to a fold).
+DIAGNOSTICS = (
+    ("as shipped", lambda m: None),
+    ("no self-collision", lambda m: m.flex_selfcollide.__setitem__(slice(None), 0)),
+    ("self condim 1", lambda m: m.flex_condim.__setitem__(slice(None), 1)),
+    ("sleep tolerance 0.02", lambda m: setattr(m.opt, "sleep_tolerance", 0.02)),
+    ("solver tolerance 1e-6", lambda m: setattr(m.opt, "tolerance", 1e-6)),
+)
+
+
+def bench_folded_rest(seconds: float, seed: int) -> dict:
+    """CPU per step of the folded cloth lying still, as shipped and under each diagnostic edit.
+
+    The hood is folded onto the body by the scripted fold (a mocap grasp), then the cloth rests
+    1 s; every row starts from that same state. Ratios are against "as shipped", in this run.
+    """
+    from tracer_bt.robots.world.scripted import fold_step
+
+    _, solver, dt, sleep = VARIANTS[-1]
+    model, data, world = _fixture(solver, dt, sleep, seed)
+    mujoco.mj_step(model, data)
+    fold_step(world, "hood_folded")
+    for _ in range(int(1.0 / dt)):
+        mujoco.mj_step(model, data)
+    qpos, qvel = data.qpos.copy(), data.qvel.copy()
+    rows = {}
+    for label, edit in DIAGNOSTICS:
+        m = _copy_model(model)
+        edit(m)
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        mujoco.mj_forward(m, d)
+        row = _time_steps(m, d, seconds)
+        row["drift_mm"] = round(1e3 * float(abs(d.qpos - qpos).max()), 2)
+        row["awake_trees"] = int(d.ntree_awake)
+        rows[label] = row
+    ref = rows["as shipped"]["cpu_s_per_sim_s"]
+    for row in rows.values():
+        row["speedup_vs_ref"] = round(ref / max(row["cpu_s_per_sim_s"], 1e-9), 2)
+    return rows
+
+
+def _copy_model(model: mujoco.MjModel) -> mujoco.MjModel:
+    import copy
+
+    return copy.deepcopy(model)
+
+
 def bench_physics(seconds: float, seed: int) -> dict:
     """Both scenes for every variant, the variants interleaved scene by scene."""
     rows = {}
@@ -225,11 +275,11 @@ def bench_fold(args: argparse.Namespace) -> dict:
 
 
 def _print_physics(rows: dict) -> None:
-    print(f"{'variant':18s} {'scene':22s} {'ms/step':>8s} {'cpu/sim':>8s} {'x ref':>6s}  ncon nefc")
+    print(f"{'variant':22s} {'scene':22s} {'ms/step':>8s} {'cpu/sim':>8s} {'x ref':>6s}  ncon nefc")
     for label, scenes in rows.items():
         for scene, r in scenes.items():
             print(
-                f"{label:18s} {scene:22s} {r['ms_per_step']:8.2f} {r['cpu_s_per_sim_s']:8.2f}"
+                f"{label:22s} {scene:22s} {r['ms_per_step']:8.2f} {r['cpu_s_per_sim_s']:8.2f}"
                 f" {r['speedup_vs_ref']:6.2f}  {r['ncon']:4d} {r['nefc']:4d}"
                 f" {r['solver_iter']:5.1f}"
             )
@@ -250,6 +300,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.part in ("physics", "all"):
         results["physics"] = bench_physics(args.seconds, args.seed)
         _print_physics(results["physics"])
+        results["folded_rest"] = bench_folded_rest(args.seconds, args.seed)
+        _print_physics({k: {"folded rest": v} for k, v in results["folded_rest"].items()})
     if args.part in ("fold", "all"):
         results["fold"] = bench_fold(args)
         print(json.dumps(results["fold"]["summary"], indent=1))
