@@ -2,8 +2,9 @@
 
 Example: ``tracer-bt eval-affordance --data data/aff --bce-checkpoint runs/bce/model.pt
 --json eval.json --overlays eval/`` prints KLD / SIM / NSS / overflow / fragmentation of every
-variant (BCE, BCE + ORB prior, SCBR, SCBR + ICRF, distance peak) on the ``test_texture`` split,
-then per object, affordance and texture family for SCBR + ICRF. ``--texture FILE...`` renders a
+variant (BCE, BCE + ORB prior, SCBR, SCBR + ICRF, each also with the provider's post-steps,
+``+post``; distance peak) on the ``test_texture`` split, then per object, affordance and texture
+family for SCBR + ICRF with and without them. ``--texture FILE...`` renders a
 few scenes with those images as textures and scores them too (family ``file:<name>``).
 """
 
@@ -113,8 +114,9 @@ def main(args: argparse.Namespace) -> int:
         print(_table(results))
         main_name = f"scbr+icrf {args.icrf[0]}x{args.icrf[1]}"
         for group in ("object", "affordance", "family"):
-            print(f"-- {main_name} per {group}")
-            print(_table({k: {"mean": v} for k, v in results[main_name][group].items()}))
+            for name in (main_name, f"{main_name} +post"):
+                print(f"-- {name} per {group}")
+                print(_table({k: {"mean": v} for k, v in results[name][group].items()}))
         if args.overlays:
             paths = overlays(samples, runs, f"{args.overlays}/{label.replace(' ', '_')}")
             print("overlays:", ", ".join(map(str, paths)))

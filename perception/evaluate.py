@@ -4,8 +4,10 @@ family, for each variant of the ablation, with overlay images.
 A variant is a function (Samples, indices) -> heatmaps (k, S, S). ``variants(...)`` builds the
 ablation's: ``bce`` (BCE-only model), ``bce+orb`` (the same with OS-AGDO's ORB prior),
 ``scbr`` (SCBR model, stage 1), ``scbr+icrf`` (with the refiner, N x M) and ``distance`` (the
-classical distance-transform peak). Metrics are computed at 224 against the 224 GT; overflow is
-against the simulator's object mask (scoring only).
+classical distance-transform peak); with ``post`` each model variant also ``... +post``, the
+same maps after ``perception.postprocess`` (what the provider hands the skills). Metrics are
+computed at 224 against the 224 GT; overflow is against the simulator's object mask (scoring
+only).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from tracer_bt.perception.baselines import apply_orb_prior, distance_peak, orb_prior
 from tracer_bt.perception.metrics import metrics
+from tracer_bt.perception.postprocess import postprocess
 from tracer_bt.perception.predict import Predictor
 from tracer_bt.perception.trainset import Samples
 
@@ -35,8 +38,11 @@ def model_variant(
     orb: bool = False,
     stream: str = "fused",
     noise: float = 0.1,
+    post: bool = False,
 ) -> Variant:
-    """A variant running ``predictor`` (ICRF ``icrf``; ``orb``: times (1 + ORB prior))."""
+    """A variant running ``predictor`` (ICRF ``icrf``; ``orb``: times (1 + ORB prior); ``post``:
+    then the post-steps, gate and one region, as the provider applies them).
+    """
 
     def run(s: Samples, idx: np.ndarray) -> np.ndarray:
         f = s.frame[idx]
@@ -45,6 +51,8 @@ def model_variant(
         )
         if orb:
             out = np.stack([apply_orb_prior(p, orb_prior(s.rgb[j])) for p, j in zip(out, f)])
+        if post:
+            out = np.stack([postprocess(p, s.cmask[j]) for p, j in zip(out, f)])
         return out
 
     return run
@@ -55,16 +63,24 @@ def _distance(s: Samples, idx: np.ndarray) -> np.ndarray:
 
 
 def variants(
-    bce: Predictor | None, scbr: Predictor | None, icrf: tuple[int, int] = (2, 2)
-) -> dict[str, Variant]:
-    """The ablation's variants for the checkpoints given (None: that model's rows are left out)."""
-    out: dict[str, Variant] = {}
+    bce: Predictor | None, scbr: Predictor | None, icrf: tuple[int, int] = (2, 2),
+    post: bool = True,
+) -> dict[str, Variant]:  # fmt: skip
+    """The ablation's variants for the checkpoints given (None: that model's rows are left out);
+    ``post``: each model variant twice, without and with the post-steps.
+    """
+    specs: dict[str, tuple] = {}
     if bce is not None:
-        out["bce"] = model_variant(bce, None)
-        out["bce+orb"] = model_variant(bce, None, orb=True)
+        specs["bce"] = (bce, None, False)
+        specs["bce+orb"] = (bce, None, True)
     if scbr is not None:
-        out["scbr"] = model_variant(scbr, None)
-        out[f"scbr+icrf {icrf[0]}x{icrf[1]}"] = model_variant(scbr, icrf)
+        specs["scbr"] = (scbr, None, False)
+        specs[f"scbr+icrf {icrf[0]}x{icrf[1]}"] = (scbr, icrf, False)
+    out: dict[str, Variant] = {}
+    for name, (p, steps, orb) in specs.items():
+        out[name] = model_variant(p, steps, orb=orb)
+    for name, (p, steps, orb) in specs.items() if post else ():
+        out[f"{name} +post"] = model_variant(p, steps, orb=orb, post=True)
     out["distance"] = _distance
     return out
 

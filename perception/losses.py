@@ -4,8 +4,12 @@ SCBR: L = L_sup + lambda_con(t) L_con + lambda_grad(t) L_grad with
 - L_sup = BCE(P_img, G) + BCE(P_sem, G) (both streams supervised by the soft GT);
 - L_con = (KL(P_img || P_sem) + KL(P_sem || P_img)) / 2 over each map as a spatial
   distribution (sum-normalised);
-- L_grad = mean over the GT boundary band M of (|Sobel_x P| M)^2 + (|Sobel_y P| M)^2, P the
-  probabilities of each stream;
+- L_grad = E over the map's pixels of (|Sobel_x P| M)^2 + (|Sobel_y P| M)^2, M the GT boundary
+  band, P the probabilities of each stream. The expectation is over every pixel (M zero off the
+  band), as the equation and the public code's ``torch.mean`` have it: averaging over the band's
+  pixels only made the term about 1 / (band fraction) times stronger, and on soft GT maps its
+  pull then moved the optimum of the whole loss off the GT (free logits started at the GT drift
+  to KLD 0.09 from it, with 5 x the heat outside the GT's support; tests/perception);
 - lambda(t) = c / (L_sup(t) + eps), L_sup detached (c_con 0.1, c_grad 0.05 as the public code):
   small while supervision dominates, growing as it is learned.
 
@@ -33,10 +37,10 @@ def boundary_band(gt: torch.Tensor, width: int = 2) -> torch.Tensor:
 
 
 def gradient_penalty(prob: torch.Tensor, band: torch.Tensor) -> torch.Tensor:
-    """E[(|d/dx P| M)^2 + (|d/dy P| M)^2] with Sobel derivatives, over the band's pixels."""
+    """E[(|d/dx P| M)^2 + (|d/dy P| M)^2] with Sobel derivatives, over all pixels of the maps."""
     gx = F.conv2d(prob, _SOBEL_X.to(prob), padding=1)
     gy = F.conv2d(prob, _SOBEL_X.transpose(2, 3).to(prob), padding=1)
-    return ((gx * band) ** 2 + (gy * band) ** 2).sum() / band.sum().clamp(min=1.0)
+    return ((gx * band) ** 2 + (gy * band) ** 2).mean()
 
 
 def symmetric_kl(p_logits: torch.Tensor, q_logits: torch.Tensor) -> torch.Tensor:

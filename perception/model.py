@@ -83,10 +83,17 @@ class AffordanceNet(nn.Module):
 
 
 class Refiner(nn.Module):
-    """ICRF's acceleration a_theta(v_tau, tau, x_t, t, features), at half resolution."""
+    """ICRF's acceleration a_theta(v_tau, tau, x_t, t, features), at half resolution.
 
-    def __init__(self, feature_channels: int = 16, width: int = 24):
+    ``skip``: plus a per-pixel linear term in (v_tau, x_t) at full resolution. The target
+    a = (x1 - x0) - v0 holds -v0, per-pixel noise that a field computed at half resolution cannot
+    reproduce, so without it the integration leaves most of v0 in the map (what broke the
+    thresholded maps into regions); one 1 x 1 convolution (3 weights) can cancel it exactly.
+    """
+
+    def __init__(self, feature_channels: int = 16, width: int = 24, skip: bool = True):
         super().__init__()
+        self.skip = nn.Conv2d(2, 1, 1) if skip else None
         self.net = nn.Sequential(
             nn.Conv2d(4 + feature_channels, width, 3, padding=1),
             nn.ReLU(inplace=True),
@@ -116,7 +123,8 @@ class Refiner(nn.Module):
             F.interpolate(features, half, mode="bilinear", align_corners=False),
         ]
         a = self.net(torch.cat(planes, 1))
-        return F.interpolate(a, size, mode="bilinear", align_corners=False)
+        a = F.interpolate(a, size, mode="bilinear", align_corners=False)
+        return a if self.skip is None else a + self.skip(torch.cat([v, x], 1))
 
 
 @torch.no_grad()

@@ -4,7 +4,8 @@
 back to float32). ``heatmaps(rgb, cmask, affordances, objects, icrf=(N, M))`` returns
 probabilities at the network's size: stage 1 is the mean of the image stream's and the
 mask-guided stream's logits; with ``icrf`` the refiner integrates those logits N x M times
-(``icrf=None`` or ``(0, 0)``: stage 1 alone).
+(``icrf=None`` or ``(0, 0)``: stage 1 alone); ``post=True`` adds the post-steps of
+``perception.postprocess`` (the map kept on the dilated camera mask, one region above half-way).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from tracer_bt.perception.model import AffordanceNet, Refiner, icrf_integrate
+from tracer_bt.perception.postprocess import postprocess
 from tracer_bt.perception.trainset import to_input
 
 __all__ = ["DEFAULT_ICRF", "Predictor"]
@@ -48,7 +50,7 @@ class Predictor:
         net.load_state_dict(
             {k: v.float() if v.is_floating_point() else v for k, v in ck["net"].items()}
         )
-        refiner = Refiner(widths[0])
+        refiner = Refiner(widths[0], skip="skip.weight" in ck["refiner"])
         refiner.load_state_dict({k: v.float() for k, v in ck["refiner"].items()})
         return cls(net, refiner, ck)
 
@@ -62,12 +64,14 @@ class Predictor:
         icrf: tuple[int, int] | None = DEFAULT_ICRF,
         stream: str = "fused",
         noise: float = 0.1,
+        post: bool = False,
     ) -> np.ndarray:
         """Probabilities (B, S, S) float32 for uint8 RGB (B, S, S, 3) and 0/1 masks (B, S, S).
 
         ``affordances`` / ``objects`` are indices into ``self.affordances`` / ``self.objects``;
         ``stream``: ``fused`` (the mean of both streams' logits), ``img`` or ``sem`` alone;
-        ``noise``: the scale of ICRF's initial velocity v_0.
+        ``noise``: the scale of ICRF's initial velocity v_0; ``post``: gate by the dilated
+        camera mask and keep one region (``perception.postprocess``).
         """
         image, mask = to_input(rgb, cmask)
         aff = torch.as_tensor(np.asarray(affordances)).long()
@@ -76,4 +80,7 @@ class Predictor:
         logits = {"fused": 0.5 * (p_img + p_sem), "img": p_img, "sem": p_sem}[stream]
         if icrf and icrf[0] > 0 and icrf[1] > 0 and self.has_refiner:
             logits = icrf_integrate(self.refiner, logits, feats, icrf[0], icrf[1], noise=noise)
-        return torch.sigmoid(logits)[:, 0].numpy()
+        heat = torch.sigmoid(logits)[:, 0].numpy()
+        if post:
+            heat = np.stack([postprocess(h, m) for h, m in zip(heat, np.asarray(cmask))])
+        return heat

@@ -2,7 +2,9 @@
 
 Per frame (cached across the affordances asked of it): the object mask from RGB-D
 (``perception.mask.object_mask``, the arms painted out from the robot's joint state), a square
-crop around it, stage 1 on the image and mask-guided streams, ICRF (default 2 x 2); the crop's
+crop around it, stage 1 on the image and mask-guided streams, ICRF (default 2 x 2), the post-steps
+(``perception.postprocess``: the heat kept on the camera mask dilated by 1 px, and only the region
+holding most heat left above the half-way level, so a skill sees one region); the crop's
 heatmap is pasted back into a full-frame (H, W) map, zero outside the crop. Nothing here reads
 the simulator: the same provider runs on the ABB backend given its camera frames.
 
@@ -96,7 +98,7 @@ class ModelAffordance:
                 raise PerceptionError(f"unknown {what} {value!r}{'; ' + hint if hint else ''}")
         box, rgb, cmask = self._prepare(frame)
         heat = p.heatmaps(rgb[None], cmask[None], [p.affordances.index(affordance)],
-                          [p.objects.index(object_name)], self.icrf)[0]  # fmt: skip
+                          [p.objects.index(object_name)], self.icrf, post=True)[0]  # fmt: skip
         # The skills threshold at 0.5 (the GT's half-way); the net's probabilities are low
         # everywhere on unseen looks, so the map is scaled to peak 1, as the metrics' min-max.
         heat = heat / max(float(heat.max()), 1e-6)

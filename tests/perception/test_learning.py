@@ -35,6 +35,36 @@ def test_gradient_penalty_zero_for_flat_maps_and_positive_on_edges():
     assert gradient_penalty(_square(), band).item() > 0.0
 
 
+def test_gradient_penalty_is_an_expectation_over_the_whole_map():
+    # a vertical step between columns 1 and 2; the band is the one pixel (1, 1): there the
+    # x Sobel (divided by 8) reads (1 + 2 + 1) / 8 = 0.5 and the y Sobel 0, so the penalty is
+    # 0.5^2 over the 16 pixels of the map (not over the band's one pixel: 0.25)
+    prob = torch.zeros(1, 1, 4, 4)
+    prob[..., 2:] = 1.0
+    band = torch.zeros(1, 1, 4, 4)
+    band[0, 0, 1, 1] = 1.0
+    assert gradient_penalty(prob, band).item() == pytest.approx(0.25 / 16)
+
+
+def test_scbr_keeps_the_gt_its_own_optimum():
+    """Free logits started at a small soft GT blob (64 px, as the net's) stay on it under SCBR:
+    with the boundary term averaged over the band's pixels they drifted to KLD 0.14 from it."""
+    from tracer_bt.perception.metrics import kld
+
+    yy, xx = torch.meshgrid(torch.arange(64.0), torch.arange(64.0), indexing="ij")
+    gt = torch.exp(-((xx - 21) ** 2 + (yy - 32) ** 2) / (2 * 3.0**2))[None, None]
+    gt = torch.where(gt > 0.02, gt, torch.zeros_like(gt))
+    z = torch.logit(gt.clamp(1e-3, 1 - 1e-3)).requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=0.05)
+    for _ in range(150):
+        loss, _ = scbr_loss(z, z, gt)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    p = torch.sigmoid(z).detach()[0, 0].numpy()
+    assert kld(p, gt[0, 0].numpy()) < 0.01
+
+
 def test_symmetric_kl():
     a = torch.randn(2, 1, 8, 8)
     assert symmetric_kl(a, a).item() == pytest.approx(0.0, abs=1e-6)
@@ -146,3 +176,17 @@ def test_progress_bar_counts_and_ends_its_line():
     assert "3/4" in out.getvalue() and "sup=0.25" in out.getvalue()
     bar.update()
     assert out.getvalue().endswith("\n") and "4/4" in out.getvalue()
+
+
+def test_refiner_can_cancel_per_pixel_noise():
+    """a = (x1 - x0) - v0 holds -v0 at full resolution: the skip term can give it exactly."""
+    ref = Refiner(4)
+    with torch.no_grad():
+        ref.net[-1].weight.zero_()
+        ref.net[-1].bias.zero_()
+        ref.skip.weight.copy_(torch.tensor([-1.0, 0.0]).view(1, 2, 1, 1))
+        ref.skip.bias.zero_()
+    v = torch.randn(2, 1, 16, 16)
+    a = ref(v, torch.zeros(2), torch.randn(2, 1, 16, 16), torch.zeros(2), torch.zeros(2, 4, 16, 16))
+    assert torch.allclose(a, -v)
+    assert Refiner(4, skip=False).skip is None
