@@ -5,6 +5,8 @@ in the same run on one frame of the cell (towel): the oracle provider (the simul
 heatmap), the camera-side object mask, stage 1 (both streams), ICRF at several N x M, and the
 whole ``--perception model`` call (mask + crop + stage 1 + ICRF 2 x 2 + paste) on a fresh frame.
 Torch runs with 1 thread (``TRACER_TORCH_THREADS``): on the shared cores 2 were slower.
+Wall medians, plus the process CPU time per call (``*_cpu_ms``) of the mask and the whole call:
+on cores shared with other jobs wall time is mostly waiting for a core.
 
     python benchmarks/bench_perception.py [--checkpoint PATH] [--repeat 15] [--json out.json]
 """
@@ -15,6 +17,7 @@ import argparse
 import dataclasses
 import pathlib
 import sys
+import time
 
 import numpy as np
 from tracer_bt.robots.gl import headless_gl
@@ -31,6 +34,15 @@ from tracer_bt.perception.trainset import to_input  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from _report import report  # noqa: E402  (one way to report, one timing helper)
 from _timing import median_ms  # noqa: E402
+
+
+def cpu_ms(fn, n: int) -> float:
+    """Mean process CPU time [ms] of ``n`` calls of ``fn`` (one call first, not timed)."""
+    fn()
+    t = time.process_time()
+    for _ in range(n):
+        fn()
+    return 1e3 * (time.process_time() - t) / n
 
 
 def main() -> None:
@@ -79,6 +91,7 @@ def main() -> None:
         "torch_threads": torch.get_num_threads(),
         "oracle_ms": median_ms(fresh_oracle, args.repeat),
         "object_mask_ms": median_ms(lambda: object_mask(frame), args.repeat),
+        "object_mask_cpu_ms": cpu_ms(lambda: object_mask(frame), args.repeat),
         "stage1_ms": median_ms(stage1, args.repeat),
     }
     for n, m in ((1, 1), (2, 2), (4, 2), (4, 4)):
@@ -91,6 +104,7 @@ def main() -> None:
         model.predict(dataclasses.replace(frame), "pick", "towel")  # a new frame: no cache
 
     res["provider_predict_ms"] = median_ms(whole, args.repeat)
+    res["provider_predict_cpu_ms"] = cpu_ms(whole, args.repeat)
     res["provider_vs_oracle"] = res["provider_predict_ms"] / res["oracle_ms"]
     res["params_stage1"] = sum(q.numel() for q in p.net.parameters())
     res["params_refiner"] = sum(q.numel() for q in p.refiner.parameters())

@@ -127,9 +127,13 @@ def _paint_capsules(
 
     out = np.zeros(shape, np.uint8)
     k = frame.intrinsics
-    for p0, p1, radius in capsules:
-        pts = np.linspace(p0, p1, 8)
-        uv, z = project(pts, frame)
+    if not len(capsules):
+        return out
+    # every capsule's 8 axis points projected in one call
+    axes = np.concatenate([np.linspace(p0, p1, 8) for p0, p1, _ in capsules])
+    uv_all, z_all = project(axes, frame)
+    for c, (_, _, radius) in enumerate(capsules):
+        uv, z = uv_all[8 * c : 8 * c + 8], z_all[8 * c : 8 * c + 8]
         for (u, v), depth in zip(uv, z):
             if depth <= 0.05:
                 continue
@@ -180,9 +184,11 @@ def object_mask(
     height = np.where(valid, pts @ n + d, np.nan)
     table = (np.abs(np.nan_to_num(height, nan=1.0)) < options.plane_tol).astype(np.uint8)
     region = np.zeros((h, w), np.uint8)
-    ys, xs = np.nonzero(table)
-    if len(xs):
-        hull = cv2.convexHull(np.stack([xs, ys], axis=1).astype(np.int32))
+    if table.any():
+        # the hull of the table's outer contours is the hull of all its pixels, at a tenth of
+        # the points
+        contours, _ = cv2.findContours(table, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        hull = cv2.convexHull(np.concatenate(contours))
         cv2.fillConvexPoly(region, hull, 1)
         # over the table in the world too: the arms' bases beside it project onto its image
         lo, hi = np.percentile(pts[table > 0][:, :2], [0.5, 99.5], axis=0)
