@@ -155,7 +155,7 @@ class Injector:
         if egm and not tamperable:
             raise InjectError(
                 f"--inject {egm[0]}: EGM faults need --backend abb with the EGM loop on a "
-                "thread of this process (not egm_process)"
+                "thread of this process: add --set egm_process=false"
             )
         for channel in tamperable:
             channel.tamper = _EgmTamper(self)  # one each: a delay line per arm

@@ -3,7 +3,7 @@
 ``open_abb(task, options)`` connects to the controllers (or ``tracer-bt abb-stub``) on the
 ports in ``options.extra`` (``--set left_port=6510 --set right_port=6511``, and
 ``missing_cycles``, ``connect_timeout_s``, ``rt_priority`` for SCHED_FIFO on the EGM thread,
-``egm_process=true`` to run the EGM loop in its own process: robots.abb.process).
+the EGM loop in its own process unless ``egm_process=false``: robots.abb.process).
 ``camera`` gives the camera skills their frames (``realsense``, ``realsense:SERIAL``,
 ``realsense:FILE.db3`` or ``recorded:DIR``: see :mod:`tracer_bt.robots.cameras`), posed by the
 hand-eye file ``hand_eye`` (default: robots/calibration/hand_eye.yaml).
@@ -76,7 +76,7 @@ def open_abb(task: Any, options: Any) -> AbbSession:
         missing_cycles=int(extra.get("missing_cycles", 15)),
         connect_timeout_s=float(extra.get("connect_timeout_s", 3.0)),
         rt_priority=int(extra["rt_priority"]) if "rt_priority" in extra else None,
-        process=str(extra.get("egm_process", "false")).lower() in ("1", "true", "yes"),
+        process=str(extra.get("egm_process", "true")).lower() in ("1", "true", "yes"),
     )
     if "camera" in extra:  # camera skills: a D435i, a recording of one, or saved frames
         from tracer_bt.robots.camera import HAND_EYE_YAML

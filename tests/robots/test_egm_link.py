@@ -193,7 +193,10 @@ def test_tracer_bt_run_prints_the_link_warnings(tmp_path):
 
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME, loss=0.1, seed=5)).start()
-    extra = {"left_port": ports["left"], "right_port": ports["right"], "missing_cycles": 50}
+    # The stub shares this process's GIL with the run's tick thread, so the driver shares it too
+    # (the loop on a thread, not the default process): a stall then holds both, not one.
+    extra = {"left_port": ports["left"], "right_port": ports["right"], "missing_cycles": 250}
+    extra["egm_process"] = False
     extra.update({f"{a}_controller_port": stub.addresses[a][1] for a in ("left", "right")})
     tree = Path(__file__).parents[1] / "core" / "data" / "slow_task.yaml"
     out = io.StringIO()
