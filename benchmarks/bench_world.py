@@ -5,6 +5,7 @@ on 2 cores while grasped; scene build + settle under 3 s. Baselines measured in 
 the empty cell (render, physics without cloth) so the ratios show what the cloth costs.
 
     python benchmarks/bench_world.py [--object cloth_hat] [--json out.json]
+    python benchmarks/bench_world.py --layers [OBJECT ...] [--seconds 0.5]   # one vs two layers
 """
 
 from __future__ import annotations
@@ -63,18 +64,18 @@ def bench_render(name: str, n: int) -> dict:
     return out
 
 
-def _real_time(step, dt: float, seconds: float) -> float:
+def _real_time(step, dt: float, seconds: float, clock=time.perf_counter) -> float:
     n = int(seconds / dt)
-    t = time.perf_counter()
+    t = clock()
     for _ in range(n):
         step()
-    return n * dt / (time.perf_counter() - t)
+    return n * dt / (clock() - t)
 
 
-def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
+def _fixture_rtf(name: str, seconds: float, options: WorldOptions, clock=time.perf_counter):
+    """Real-time factors of ``name`` on the fixture, resting and then grasped and lifted."""
     out = {}
     spec = fixture_spec()
-    options = WorldOptions(fold_probability=0, mesh_scale=mesh_scale)
     world = make_world(spec, name, seed=0, options=options)
     model = spec.compile()
     data = mujoco.MjData(model)
@@ -85,7 +86,7 @@ def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
         mujoco.mj_step(model, data)
         world.after_step()
 
-    out["fixture_resting_rtf"] = _real_time(step, model.opt.timestep, seconds)
+    out["fixture_resting_rtf"] = _real_time(step, model.opt.timestep, seconds, clock)
     mocap = model.body_mocapid[model.body("left_gripper").id]
     grip = world.region_points(
         "left_shoulder" if "left_shoulder" in world.regions() else world.regions()[0]
@@ -96,9 +97,15 @@ def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
     for k in range(250):  # lift 10 cm, then hold it there while timing
         data.mocap_pos[mocap] = grip + [0, 0, 0.1 * k / 250]
         step()
-    out["fixture_grasped_rtf"] = _real_time(step, model.opt.timestep, seconds)
+    out["fixture_grasped_rtf"] = _real_time(step, model.opt.timestep, seconds, clock)
     out["vertices"] = len(world.positions())
     out["grasp_held"] = bool(world.holding("left"))
+    return out
+
+
+def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
+    options = WorldOptions(fold_probability=0, mesh_scale=mesh_scale)
+    out = _fixture_rtf(name, seconds, options)
     if mesh_scale != 1.0:
         return out
 
@@ -109,6 +116,38 @@ def bench_physics(name: str, seconds: float, mesh_scale: float = 1.0) -> dict:
     robot = MujocoRobot(spec.compile(), hooks=[world])
     world.settle(robot, 0.3)
     out["cell_resting_rtf"] = _real_time(lambda: robot.spin(robot.dt), robot.dt, seconds)
+    return out
+
+
+#: The garments ``WorldOptions.layers=2`` makes two sheets sewn at the seams.
+TWO_LAYER = ("cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress")
+TWO_LAYER += ("pants", "shorts")
+
+
+COARSE = 1.4  # mesh_scale of the coarser two-layer variant also timed (half the vertices)
+
+
+def bench_layers(names: tuple[str, ...], seconds: float) -> dict:
+    """Each garment's real-time factor as one sheet and as two layers, CPU time, same run.
+
+    ``{name}_{resting|grasped}_rtf_{1|2|2c}`` (``2c``: two layers meshed ``COARSE`` times
+    coarser) and the ratios ``_ratio`` (two / one) and ``_ratio_c`` (coarse two / one): the
+    cost of the back layer, its vertices and the contacts that hold it under the front.
+    """
+    out = {}
+    for name in names:
+        for tag, layers, scale in (("1", 1, 1.0), ("2", 2, 1.0), ("2c", 2, COARSE)):
+            options = WorldOptions(
+                fold_probability=0, wrinkle_probability=0, layers=layers, mesh_scale=scale
+            )
+            rtf = _fixture_rtf(name, seconds, options, clock=time.process_time)
+            out[f"{name}_vertices_{tag}"] = rtf["vertices"]
+            for state in ("resting", "grasped"):
+                out[f"{name}_{state}_rtf_{tag}"] = rtf[f"fixture_{state}_rtf"]
+        for state in ("resting", "grasped"):
+            one = out[f"{name}_{state}_rtf_1"]
+            out[f"{name}_{state}_ratio"] = out[f"{name}_{state}_rtf_2"] / one
+            out[f"{name}_{state}_ratio_c"] = out[f"{name}_{state}_rtf_2c"] / one
     return out
 
 
@@ -130,7 +169,18 @@ def main() -> None:
     parser.add_argument("--object", default="cloth_hat")
     parser.add_argument("--seconds", type=float, default=1.0, help="simulated time per rate")
     parser.add_argument("--json", help="also write the results here")
+    parser.add_argument(
+        "--layers",
+        nargs="*",
+        metavar="OBJECT",
+        help="only compare one sheet with two layers (CPU real-time factors) for these "
+        f"garments (none named: {', '.join(TWO_LAYER)})",
+    )
     args = parser.parse_args()
+    if args.layers is not None:
+        res = bench_layers(tuple(args.layers) or TWO_LAYER, args.seconds)
+        report(res, args.json, digits=3)
+        return
     res = {"object": args.object}
     res.update(bench_render(args.object, 30))
     res.update(bench_physics(args.object, args.seconds))

@@ -9,6 +9,14 @@ folded layer rest on the one below. Grasp equalities (``connect``) are declared 
 ``GRASP_SLOTS`` per gripper, and retargeted at run time by ``tracer_bt.robots.world.grasp`` (MuJoCo
 cannot
 add equalities after compile).
+
+With ``layers=2`` a garment that has seams (``ObjectDef.seams``) is two sheets in the same flex:
+the single-layer mesh is the front, a copy of its non-seam vertices the back, ``LAYER_GAP``
+below it, the seam vertices shared half way (``tracer_bt.robots.world.mesh.weld_layers``). The
+front rests on the back through the flex's self-contacts (about 5 per front triangle, which is
+what the back layer costs); MuJoCo 4.0.1 has no flex ``internal`` attribute to set. The
+regions' predicates pick both layers' vertices (same flat coordinates); keypoints are front
+vertices.
 """
 
 from __future__ import annotations
@@ -17,14 +25,23 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from tracer_bt.robots.world.mesh import Mesh2D, triangulate
+from tracer_bt.robots.world.mesh import Mesh2D, seam_vertices, triangulate, weld_layers
 from tracer_bt.robots.world.objects import CURTAIN_ROD, TISSUE_BOX, ObjectDef
 
 if TYPE_CHECKING:
     import mujoco
     from tracer_bt.robots.world.randomise import Placement
 
-__all__ = ["BuiltObject", "add_object", "table_xy", "GRASP_SLOTS", "PREFIX", "FLEX_NAME", "ARMS"]
+__all__ = [
+    "ARMS",
+    "BuiltObject",
+    "FLEX_NAME",
+    "GRASP_SLOTS",
+    "LAYER_GAP",
+    "PREFIX",
+    "add_object",
+    "table_xy",
+]
 
 PREFIX = "obj_"
 FLEX_NAME = "cloth"
@@ -37,6 +54,9 @@ RADIUS = 0.003  # [m] flex vertex radius: the cloth's half thickness for contact
 # about three per triangle, which made grasped cloth 1.6x slower) nor the fingers (a grasp is an
 # equality; fingers pressing the cloth into the table dragged and crumpled it).
 CLOTH_BIT = 4
+# [m] between a two-layer garment's front and back vertices, flat: the distance at which their
+# contacts (vertex radius plus element radius) hold them, so they start touching, not pressed.
+LAYER_GAP = 2 * RADIUS  # a larger rest gap sags to this anyway (tried: 8 and 10 mm)
 
 
 @dataclass
@@ -44,7 +64,7 @@ class BuiltObject:
     """What ``add_object`` put into the spec, in terms the world needs after compile."""
 
     odef: ObjectDef
-    mesh: Mesh2D  # nominal flat mesh (u, v) [m]
+    mesh: Mesh2D  # nominal flat mesh (u, v) [m]; a LayeredMesh for a two-layer garment
     flat_uv: np.ndarray  # (n, 2) scaled flat coordinates [m]
     rest: np.ndarray  # (n, 3) world rest positions [m]
     regions: dict[str, np.ndarray]  # region -> vertex indices
@@ -54,6 +74,12 @@ class BuiltObject:
     ring_joints: list[str] = field(default_factory=list)  # curtain rings' slide joints
     ring_vertices: list[int] = field(default_factory=list)  # the cloth vertex each ring holds
     flex_name: str = PREFIX + FLEX_NAME
+    heights: np.ndarray | None = None  # (n,) [m] over the back layer, flat (two layers only)
+
+    @property
+    def flat_heights(self) -> np.ndarray:
+        """(n,) [m] each vertex's height over the lowest layer in the flat state (0: a sheet)."""
+        return np.zeros(len(self.flat_uv)) if self.heights is None else self.heights
 
 
 def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement) -> np.ndarray:
@@ -182,10 +208,28 @@ def _add_rod(
         built.ring_vertices.append(int(i))
 
 
+def _layered(mesh: Mesh2D, odef: ObjectDef) -> tuple[Mesh2D, np.ndarray | None]:
+    """The two-layer mesh of a garment with seams and its flat heights (module doc)."""
+    if not odef.seams or odef.mount != "table":
+        return mesh, None
+    mesh = weld_layers(mesh, seam_vertices(mesh.points, odef.rings[0], odef.seams))
+    heights = np.where(mesh.back, 0.0, LAYER_GAP)
+    heights[mesh.seam] = LAYER_GAP / 2
+    return mesh, heights
+
+
 def add_object(
-    spec: mujoco.MjSpec, odef: ObjectDef, placement: Placement, texture: np.ndarray
+    spec: mujoco.MjSpec,
+    odef: ObjectDef,
+    placement: Placement,
+    texture: np.ndarray,
+    layers: int = 1,
 ) -> BuiltObject:
-    """Add ``odef`` to ``spec`` at ``placement`` with ``texture`` (H, W, 3) uint8 RGB."""
+    """Add ``odef`` to ``spec`` at ``placement`` with ``texture`` (H, W, 3) uint8 RGB.
+
+    ``layers=2`` makes a garment with seams two sheets sewn together (module doc); an object
+    without seams stays one sheet.
+    """
     import mujoco
 
     for arm in ARMS:
@@ -194,9 +238,15 @@ def add_object(
                 f"spec has no body '{arm}_gripper': make_world needs the cell's "
                 "gripper bodies left_gripper and right_gripper (docs/contracts.md)"
             )
-    mesh = triangulate(list(odef.rings), odef.spacing)
+    mesh, heights = triangulate(list(odef.rings), odef.spacing), None
+    if layers == 2:
+        mesh, heights = _layered(mesh, odef)
+    elif layers != 1:
+        raise ValueError(f"layers must be 1 or 2, got {layers}")
     uv = mesh.points * placement.scale
     rest = _place(odef, uv, placement)
+    if heights is not None:
+        rest[:, 2] += heights
     lo, span = uv.min(axis=0), np.ptp(uv, axis=0)
     texcoord = (uv - lo) / span.max()
     child = mujoco.MjSpec.from_string(_flex_xml(rest, mesh.triangles, texcoord, odef.mass))
@@ -249,6 +299,7 @@ def add_object(
         regions=regions,
         keypoints=keypoints,
         grasp_equalities=grasp,
+        heights=heights,
     )
     if odef.mount == "box":
         _add_tissue_box(spec, placement.centre)

@@ -96,7 +96,9 @@ def fold_goal(built: BuiltObject, name: str) -> FoldGoal:
     cached = _GOALS.get(id(built))
     if cached is None or cached[0] is not built:
         steps = FOLD_STEPS.get(built.odef.name, ())
-        goals: list[StepGoal] = build_goals(built.flat_uv, built.regions, built.keypoints, steps)
+        goals: list[StepGoal] = build_goals(
+            built.flat_uv, built.regions, built.keypoints, steps, built.flat_heights
+        )
         table = {}
         for g in goals:
             mirror = g.uvh * [-1.0, 1.0, 1.0]  # left and right swapped (u -> -u)
@@ -111,7 +113,7 @@ def fold_goal(built: BuiltObject, name: str) -> FoldGoal:
 
 
 def _flat_area(built: BuiltObject) -> float:
-    return mesh_area(built.flat_uv, built.mesh.triangles)
+    return mesh_area(built.flat_uv, built.mesh.front_triangles)  # a two-layer outline once
 
 
 def fold_measure(name: str, m: MeasureInput) -> Measure:

@@ -13,7 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Mesh2D", "triangulate", "points_in_polygon", "polygon_area"]
+__all__ = [
+    "LayeredMesh",
+    "Mesh2D",
+    "points_in_polygon",
+    "polygon_area",
+    "seam_vertices",
+    "triangulate",
+    "weld_layers",
+]
 
 
 @dataclass(frozen=True)
@@ -28,6 +36,92 @@ class Mesh2D:
         """Total area [m^2]."""
         a, b, c = (self.points[self.triangles[:, i]] for i in range(3))
         return float(0.5 * np.abs(_cross2(b - a, c - a)).sum())
+
+    @property
+    def layers(self) -> int:
+        """Cloth layers: 1 (a single sheet)."""
+        return 1
+
+    @property
+    def front_triangles(self) -> np.ndarray:
+        """The triangles of the front (top) layer: all of them in a single sheet."""
+        return self.triangles
+
+
+@dataclass(frozen=True)
+class LayeredMesh(Mesh2D):
+    """A garment's front and back layers as one mesh, sewn at the seams (:func:`weld_layers`).
+
+    ``points[:front]`` are the single-layer mesh's vertices (the front layer, seams included),
+    ``points[front:]`` the back layer's own vertices (same flat coordinates); ``triangles`` are
+    the front's (the first ``front_count``) then the back's (reversed, so both face outwards).
+    ``twin[i]`` is the back vertex under front vertex ``i`` (``i`` itself on a seam).
+    """
+
+    front: int
+    twin: np.ndarray
+    front_count: int
+
+    @property
+    def layers(self) -> int:
+        """Cloth layers: 2."""
+        return 2
+
+    @property
+    def front_triangles(self) -> np.ndarray:
+        """The front layer's triangles (the garment's outline once: its flat area)."""
+        return self.triangles[: self.front_count]
+
+    @property
+    def seam(self) -> np.ndarray:
+        """(n,) bool: the vertex is shared by both layers (a seam)."""
+        out = np.zeros(len(self.points), bool)
+        out[: self.front] = self.twin == np.arange(self.front)
+        return out
+
+    @property
+    def back(self) -> np.ndarray:
+        """(n,) bool: the vertex belongs to the back layer only."""
+        return np.arange(len(self.points)) >= self.front
+
+
+def seam_vertices(points: np.ndarray, ring: np.ndarray, sewn: tuple[bool, ...]) -> np.ndarray:
+    """(n,) bool: the mesh ``points`` that lie on a sewn segment of the outline ``ring``.
+
+    Segment i runs from ``ring[i]`` to ``ring[i + 1]`` (the last closes the ring); a corner
+    between an open and a sewn segment is sewn (the seam ends there).
+    """
+    if len(sewn) != len(ring):
+        raise ValueError(f"{len(sewn)} seam flags for an outline of {len(ring)} segments")
+    on = np.zeros(len(points), bool)
+    for a, b, flag in zip(ring, np.roll(ring, -1, axis=0), sewn):
+        if not flag:
+            continue
+        ab = b - a
+        t = np.clip((points - a) @ ab / (ab @ ab), 0.0, 1.0)
+        on |= np.linalg.norm(points - (a + t[:, None] * ab), axis=1) < 1e-7
+    return on
+
+
+def weld_layers(mesh: Mesh2D, seam: np.ndarray) -> LayeredMesh:
+    """Front and back copies of ``mesh`` sharing the ``seam`` vertices (n,) bool.
+
+    A triangle whose three vertices are all on a seam (a narrow corner between two seams) is
+    kept once: its back copy would be the same triangle twice.
+    """
+    n = len(mesh.points)
+    own = np.flatnonzero(~seam)
+    twin = np.arange(n)
+    twin[own] = n + np.arange(len(own))
+    back = twin[mesh.triangles][:, [0, 2, 1]]
+    back = back[~seam[mesh.triangles].all(axis=1)]
+    return LayeredMesh(
+        points=np.concatenate([mesh.points, mesh.points[own]]),
+        triangles=np.concatenate([mesh.triangles, back]),
+        front=n,
+        twin=twin,
+        front_count=len(mesh.triangles),
+    )
 
 
 def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:

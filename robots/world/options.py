@@ -31,6 +31,9 @@ class WorldOptions:
         heatmap_tau_px: sigmoid temperature [px at 640 wide] of the GT soft masks.
         mesh_scale: multiplies the object's mesh spacing (0.7 gives about twice the vertices:
             finer folds, slower physics).
+        layers: 1 (every object a single sheet) or 2 (tops, dresses, pants, shorts and the
+            hoodie are a front and a back layer sewn at the seams; the other objects stay one
+            sheet). See docs/world.md, "Two-layer garments".
     """
 
     max_yaw_deg: float = 12.0
@@ -42,3 +45,4 @@ class WorldOptions:
     grasp: GraspOptions = field(default_factory=GraspOptions)
     heatmap_tau_px: float = 3.0
     mesh_scale: float = 1.0
+    layers: int = 1

@@ -107,8 +107,15 @@ def sample_deformation(
     return Deformation(fold=fold, wrinkle=wrinkle)
 
 
-def deform(uv: np.ndarray, deformation: Deformation, scale: float) -> np.ndarray:
-    """Flat-frame 3D positions (n, 3) [m] (u, v, height) after the isometric deformation."""
+def deform(
+    uv: np.ndarray, deformation: Deformation, scale: float, heights: np.ndarray | None = None
+) -> np.ndarray:
+    """Flat-frame 3D positions (n, 3) [m] (u, v, height) after the isometric deformation.
+
+    ``heights`` (n,) [m]: a two-layer garment's flat heights over its back layer; a folded
+    corner flips (its back lands on top), so the returned height adds twice the gap to a back
+    vertex, none to a front one.
+    """
     out = np.column_stack([uv, np.zeros(len(uv))])
     if deformation.wrinkle is not None:
         angle, offset, amplitude = deformation.wrinkle
@@ -133,4 +140,6 @@ def deform(uv: np.ndarray, deformation: Deformation, scale: float) -> np.ndarray
         over = d > 0
         out[over, :2] -= 2 * d[over, None] * normal[None]
         out[over, 2] = np.maximum(out[over, 2], 0.0) + 0.008
+        if heights is not None:
+            out[over, 2] += 2 * (heights.max() - heights[over])
     return out

@@ -61,6 +61,8 @@ def make_world(
         if not 0.3 <= options.mesh_scale <= 3.0:
             raise ValueError(f"mesh_scale must be in [0.3, 3], got {options.mesh_scale}")
         odef = dataclasses.replace(odef, spacing=odef.spacing * options.mesh_scale)
+    if options.layers not in (1, 2):
+        raise ValueError(f"layers must be 1 or 2, got {options.layers}")
     rng = np.random.default_rng(seed)
     kind = texture_kind(texture, rng)
     image = make_texture(kind, rng)
@@ -72,7 +74,7 @@ def make_world(
         wrinkle_probability=options.wrinkle_probability,
     )
     _jitter_scene(spec, options, rng)
-    built = add_object(spec, odef, placement, image)
+    built = add_object(spec, odef, placement, image, layers=options.layers)
     return World(
         built,
         seed=seed,

@@ -88,7 +88,9 @@ class World(StepHook):
     def _apply_deformation(self) -> None:
         if self.deformation.fold is None and self.deformation.wrinkle is None:
             return
-        flat3 = deform(self.built.flat_uv, self.deformation, self.placement.scale)
+        flat3 = deform(
+            self.built.flat_uv, self.deformation, self.placement.scale, self.built.heights
+        )
         target = np.column_stack(
             [table_xy(flat3[:, :2], self.placement), self._rest[:, 2] + flat3[:, 2]]
         )

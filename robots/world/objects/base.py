@@ -40,6 +40,10 @@ class ObjectDef:
         scale_range: uniform scale sampled per scene.
         mass: total mass [kg].
         mount: ``table`` (lies flat), ``box`` (tissue standing in its box), ``rod`` (curtain).
+        seams: per segment of the outline ``rings[0]`` (segment i runs from point i to i + 1,
+            the last one closes the ring), True where a two-layer garment's front and back are
+            sewn together, False where it is open (hem, cuffs, neck, armholes, waist, leg ends).
+            Empty: the object is a single sheet at any ``WorldOptions.layers``.
     """
 
     name: str
@@ -56,6 +60,7 @@ class ObjectDef:
     scale_range: tuple[float, float] = (0.9, 1.1)
     mass: float = 0.15
     mount: str = "table"
+    seams: tuple[bool, ...] = ()
 
     @property
     def extent(self) -> tuple[float, float]:

@@ -73,6 +73,8 @@ def _bottoms(
         fold_pairs=(("leg_left", "waist_left"), ("leg_right", "waist_right")),
         coverage_band=(0.25, 0.65) if long else (0.3, 0.7),
         mass=0.15,
+        # leg end, inseam to the crotch and back down, leg end, outer side, waist, outer side
+        seams=(False, True, True, False, True, False, True),
     )
 
 

@@ -32,8 +32,13 @@ def _top_outline(
     hood: tuple[float, float] | None = None,
     strap: float | None = None,
     hem: float | None = None,
-) -> np.ndarray:
-    """CCW outline: hem, left side, left sleeve (or armhole), neck or hood, right side mirrored."""
+) -> tuple[np.ndarray, tuple[bool, ...]]:
+    """CCW outline: hem, left side, left sleeve (or armhole), neck or hood, right side mirrored.
+
+    Returns the outline and its seams (``ObjectDef.seams``): the sides, the sleeves' under and
+    upper edges, the shoulders, the straps' tops and the hood's rim are sewn; the hem, the
+    cuffs, the neckline and the armholes are open.
+    """
     w2, hem2 = width / 2, (hem if hem is not None else width) / 2
     d = np.array([np.cos(np.radians(angle_deg)), -np.sin(np.radians(angle_deg))])
     left: list = [(hem2, 0.0)]
@@ -43,11 +48,14 @@ def _top_outline(
         left += [tuple(armpit), tuple(armpit + d * sleeve), tuple(shoulder + d * sleeve)]
         left += [tuple(shoulder)]
         left += [(neck / 2, length)]
+        sewn = [True, True, False, True, True]  # side, under the sleeve, cuff, top, shoulder
     else:  # sleeveless: armhole curves in to a strap of width ``strap``
         outer = neck / 2 + strap
         left += [tuple(armpit)]
-        left += _arc(outer + (w2 - outer), length, w2 - outer, armhole, -90, -180, 6)[1:-1]
+        arc = _arc(outer + (w2 - outer), length, w2 - outer, armhole, -90, -180, 6)[1:-1]
+        left += arc
         left += [(outer, length), (neck / 2, length)]
+        sewn = [True] + [False] * (len(arc) + 1) + [True]  # side, armhole, strap top
     if hood is None:
         neck_dip = _arc(0.0, length, neck / 2, 0.06 if strap else 0.035, 0, -180, 9)[1:-1]
         top = neck_dip
@@ -57,7 +65,9 @@ def _top_outline(
         top += _arc(0.0, length + 0.35 * hh, hw / 2, 0.65 * hh, 0, 180, 11)[1:-1]
         top += [(-hw / 2, length + 0.35 * hh)]
     right = [(-u, v) for u, v in reversed(left)]
-    return np.array(left + top + right)
+    hood_sewn = hood is not None  # the hood's rim is sewn (a pocket); a neckline is open
+    seams = sewn + [hood_sewn] * len(top) + [hood_sewn] + sewn[::-1] + [False]  # hem last
+    return np.array(left + top + right), tuple(seams)
 
 
 def _top(
@@ -75,7 +85,7 @@ def _top(
     spacing: float = 0.026,
     strap_target: str = "strap_center",
 ) -> ObjectDef:
-    outline = _top_outline(width, length, neck, sleeve, armhole, angle, hood, strap, hem)
+    outline, seams = _top_outline(width, length, neck, sleeve, armhole, angle, hood, strap, hem)
     d = np.array([np.cos(np.radians(angle)), -np.sin(np.radians(angle))])
     w2, hem2 = width / 2, (hem if hem is not None else width) / 2
     cuff_centre = np.array([w2, length - armhole / 2]) + d * sleeve
@@ -163,6 +173,7 @@ def _top(
         fold_pairs_each=strap is not None,
         coverage_band=(0.12, 0.62),
         mass=0.12,
+        seams=seams,
     )
 
 

@@ -1,0 +1,148 @@
+"""Two-layer garments (``WorldOptions.layers=2``): the welded mesh, its goals, its physics.
+
+A two-layer garment is the single-layer mesh (the front) plus a copy of its non-seam vertices
+(the back), one flex; the seam vertices are shared. These tests check the weld by hand-countable
+properties (the open edges are the only boundary, the seam vertices are shared), the flat
+heights the goals fold from, and the simulated layers: apart when flat, folded neatly they pass
+the goal-aligned measure, scrunched they fail it.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from tracer_bt.robots.world import fixture_spec, make_world
+from tracer_bt.robots.world.build import LAYER_GAP
+from tracer_bt.robots.world.goals import FOLD_STEPS, build_goals
+from tracer_bt.robots.world.mesh import LayeredMesh, seam_vertices
+from tracer_bt.robots.world.scripted import fold_step
+
+from .conftest import FLAT, build
+from .test_measures import scrunch
+
+TWO = dataclasses.replace(FLAT, layers=2)
+GARMENTS = ("cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress")
+GARMENTS += ("pants", "shorts")
+
+
+def _built(name: str, options=TWO):
+    return make_world(fixture_spec(), name, seed=0, texture="solid", options=options).built
+
+
+def _edge_use(triangles: np.ndarray) -> dict[tuple[int, int], int]:
+    count: dict[tuple[int, int], int] = {}
+    for a, b in triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2):
+        key = (min(a, b), max(a, b))
+        count[key] = count.get(key, 0) + 1
+    return count
+
+
+@pytest.mark.parametrize("name", GARMENTS)
+def test_the_two_layers_are_one_mesh_welded_at_the_seams(name):
+    one, two = _built(name, FLAT), _built(name)
+    mesh = two.mesh
+    assert isinstance(mesh, LayeredMesh) and mesh.layers == 2
+    n = len(one.flat_uv)
+    seam = seam_vertices(one.mesh.points, one.odef.rings[0], one.odef.seams)
+    # the front is the single-layer mesh; the back repeats every vertex but the seams'
+    assert mesh.front == n and len(mesh.points) == 2 * n - seam.sum()
+    np.testing.assert_array_equal(mesh.front_triangles, one.mesh.triangles)
+    assert len(mesh.triangles) == 2 * len(one.mesh.triangles)  # no triangle lies on seams only
+    back = mesh.triangles[mesh.front_count :]
+    shared = np.intersect1d(np.unique(back), np.arange(n))
+    np.testing.assert_array_equal(shared, np.flatnonzero(seam))  # the back uses the seams
+    # sewn: an outline edge is a boundary edge (one triangle) only where the garment is open
+    uses = _edge_use(mesh.triangles)
+    boundary = np.array([e for e, k in uses.items() if k == 1])
+    assert max(uses.values()) == 2
+    mid = mesh.points[boundary].mean(axis=1)  # nominal flat frame, as the outline
+    on_seam = seam_vertices(mid, one.odef.rings[0], one.odef.seams)
+    assert not on_seam.any()
+    open_edges = [e for e, k in _edge_use(one.mesh.triangles).items() if k == 1]
+    open_edges = [e for e in open_edges if not seam[list(e)].all()]
+    assert len(boundary) == 2 * len(open_edges)  # each open edge once per layer
+
+
+@pytest.mark.parametrize("name", GARMENTS)
+def test_two_layer_rest_shape_has_no_duplicate_points_or_degenerate_triangles(name):
+    built = _built(name)
+    rest = built.rest
+    gaps = np.linalg.norm(rest[:, None] - rest[None], axis=-1) + np.eye(len(rest))
+    assert gaps.min() >= LAYER_GAP / 2 - 1e-9  # a seam vertex is half a gap from its neighbours
+    a, b, c = (rest[built.mesh.triangles[:, k]] for k in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    spacing = built.odef.spacing * np.ptp(built.flat_uv, axis=0)[0] / built.odef.extent[0]
+    assert area.min() > 0.1 * spacing**2  # the smallest triangle of the single sheet's order
+    front, back = built.mesh.front_triangles, built.mesh.triangles[built.mesh.front_count :]
+
+    # both layers face outwards: each layer's normals one way, the two layers' opposite
+    def normal_z(tris):
+        p, q, r = (rest[tris[:, k]] for k in range(3))
+        return np.sign(np.cross(q - p, r - p)[:, 2])
+
+    assert len(set(normal_z(front))) == 1 and set(normal_z(back)) == {-normal_z(front)[0]}
+
+
+def test_regions_cover_both_layers_and_keypoints_are_on_the_front():
+    built = _built("cloth_hat")
+    mesh = built.mesh
+    for name, idx in built.regions.items():
+        front = idx[idx < mesh.front]
+        assert set(mesh.twin[front]) <= set(idx), name  # every front vertex's twin is in it
+        assert len(idx) == len(np.unique(np.concatenate([front, mesh.twin[front]]))), name
+    assert all(k < mesh.front for k in built.keypoints.values())
+    assert built.heights[list(built.keypoints.values())].min() > 0  # on the front (or a seam)
+
+
+def test_objects_without_seams_stay_single_sheets_and_layers_is_checked():
+    towel = _built("towel")
+    assert towel.mesh.layers == 1 and towel.heights is None
+    assert len(towel.flat_uv) == len(_built("towel", FLAT).flat_uv)
+    with pytest.raises(ValueError, match="layers must be 1 or 2, got 3"):
+        _built("towel", dataclasses.replace(FLAT, layers=3))
+
+
+def test_two_layer_goals_flip_the_folded_part():
+    built = _built("short_T-shirt")
+    sleeves, final = build_goals(
+        built.flat_uv, built.regions, built.keypoints, FOLD_STEPS["short_T-shirt"], built.heights
+    )
+    mesh = built.mesh
+    own = np.flatnonzero(mesh.twin != np.arange(mesh.front))  # front vertices off the seams
+    folded = np.setdiff1d(np.intersect1d(own, final.moved), sleeves.moved)  # folded once
+    stayed = np.setdiff1d(own, np.union1d(final.moved, sleeves.moved))
+    assert len(folded) > 40 and len(stayed) > 40
+    h = final.uvh[:, 2]
+    # flat part: the front one gap above its back; folded part upside down: its back on top
+    np.testing.assert_allclose(h[stayed] - h[mesh.twin[stayed]], LAYER_GAP)
+    np.testing.assert_allclose(h[mesh.twin[folded]] - h[folded], LAYER_GAP)
+    assert h[folded].min() >= LAYER_GAP  # on top of the stayed front layer
+
+
+def test_layers_stay_apart_when_the_garment_settles_flat():
+    world, _, _ = build("shorts", options=TWO)  # the smallest two-layer garment: 309 vertices
+    world.settle(None, 0.3)
+    p, mesh = world.positions(), world.built.mesh
+    front = np.flatnonzero(mesh.twin != np.arange(mesh.front))
+    gap = p[front, 2] - p[mesh.twin[front], 2]
+    # contact holds the front one contact distance (2 x 3 mm radius) above the back
+    assert gap.min() > 0.8 * LAYER_GAP and np.median(gap) == pytest.approx(LAYER_GAP, abs=5e-4)
+    assert gap.max() < 1.5 * LAYER_GAP
+    assert np.linalg.norm(p[front, :2] - p[mesh.twin[front], :2], axis=1).max() < 0.004
+    assert p[:, 2].min() > 0.0015  # the back rests on the floor plane, not through it
+
+
+@pytest.mark.slow
+def test_a_neat_fold_of_the_two_layer_tshirt_passes_and_a_scrunch_fails():
+    world, _, _ = build("short_T-shirt", options=TWO)
+    world.settle(None, 0.2)
+    for measure in world.measures():
+        fold_step(world, measure, lay=True)
+        got = world.measure(measure)
+        assert got.passed, got
+    world, _, _ = build("short_T-shirt", options=TWO)
+    world.settle(None, 0.2)
+    scrunch(world)
+    for measure in world.measures():
+        got = world.measure(measure)
+        assert not got.passed, got
