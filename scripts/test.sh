@@ -7,5 +7,5 @@ scripts/setup.sh
 export MUJOCO_GL=${MUJOCO_GL:-egl}
 ruff check .
 ruff format --check .
-mypy  # the core package and the example plug-in, strict ([tool.mypy] in pyproject.toml)
+mypy  # the core, robots/abb, robots/cameras and the example plug-in, strict ([tool.mypy] in pyproject.toml)
 python -m pytest -q "$@"

@@ -20,6 +20,7 @@ import ipaddress
 import socket
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -56,7 +57,7 @@ class EgmFeedback:
     collision: bool
 
 
-def _pb():
+def _pb() -> Any:
     from abb_robot_client._egm_protobuf import egm_pb2
 
     return egm_pb2
@@ -105,7 +106,7 @@ def encode_command(seqno: int, joints_deg: np.ndarray, rapid: tuple[float, ...] 
     msg.header.seqno = int(seqno) & 0xFFFFFFFF
     msg.planned.joints.joints.extend(float(x) for x in joints_deg)
     msg.RAPIDtoRobot.dnum.extend(float(x) for x in rapid)
-    return msg.SerializeToString()
+    return bytes(msg.SerializeToString())
 
 
 def local_address_for(host: str) -> str:
@@ -113,7 +114,7 @@ def local_address_for(host: str) -> str:
     probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
         probe.connect((host, 9))
-        return probe.getsockname()[0]
+        return str(probe.getsockname()[0])
     except OSError as exc:
         raise RobotError(f"no route to the EGM controller {host!r}: {exc}") from None
     finally:

@@ -13,8 +13,10 @@ import json
 import os
 import sys
 import time
+from collections.abc import Callable
 from multiprocessing import resource_tracker, shared_memory
 from multiprocessing.connection import Connection
+from typing import Any
 
 import numpy as np
 from tracer_bt.robots.abb.egm_shared import (
@@ -30,7 +32,7 @@ from tracer_bt.robots.models import ARMS
 __all__ = ["serve"]
 
 
-def serve(name: str, conn, args: dict) -> None:
+def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
     """The EGM process: a driver whose setpoints come from the shared buffer."""
     from tracer_bt.robots.abb.driver import EgmDriver
     from tracer_bt.robots.abb.stub import try_realtime
@@ -38,11 +40,11 @@ def serve(name: str, conn, args: dict) -> None:
     from tracer_bt.robots.trajectory import plan_brake
 
     shm = shared_memory.SharedMemory(name=name)
-    resource_tracker.unregister(shm._name, "shared_memory")  # the main process owns it
+    resource_tracker.unregister(shm._name, "shared_memory")  # type: ignore[attr-defined]  # the main process owns it
     sp, fb = views(shm.buf)
-    braking: dict[str, tuple[float, object] | None] = dict.fromkeys(ARMS)
+    braking: dict[str, tuple[float, Any] | None] = dict.fromkeys(ARMS)
     last: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
-    state: dict = {"stale": False}
+    state: dict[str, Any] = {"stale": False}
     cache: dict[str, np.ndarray | None] = {}
     parent = os.getppid()
 
@@ -63,7 +65,7 @@ def serve(name: str, conn, args: dict) -> None:
                 t_last, q_last, dq_last = last[arm]
                 seg = plan_brake(q_last, dq_last, np.zeros(6), arm_limits(arm))
                 braking[arm] = (t_last, seg)
-            t_b, seg = braking[arm]  # type: ignore[misc]
+            t_b, seg = braking[arm]  # type: ignore[misc]  # set just above
             q = seg.at(min(max(t - t_b, 0.0), seg.duration))[0]
             return q, bool(snap[3 + k])
         start = snap[2]
@@ -118,7 +120,14 @@ def serve(name: str, conn, args: dict) -> None:
         shm.close()
 
 
-def _driver(cls, args, setpoint, cycle_done, fault, conn):
+def _driver(
+    cls: Any,
+    args: dict[str, Any],
+    setpoint: Callable[[str, float], tuple[np.ndarray, bool]],
+    cycle_done: Callable[[float], None],
+    fault: Callable[[str], None],
+    conn: Connection[Any, Any],
+) -> Any:
     return cls(
         args["ports"],
         setpoint,

@@ -41,6 +41,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
+from typing import Any, cast
 
 import numpy as np
 from tracer_bt.robots.abb.driver import ArmFeedback, wait_for_feedback
@@ -118,10 +119,10 @@ class EgmProcess:
         }
         self._args = args
         self._conn: Connection | None = None
-        self._proc: subprocess.Popen | None = None
+        self._proc: subprocess.Popen[bytes] | None = None
         self._stop = threading.Event()
         self._lock = threading.Lock()
-        self._stats: dict | None = None
+        self._stats: dict[str, Any] | None = None
         self._stats_ready = threading.Event()
         self.ports: dict[str, int] = {}
         self.channels: dict[str, _Link] = {}
@@ -166,12 +167,12 @@ class EgmProcess:
 
     def wait_connected(self, timeout_s: float = 2.0) -> dict[str, ArmFeedback]:
         """Block until both arms have sent feedback (as EgmDriver.wait_connected)."""
-        return wait_for_feedback(self, timeout_s)
+        return cast(dict[str, ArmFeedback], wait_for_feedback(self, timeout_s))
 
     # ------------------------------------------------------------------ feeding
     def plan_now(self) -> float:
         """The plan's clock: :data:`PLAN_AHEAD_S` ahead of what the EGM process plays."""
-        return self.now() + PLAN_AHEAD_S
+        return self.now() + float(PLAN_AHEAD_S)
 
     def _feed_once(self) -> None:
         """Write the setpoints from now (on a grid of SAMPLE_S) over the horizon.
@@ -205,13 +206,26 @@ class EgmProcess:
         vals[0] = time.perf_counter()
         write_block(self._sp, vals)
 
+    @property
+    def _pipe(self) -> Connection[Any, Any]:
+        """The socket pair to the EGM process (there once :meth:`start` has run)."""
+        if self._conn is None:
+            raise RobotError("the EGM process is not started")
+        return self._conn
+
+    @property
+    def _child(self) -> subprocess.Popen[bytes]:
+        if self._proc is None:
+            raise RobotError("the EGM process is not started")
+        return self._proc
+
     def _feed(self) -> None:
         while not self._stop.is_set():
             began = time.perf_counter()
-            if self._proc.poll() is not None:  # keep advancing the handles: they end braked
+            if self._child.poll() is not None:  # keep advancing the handles: they end braked
                 if not self._died:
                     self._died = True
-                    code = self._proc.returncode
+                    code = self._child.returncode
                     self._raise_fault(f"EGM process died (exit code {code})", always=True)
                 self._on_cycle(self.now())
                 self._stop.wait(FEED_S)
@@ -228,8 +242,8 @@ class EgmProcess:
             self._stop.wait(max(FEED_S - (time.perf_counter() - began), 0.0))
 
     def _poll_child(self) -> None:
-        while self._conn.poll():
-            msg = self._conn.recv()
+        while self._pipe.poll():
+            msg = self._pipe.recv()
             if msg[0] == "fault":
                 self._raise_fault(msg[1])
             elif msg[0] == "warning":
@@ -253,20 +267,20 @@ class EgmProcess:
     def resume(self) -> None:
         with self._lock:
             self.fault = self.fault_at = None
-        self._conn.send("resume")
+        self._pipe.send("resume")
 
-    def _ask_stats(self) -> dict:
+    def _ask_stats(self) -> dict[str, Any]:
         self._stats_ready.clear()
-        self._conn.send("stats")
+        self._pipe.send("stats")
         self._stats_ready.wait(1.0)
         return self._stats or {"cycle": {}, "link": {}}
 
     def cycle_stats(self, arm: str = "left", skip: int = 10) -> dict[str, float]:
         """The child driver's feedback interval statistics of ``arm`` (see EgmDriver)."""
-        return self._ask_stats()["cycle"].get(arm, {"n": 0.0})
+        return cast(dict[str, float], self._ask_stats()["cycle"].get(arm, {"n": 0.0}))
 
     def link_stats(self) -> dict[str, dict[str, float]]:
-        return self._ask_stats()["link"]
+        return cast(dict[str, dict[str, float]], self._ask_stats()["link"])
 
     def close(self) -> None:
         self._stop.set()
@@ -274,8 +288,8 @@ class EgmProcess:
             self._feeder.join(timeout=1.0)
         if self._proc is not None and self._proc.poll() is None:
             try:
-                self._conn.send("close")
-            except OSError:
+                self._pipe.send("close")
+            except (OSError, RobotError):  # a pipe gone, or never made: terminate below
                 pass
             try:
                 self._proc.wait(timeout=2.0)

@@ -5,7 +5,8 @@ Commands are planned by the shared ``MotionStreamer`` (Ruckig, IK, linear moves 
 that arm's controller reports, and checks it against the limits before it leaves. A fault
 (missing feedback, a refused setpoint) brakes both arms and refuses new commands until
 ``reset_faults()``. Grippers are driven through the EGM RAPID data (see robots.abb.stub).
-There is no camera on this backend yet: ``camera()`` raises RobotError.
+``camera()`` reads the camera source the session configured (``--set camera=...``: a RealSense,
+a recording or saved frames, :mod:`tracer_bt.robots.cameras`); without one it raises RobotError.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from tracer_bt.robots.abb.driver import EgmDriver
@@ -148,12 +149,19 @@ class AbbRobot:
             self.motion.refusal = reason
             self.motion.stop(Failure(FailureKind.FAULT, reason))
 
+    @property
+    def _streamer(self) -> MotionStreamer:
+        """The motion streamer (made once both controllers have answered)."""
+        if self.motion is None:
+            raise RobotError("the ABB robot is still connecting: no motion streamer yet")
+        return self.motion
+
     # -- Robot protocol ------------------------------------------------------------------
     def state(self) -> RobotState:
         arms = {}
         for a in ARMS:
             fb = self.driver.feedback[a]
-            dq = self.motion.sample(a)[1]
+            dq = self._streamer.sample(a)[1]
             q = fb.q.copy()
             arms[a] = ArmState(
                 q,
@@ -165,13 +173,13 @@ class AbbRobot:
         return RobotState(self.driver.now(), arms, tuple(self._faults))
 
     def move_joints(self, targets: Mapping[str, Sequence[float]]) -> Handle:
-        return self.motion.move_joints(targets)
+        return self._streamer.move_joints(targets)
 
     def move_poses(self, targets: Mapping[str, Pose], *, linear: bool = False) -> Handle:
-        return self.motion.move_poses(targets, linear=linear)
+        return self._streamer.move_poses(targets, linear=linear)
 
     def set_gripper(self, arm: str, close: bool) -> Handle:
-        why = self.motion.refusal_for(arm)
+        why = self._streamer.refusal_for(arm)
         if why:
             return failed("set_gripper", why)
         with self._lock:
@@ -198,7 +206,7 @@ class AbbRobot:
                 "the abb backend has no camera configured: --set camera=realsense (a D435i), "
                 "camera=realsense:FILE.db3 (a recording) or camera=recorded:DIR (saved frames)"
             )
-        return self.camera_source.read(depth=depth)
+        return cast(CameraFrame, self.camera_source.read(depth=depth))
 
     def faults(self) -> tuple[str, ...]:
         return tuple(self._faults)
@@ -216,7 +224,7 @@ class AbbRobot:
             raise RobotError("cannot reset faults: EGM feedback is still missing")
         self._faults.clear()
         self.driver.resume()
-        self.motion.refusal = None
+        self._streamer.refusal = None
 
     def spin(self, dt: float) -> None:
         """Nothing to do: the EGM thread streams on the wall clock (the runner paces ticks)."""

@@ -28,6 +28,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from tracer_bt.robots.kinematics import arm_kinematics
@@ -224,7 +225,7 @@ class EgmControllerStub:
     def __enter__(self) -> EgmControllerStub:
         return self.start()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     # ------------------------------------------------------------------ loop
@@ -304,10 +305,10 @@ class EgmControllerStub:
             "RAPID_RUNNING"
         )
         m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0, float(sim.limit_events)])
-        return m.SerializeToString()
+        return bytes(m.SerializeToString())
 
 
-def _set_pose(pose, arm: str, q: np.ndarray) -> None:
+def _set_pose(pose: Any, arm: str, q: np.ndarray) -> None:
     """TCP pose in the arm's base frame, mm and quaternion wxyz (every required field set)."""
     tcp = arm_kinematics(arm).fk(q)
     base = arm_kinematics(arm).base_in_world
