@@ -4,6 +4,8 @@
   (:mod:`tracer_bt.skills.pick_place`).
 - ``pull_out``, ``pull``, ``hang``: single-step primitives of the type layer
   (:mod:`tracer_bt.skills.grasp_move`).
+- ``flatten``: lay folded-over flaps back flat, read from depth (:mod:`tracer_bt.skills.flatten`;
+  registered by its own entry point, imported only by the trees that use it).
 
 Both are :class:`~tracer_bt.skills.pipeline.PipelineSkill` subclasses: perceive -> plan -> record
 -> move, with the shared :class:`~tracer_bt.skills.pipeline.PipelineParams`; a new affordance

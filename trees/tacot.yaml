@@ -139,10 +139,10 @@ root:
                                       name: no accessory (pants, shorts, towel)
                                       condition: category in ["pants", "shorts", "towel"]
                                       branch:
-                                        skill:
-                                          name: flatten (pick -> place)
-                                          skill: pick_place
-                                          params: {pick: pick, place: place, arm: $arms}
+                                        # a folded-over corner or hem laid back from depth until at most 3 % of the
+                                        # cloth is raised (no flap: one look, no move); the towel's half fold is the
+                                        # finalization layer's
+                                        skill: {name: flatten, skill: flatten}
                                   - gate:
                                       name: hood
                                       condition:
