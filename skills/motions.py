@@ -244,27 +244,34 @@ def edge_places(
 ) -> dict[str, np.ndarray]:
     """Release points for two arms that carry one edge: both move by one shift across the edge.
 
-    Two grasps on one edge (a T-shirt's shoulders folded onto its hem) that travel in about the
-    same direction (table-plane displacements with cosine >= ``min_cos``) lay the edge down
-    rigidly: the same displacement for both keeps the edge's length and direction, where two
-    release points chosen apart (the halves of a partly covered hem) squeeze or stretch it and
-    bunch the fold. The shift is the mean displacement less its part along the edge: a fold
-    about a line parallel to the edge moves the edge straight across it, and the sideways part
-    (the visible halves of a hem the cuffs lie on are off centre) skews the fold. Arms moving
-    different ways (two cuffs to the centre) keep their own points.
+    Two grasps on one edge (a T-shirt's shoulders folded onto its hem) lay it down rigidly: the
+    same displacement for both keeps the edge's length and direction, where two release points
+    chosen apart (the halves of a partly covered hem) squeeze or stretch it and bunch the fold.
+    The shift is the mean displacement less its part along the edge: a fold about a line
+    parallel to the edge moves the edge straight across it, and the sideways part (the visible
+    halves of a hem the cuffs lie on are off centre) skews the fold. The arms carry one edge
+    when their table-plane displacements point about the same way (cosine >= ``min_cos``), or
+    when both go the same way across the edge without closing in on each other along it (a
+    re-do of a nearly met fold: the hem's visible strip sends one shoulder 10 cm sideways for
+    3 cm across). Arms closing in along the edge (two cuffs to the centre) keep their points.
     """
     if len(picks) != 2:
         return dict(places)
     moves = {a: np.asarray(places[a], float) - np.asarray(picks[a], float) for a in picks}
     (a, da), (b, db) = moves.items()
+    edge = np.asarray(picks[b], float)[:2] - np.asarray(picks[a], float)[:2]
     norms = np.linalg.norm(da[:2]) * np.linalg.norm(db[:2])
-    if norms <= 0 or float(da[:2] @ db[:2]) / norms < min_cos:
+    if norms <= 0 or float(np.linalg.norm(edge)) == 0:
+        return dict(places)
+    along = edge / np.linalg.norm(edge)
+    across = np.array([-along[1], along[0]])
+    parallel = float(da[:2] @ db[:2]) / norms >= min_cos
+    same_side = float(da[:2] @ across) * float(db[:2] @ across) > 0
+    closing = float(da[:2] @ along) * float(db[:2] @ along) < 0
+    if not parallel and (closing or not same_side):
         return dict(places)
     shift = 0.5 * (da + db)
-    edge = np.asarray(picks[b], float)[:2] - np.asarray(picks[a], float)[:2]
-    if float(np.linalg.norm(edge)) > 0:
-        along = edge / np.linalg.norm(edge)
-        shift[:2] -= float(shift[:2] @ along) * along
+    shift[:2] -= float(shift[:2] @ along) * along
     out = {arm: np.asarray(picks[arm], float) + shift for arm in picks}
     for arm in out:  # heights stay those of the chosen release points
         out[arm][2] = places[arm][2]

@@ -51,7 +51,10 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             pick: affordance of the grasp region (e.g. ``grasp_sleeve``).
             place: affordance of the release region (e.g. ``put_hem``).
             arm: ``left``, ``right``, ``both``, or ``auto`` (one arm, on the pick's side).
-            lift_height: least carry height of the TCP above the table.
+            lift_height: least carry height of the TCP above the table; on the laying arc,
+                the least top of a carry longer than ``lift_height / lift_ratio`` (a shorter
+                one, e.g. a re-do moving a nearly met fold a few cm, tops at ``lift_ratio``
+                times its distance).
             lift_ratio: carry height as a fraction of the carry distance (a fold lifts the
                 edge about half the distance it travels), when that is higher.
             place_height: TCP height above the place point when the gripper opens.
@@ -205,7 +208,11 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             "retreat": above(places, p.approach_height),
         }
         if p.lay:
-            top = max(p.lift_height, p.lay_rise * plan.carry_distance_m)
+            # a fold lifts its edge about lift_ratio of the distance it travels: lift_height
+            # floors a full fold's arc, not a re-do's few cm (an 8 cm lift for a 3 cm carry
+            # peels a nearly met fold off and drops it; low, the top layer slides on)
+            carried = max(float(np.linalg.norm((places[a] - plan.pick_world[a])[:2])) for a in arms)
+            top = max(min(p.lift_height, p.lift_ratio * carried), p.lay_rise * carried)
             for a in arms:
                 start = poses["grasp"][a].position
                 points = laying_points(start, poses["release"][a].position, top)

@@ -59,6 +59,17 @@ def test_arms_moving_different_ways_keep_their_points():
     assert edge_places(one, {"left": places["left"]})["left"] == pytest.approx(places["left"])
 
 
+def test_a_redo_across_the_edge_moves_both_arms_straight_across():
+    # a nearly met fold's re-do: the left shoulder goes 3 cm straight across the edge, the
+    # visible strip of the hem sends the right one 10 cm along it for 1 cm across (cosine 0.1)
+    picks = {"left": np.array([0.35, 0.10, 0.03]), "right": np.array([0.35, -0.10, 0.03])}
+    places = {"left": np.array([0.32, 0.10, 0.006]), "right": np.array([0.34, -0.20, 0.006])}
+    out = edge_places(picks, places)
+    # mean displacement (-0.02, -0.05); the edge lies along y: both move 2 cm across it
+    assert out["left"] == pytest.approx([0.33, 0.10, 0.006])
+    assert out["right"] == pytest.approx([0.33, -0.10, 0.006])
+
+
 def test_beyond_extends_the_carry_in_the_table_plane():
     # carry (0.5, 0.1) -> (0.2, 0.5): 0.5 m along (-0.6, 0.8); 5 cm further, height kept
     out = beyond(np.array([0.5, 0.1, 0.03]), np.array([0.2, 0.5, 0.006]), 0.05)

@@ -107,6 +107,20 @@ def test_overshoot_releases_beyond_the_place_along_the_carry(fake_robot, down_fr
     np.testing.assert_allclose(lower["right"].position, [0.05, -0.4, 0.02])
 
 
+def test_a_short_carry_lays_on_a_low_arc(fake_robot, down_frame, blobs):
+    # a re-do of a nearly met fold: 4 cm of carry (rows 60 -> 64 at 1 cm per pixel); the arc's
+    # top is lift_ratio 0.5 x 0.04 = 0.02 m, not the lift_height floor 0.08 m of a full fold
+    robot = fake_robot(frame=down_frame())
+    maps = {"grasp_sleeve": blobs([(40, 60), (120, 60)]), "put_hem": blobs([(40, 64), (120, 64)])}
+    skill, _ = make(robot, {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both"}, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    lift, lower = robot.log[4][1], robot.log[6][1]
+    top = 0.02 * np.sin(np.pi / 3)
+    np.testing.assert_allclose(lift["left"].position, [0.49, 0.4, 0.004 + 0.25 * 0.016 + top])
+    np.testing.assert_allclose(lower["left"].position, [0.46, 0.4, 0.02])
+
+
 def test_no_region_fails_with_its_reason_and_moves_nothing(fake_robot, down_frame, maps):
     robot = fake_robot(frame=down_frame())
     maps = {"grasp_sleeve": np.zeros((120, 160), np.float32), "put_hem": maps["put_hem"]}
