@@ -223,10 +223,13 @@ def _children_cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def _run_fold(python: str, cwd: str | None, seed: int, tree: str) -> dict:
+def _run_fold(
+    python: str, cwd: str | None, seed: int, tree: str, sets: tuple[str, ...] = ()
+) -> dict:
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
     with tempfile.TemporaryDirectory() as run_dir:
         command = [python, "-m", "tracer_bt", "run", tree, "--seed", str(seed)]
+        command += [arg for kv in sets for arg in ("--set", kv)]
         command += ["--run-dir", str(Path(run_dir) / "run")]
         start, cpu0 = time.perf_counter(), _children_cpu_s()
         done = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True)
@@ -244,14 +247,18 @@ def _run_fold(python: str, cwd: str | None, seed: int, tree: str) -> dict:
 
 
 def bench_fold(args: argparse.Namespace) -> dict:
-    """Whole folds of this checkout and the baseline, alternating seed by seed."""
-    sides = {"current": (sys.executable, None)}
+    """Whole folds of this checkout (and the baseline, and ``--compare-set``), seed by seed."""
+    sides: dict[str, tuple[str, str | None, tuple[str, ...]]] = {
+        "current": (sys.executable, None, ())
+    }
     if args.baseline_python:
-        sides["baseline"] = (args.baseline_python, args.baseline_dir)
+        sides["baseline"] = (args.baseline_python, args.baseline_dir, ())
+    if args.compare_set:
+        sides["current+set"] = (sys.executable, None, tuple(args.compare_set))
     runs: dict[str, list[dict]] = {side: [] for side in sides}
     for seed in args.seeds:
-        for side, (python, cwd) in sides.items():
-            row = _run_fold(python, cwd, seed, args.tree)
+        for side, (python, cwd, sets) in sides.items():
+            row = _run_fold(python, cwd, seed, args.tree, sets)
             runs[side].append(row)
             print(f"  {side:8s} seed {seed}: {row}", file=sys.stderr, flush=True)
     summary = {}
@@ -262,15 +269,16 @@ def bench_fold(args: argparse.Namespace) -> dict:
             "median_wall_s": statistics.median(walls),
             "median_cpu_s": statistics.median(r["cpu_s"] for r in rows),
             "sim_over_wall": round(sum(sims) / max(sum(walls), 1e-9), 3),
+            "cpu_per_sim_s": round(sum(r["cpu_s"] for r in rows) / max(sum(sims), 1e-9), 3),
             "passed": f"{sum(r['passed'] for r in rows)}/{len(rows)}",
         }
-    if "baseline" in summary:
+    for other, key in (("baseline", "speedup"), ("current+set", "set_speedup")):
+        if other not in summary:
+            continue
+        slow, fast = ("baseline", "current") if other == "baseline" else ("current", other)
         for what in ("wall", "cpu"):
-            base, now = (
-                summary["baseline"][f"median_{what}_s"],
-                summary["current"][f"median_{what}_s"],
-            )
-            summary[f"speedup_{what}"] = round(base / max(now, 1e-9), 2)
+            base, now = summary[slow][f"median_{what}_s"], summary[fast][f"median_{what}_s"]
+            summary[f"{key}_{what}"] = round(base / max(now, 1e-9), 2)
     return {"tree": args.tree, "runs": runs, "summary": summary}
 
 
@@ -294,6 +302,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tree", default="fold_hoodie")
     parser.add_argument("--baseline-python", help="the baseline checkout's venv python")
     parser.add_argument("--baseline-dir", help="the baseline checkout (its working directory)")
+    parser.add_argument(
+        "--compare-set",
+        action="append",
+        metavar="K=V",
+        help="also run this checkout with --set K=V (repeatable), e.g. "
+        "world.rest_sleep_tolerance=0.02",
+    )
     parser.add_argument("--json", help="also write the results here")
     args = parser.parse_args(argv)
     results: dict = {"machine": f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}"}

@@ -34,6 +34,10 @@ class WorldOptions:
         layers: 1 (every object a single sheet) or 2 (tops, dresses, pants, shorts and the
             hoodie are a front and a back layer sewn at the seams; the other objects stay one
             sheet). See docs/world.md, "Two-layer garments".
+        rest_sleep_tolerance: a raised MuJoCo sleep tolerance while no gripper holds cloth and
+            the last release is ``rest_sleep_delay_s`` old (0: off, the cell's own always).
+            Folded cloth then sleeps between handlings (``tracer_bt.robots.world.rest_sleep``).
+        rest_sleep_delay_s: how long after a release the cell's tolerance still applies [s].
     """
 
     max_yaw_deg: float = 12.0
@@ -46,3 +50,5 @@ class WorldOptions:
     heatmap_tau_px: float = 3.0
     mesh_scale: float = 1.0
     layers: int = 1
+    rest_sleep_tolerance: float = 0.0
+    rest_sleep_delay_s: float = 1.0
