@@ -302,7 +302,10 @@ root:
                                                 - ask: {question: "Is it folded in half?", answers: ["yes", "no"], key: final_fold}
                                                 - check: {expr: final_fold == "yes"}
                                           act:
-                                            skill: {name: grasp_pantswaist -> put_hem, skill: pick_place, params: {pick: grasp_pantswaist, place: put_hem, arm: $arms}}
+                                            # 3 cm short of the leg ends: laid onto them, the waist drags the legs below
+                                            # along (error 0.093-0.099, IoU 0.81-0.83 on shorts seeds 1-3; 3 cm short:
+                                            # 0.062, 0.95; 3 cm beyond: 0.21); long pants end `met` before this step
+                                            skill: {name: grasp_pantswaist -> put_hem, skill: pick_place, params: {pick: grasp_pantswaist, place: put_hem, arm: $arms, overshoot: -0.03}}
                                   - gate:
                                       name: towel
                                       condition: category == "towel"
