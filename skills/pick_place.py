@@ -24,7 +24,7 @@ import numpy as np
 import py_trees
 from tracer_bt.skills.motions import AllHandles, Step, Wait, beyond, edge_places, laying_points
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
-from tracer_bt.skills.planning import PickPlacePlan, plan_pick_place
+from tracer_bt.skills.planning import PickPlacePlan, arm_gap, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
 
 from tracer_bt.errors import SkillError
@@ -155,7 +155,12 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             self.record_plan(record)
             self.fail(plan.failure)
             return
-        if self._sequential or plan.arm_gap_m < p.min_arm_gap:  # one arm, then the other
+        # the gap of the carry as it is made: two arms laying one edge move it rigidly
+        # (edge_places), however close the chosen place points lie (a hem's visible halves)
+        gap = arm_gap(plan.pick_world, self._releases(plan))
+        if len(plan.arms) == 2:
+            record["arm_gap_m"] = round(gap, 4)
+        if self._sequential or gap < p.min_arm_gap:  # one arm, then the other
             parts = [self._steps(plan, (arm,)) for arm in plan.arms]
             steps = [
                 Step(f"{arm} {step.name}", step.begin, step.check)
@@ -182,6 +187,14 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
 
         return check
 
+    def _releases(self, plan: PickPlacePlan) -> dict[str, np.ndarray]:
+        """Where each arm lets go: the place points, an edge laid rigidly, plus ``overshoot``."""
+        p = self.params
+        places = edge_places(plan.pick_world, plan.place_world) if p.lay else plan.place_world
+        if p.overshoot:
+            places = {a: beyond(plan.pick_world[a], q, p.overshoot) for a, q in places.items()}
+        return places
+
     def _steps(
         self, plan: PickPlacePlan, arms: tuple[str, ...]
     ) -> tuple[list[Step], dict[str, dict[str, Pose]]]:
@@ -196,9 +209,7 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
         def at_z(points: dict[str, np.ndarray], z: float) -> dict[str, Pose]:
             return {a: tcp_pose_above(points[a] * [1, 1, 0], z) for a in arms}
 
-        places = edge_places(plan.pick_world, plan.place_world) if p.lay else plan.place_world
-        if p.overshoot:
-            places = {a: beyond(plan.pick_world[a], q, p.overshoot) for a, q in places.items()}
+        places = {a: q for a, q in self._releases(plan).items() if a in arms}
         poses = {
             "approach": above(plan.pick_world, p.approach_height),
             "grasp": above(plan.pick_world, p.grasp_height),

@@ -27,7 +27,7 @@ from tracer_bt.errors import PerceptionError
 from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.protocols import CameraFrame
 
-__all__ = ["PickPlacePlan", "choose_arm", "plan_pick_place"]
+__all__ = ["PickPlacePlan", "arm_gap", "choose_arm", "plan_pick_place"]
 
 
 @dataclass(frozen=True)
@@ -77,16 +77,9 @@ class PickPlacePlan:
     def arm_gap_m(self) -> float:
         """Least horizontal distance [m] between two arms' TCPs carried in step (inf for one).
 
-        Both arms move synchronised from pick to place, so at each fraction t of the carry
-        they are at ``pick + t * (place - pick)``; the gap is the smallest distance over t.
+        Both arms move synchronised from pick to place (:func:`arm_gap`).
         """
-        if len(self.arms) != 2:
-            return float("inf")
-        a, b = self.arms
-        t = np.linspace(0.0, 1.0, 41)[:, None]
-        pa = self.pick_world[a][:2] + t * (self.place_world[a][:2] - self.pick_world[a][:2])
-        pb = self.pick_world[b][:2] + t * (self.place_world[b][:2] - self.pick_world[b][:2])
-        return float(np.linalg.norm(pa - pb, axis=1).min())
+        return arm_gap(self.pick_world, self.place_world) if len(self.arms) == 2 else float("inf")
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly summary for the journal."""
@@ -110,6 +103,21 @@ class PickPlacePlan:
             "reason": self.reason,
             "note": self.note,
         }
+
+
+def arm_gap(picks: dict[str, np.ndarray], places: dict[str, np.ndarray]) -> float:
+    """Least horizontal distance [m] between two arms carried in step from picks to places.
+
+    At each fraction t of the carry the arms are at ``pick + t * (place - pick)``; the gap is the
+    smallest distance over t (inf for one arm).
+    """
+    if len(picks) != 2:
+        return float("inf")
+    a, b = picks
+    t = np.linspace(0.0, 1.0, 41)[:, None]
+    pa = picks[a][:2] + t * (places[a][:2] - picks[a][:2])
+    pb = picks[b][:2] + t * (places[b][:2] - picks[b][:2])
+    return float(np.linalg.norm(pa - pb, axis=1).min())
 
 
 def choose_arm(point_world: np.ndarray) -> str:

@@ -231,6 +231,24 @@ def test_arms_that_would_meet_act_one_after_the_other(fake_robot, down_frame, bl
     assert steps[0] == "left approach" and steps[10] == "right approach"
 
 
+def test_two_arms_laying_one_edge_keep_apart_however_close_the_places(
+    fake_robot, down_frame, blobs
+):
+    # shoulders 0.2 m apart (80 px at 2.5 mm) onto two spots 36 px apart (a hem's visible
+    # halves): within cos 0.8 of each other, so the edge moves rigidly and the arms stay 0.2 m
+    # apart; the place points alone (0.09 m at the end) would have sent them one at a time
+    robot = fake_robot(frame=down_frame(f=400.0))
+    shoulders, hem = blobs([(40, 30), (120, 30)]), blobs([(62, 110), (98, 110)])
+    maps = {"grasp_shoulder": shoulders, "put_hem": hem}
+    skill, ctx = make(robot, {"pick": "grasp_shoulder", "place": "put_hem", "arm": "both"}, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    plan = next(d for e, d in ctx.journal.events if e == "pick_place_plan")
+    assert "sequential" not in plan and plan["arm_gap_m"] == pytest.approx(0.2)
+    movers = [tuple(e[1]) for e in robot.log if e[0] == "move_poses"]
+    assert movers == [("left", "right")] * 6
+
+
 def test_a_refused_two_arm_motion_is_redone_one_arm_at_a_time(fake_robot, down_frame, maps):
     reason = "motion of ['left', 'right'] refused: left_palm and right_palm would come within 0 mm"
     refused = Failure(FailureKind.COLLISION, reason, ("left_palm", "right_palm"))
