@@ -6,9 +6,10 @@ up. So the depth image alone says where the cloth is not flat, without a model o
 
 - **cloth**: deprojected points over the table area, higher than ``cloth_z`` above the table
   top and lower than ``max_z`` (the arms at home and the grippers are higher);
-- **raised**: cloth points more than half a ``layer`` above the cloth's median height (most of
-  the cloth lies flat, so the median is the top of the garment lying flat: 6 mm in the
-  simulator for one sheet, 12 mm for a front and back layer; a flap lies a layer higher);
+- **raised**: cloth points more than half a ``layer`` above the cloth's 20th-percentile height
+  (the top of the garment lying flat: 6 mm in the simulator for one sheet, 12 mm for a front
+  and back layer; a flap lies a layer higher; in a heap, where the median is up in the heap,
+  the lowest fifth is still the cloth lying on the table);
 - **flatness**: the table-plane area of the visible cloth and the fraction of it that is raised
   (both from the points binned on a ``cell`` grid, so near and far pixels weigh alike).
 
@@ -115,7 +116,7 @@ def cloth_view(
     z = z - table_z
     inside = (x > table_x[0]) & (x < table_x[1]) & (y > table_y[0]) & (y < table_y[1])
     cloth = inside & (z > cloth_z) & (z < max_z)
-    base = float(np.median(z[cloth])) if cloth.any() else 0.0
+    base = float(np.percentile(z[cloth], 20)) if cloth.any() else 0.0
     raised = cloth & (z > base + 0.5 * layer)
     cloth_cells = _area_cells(points[cloth][:, :2], cell)
     raised_cells = _area_cells(points[raised][:, :2], cell)

@@ -56,8 +56,8 @@ class Flatten(PipelineSkill["Flatten.Params"]):
             target: the cloth is flat when at most this fraction of its visible area is raised.
             max_moves: flaps laid back at most; still raised after them: the skill fails.
             arm: ``left``, ``right``, or ``auto`` (the arm on the grasp's side).
-            layer: the cloth's thickness: cloth over half of it above the cloth's median height
-                is raised (a flap over the garment lying flat).
+            layer: the cloth's thickness: cloth over half of it above the cloth's 20th-percentile
+                height is raised (a flap over the garment lying flat).
             cloth_z: depth points higher than this above the table are cloth.
             grasp_height: the TCP closes this far above the flap's top (module doc).
             inset: the grasp lies this far inside the flap's tip.
