@@ -18,7 +18,7 @@ only the ratios of one run):
     python benchmarks/bench_fold.py all --json fold.json
 
 A baseline checkout: ``git worktree add ../base REV && cp -a .venv ../base/.venv &&
-../base/.venv/bin/pip install -e ../base --no-deps``.
+../base/.venv/bin/python -m pip install -e ../base --no-deps``.
 """
 
 from __future__ import annotations
