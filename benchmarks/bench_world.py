@@ -148,6 +148,7 @@ def bench_layers(names: tuple[str, ...], seconds: float) -> dict:
             one = out[f"{name}_{state}_rtf_1"]
             out[f"{name}_{state}_ratio"] = out[f"{name}_{state}_rtf_2"] / one
             out[f"{name}_{state}_ratio_c"] = out[f"{name}_{state}_rtf_2c"] / one
+        print(f"{name}: grasped ratio {out[f'{name}_grasped_ratio']:.3f}", file=sys.stderr)
     return out
 
 

@@ -9,6 +9,7 @@ the goal-aligned measure, scrunched they fail it.
 
 import dataclasses
 
+import mujoco
 import numpy as np
 import pytest
 from tracer_bt.robots.world import fixture_spec, make_world
@@ -146,3 +147,22 @@ def test_a_neat_fold_of_the_two_layer_tshirt_passes_and_a_scrunch_fails():
     for measure in world.measures():
         got = world.measure(measure)
         assert not got.passed, got
+
+
+def test_two_layer_gt_is_the_front_layers_as_today(camera_for):
+    # flat, the front is the visible layer: mask and heatmaps match the single sheet's, and the
+    # flex's own segmentation (both layers rendered) agrees with the mask
+    from tracer_bt.robots.world import render_frame
+
+    maps = {}
+    for options in (FLAT, TWO):
+        world, model, data = build("cloth_hat", options=options)
+        frame = render_frame(camera_for(model), data)
+        mask = world.object_mask(frame)
+        maps[options.layers] = (mask, world.affordance_map(frame, "grasp_sleeve"))
+        flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, "obj_cloth")
+        seg = frame.segmentation == model.ngeom + flex  # flexes are numbered after the geoms
+        assert (mask & seg).sum() / (mask | seg).sum() > 0.9
+    (mask1, heat1), (mask2, heat2) = maps[1], maps[2]
+    assert (mask1 & mask2).sum() / (mask1 | mask2).sum() > 0.97
+    assert heat2.max() > 0.7 and np.abs(heat1 - heat2).mean() < 0.01
