@@ -40,7 +40,9 @@ class FoldMove:
         place: the region it is placed on (its centroid, unless overridden below).
         u: the place point's u: ``None`` the region centroid's, ``"pick"`` the pick point's, a
             number: that fraction of the place region's half-width, on the pick's side.
-        v: the place point's v: ``None`` the region centroid's, ``"pick"`` the pick point's.
+        v: the place point's v: ``None`` the region centroid's, ``"pick"`` the pick point's,
+            ``"top"`` the place region's top (a dress's strap laid on the centre line's upper
+            end, where the skill lays it: the band's point nearest the strap).
         keep: a region that stays put although it lies on the pick side (a T-shirt's body when
             its sleeve folds in: an arm laying the cuff at the centre folds the sleeve along
             the shoulder, it does not fold the body's side along the bisector).
@@ -109,8 +111,11 @@ FOLD_STEPS: dict[str, tuple[FoldStep, ...]] = {
         _STRAP_FINAL,
     ),
     "dress": (
+        # each strap onto the upper end of the centre line, folding the top fifth (straight
+        # across at the strap's height, the top 40 %, folded the whole bodice side: a fold a
+        # strap carried there cannot make, a neat scripted fold measured region error 0.227)
         FoldStep(
-            "sleeves_at_center", _pair("left_strap", "body_center", u=0.5, v="pick", above=0.6)
+            "sleeves_at_center", _pair("left_strap", "body_center", u=0.5, v="top", above=0.8)
         ),
         _STRAP_FINAL,
     ),
@@ -147,6 +152,8 @@ def _place(move: FoldMove, uvh: np.ndarray, pick: np.ndarray, regions: dict, key
         place[0] += np.sign(pick[0] - place[0]) * float(move.u) * half
     if move.v == "pick":
         place[1] = pick[1]
+    elif move.v == "top":
+        place[1] = uvh[regions[move.place], 1].max()
     return place
 
 

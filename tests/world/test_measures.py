@@ -102,7 +102,9 @@ def test_short_sleeves_laid_in_pass_sleeves_at_center():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["cloth_hat", "short_T-shirt", "long_T-shirt", "pants", "shorts"])
+@pytest.mark.parametrize(
+    "name", ["cloth_hat", "short_T-shirt", "long_T-shirt", "pants", "shorts", "dress"]
+)
 def test_neat_scripted_folds_pass_each_step(name):
     world, _, _ = build(name)
     world.settle(None, 0.2)
