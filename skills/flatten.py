@@ -11,9 +11,10 @@ no affordance model (the depth image says where the cloth is not flat), so it ru
 ``--perception``.
 
 The grasp closes ``grasp_height`` above the flap's top: the simulator's gripper takes the cloth
-points nearest the fingers, and from 2 cm above a flap's tip the nearest are the flap's own
-(closing on its surface took the layer below with it, and laying that back folded the cloth
-under the flap).
+points within 3 cm of the fingers, nearest first. The flap's points lie half a layer (3 mm)
+below its top, the layer under it a layer lower: from 2.5 cm up the flap's tip is within reach
+and the layer below is not (from its surface, or from 2 cm, the gripper also took a point of
+the layer below, and laying that back folded the cloth under the flap).
 
 Journal: a ``flatten_plan`` per look (the flatness figures, the move, the overlay: the raised
 patch with the grasp | the cloth with the place), ``motion_step`` per step, ``flatten_done`` with
@@ -74,7 +75,7 @@ class Flatten(PipelineSkill["Flatten.Params"]):
         arm: Literal["left", "right", "auto"] = "auto"
         layer: float = 0.006
         cloth_z: float = 0.003
-        grasp_height: float = 0.02
+        grasp_height: float = 0.025
         inset: float = 0.004
         overshoot: float = 0.01
         lift_height: float = 0.05

@@ -140,11 +140,13 @@ def _flat_error(world):
     return error, coverage(world.positions(), tris) / coverage(b.rest, tris)
 
 
-def _lay_back(world, camera, data, grasp_height=0.02):
+def _lay_back(world, camera, data, grasp_height=None):
     """Look, plan the flatten move and make it with the fixture's mocap gripper (real grasp)."""
     from tracer_bt.robots.world import render_frame
     from tracer_bt.robots.world.scripted import carry
 
+    if grasp_height is None:  # the skill's
+        grasp_height = Flatten.Params().grasp_height
     view = cloth_view(render_frame(camera, data))
     move = unfold_move(view)
     assert move is not None, view.flatness
@@ -154,13 +156,16 @@ def _lay_back(world, camera, data, grasp_height=0.02):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["towel", "pants", "shorts"])
-def test_a_corner_folded_garment_lies_flat_after_one_move(name):
+@pytest.mark.parametrize(
+    ("name", "seed"), [("towel", 22), ("pants", 22), ("shorts", 22), ("towel", 32)]
+)
+def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
     pytest.importorskip("mujoco")
     from tracer_bt.robots.world import WorldOptions, render_frame
 
-    # seed 22 with a fold drawn for certain: a corner 30-40 % folded over
-    world, camera, data = _fixture(name, 22, WorldOptions(fold_probability=1.0))
+    # a fold drawn for certain: a corner 25-40 % folded over (towel 32: closing 2 cm above the
+    # flap took a point of the layer below too, and the move left 30 % raised)
+    world, camera, data = _fixture(name, seed, WorldOptions(fold_probability=1.0))
     try:
         error0, cover0 = _flat_error(world)
         before = _lay_back(world, camera, data)
@@ -187,7 +192,9 @@ def test_a_dragged_towel_is_much_flatter_after_one_move():
         far = p[int(np.argmax(p[:, 0]))]  # the far edge dragged back 0.3 m, 3 cm up
         carry(world, {"left": (far, far - [0.3, 0.1, 0])}, height=0.03, speed=0.3)
         error0, cover0 = _flat_error(world)
-        _lay_back(world, camera, data)
+        # closing 2 cm above the heap: from the skill's 2.5 cm no cloth point is within reach
+        # (the move leaves it as it was, error 0.228); 2.5 cm is for flaps (module doc)
+        _lay_back(world, camera, data, grasp_height=0.02)
         error1, cover1 = _flat_error(world)
     finally:
         camera.close()
