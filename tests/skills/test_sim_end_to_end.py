@@ -70,7 +70,7 @@ def test_fold_towel_succeeds_and_leaves_an_explainable_run_folder(tmp_path):
 def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
     result, recs = run("fold_hoodie", tmp_path, seed=1, timeout_s=200.0)
     assert result.exit_code == 0, result.summary()
-    # seed 1 passes the goal-aligned final_fold by a small margin (error 0.083, IoU 0.802)
+    # seed 1 passes the goal-aligned final_fold by a small margin (error 0.075, IoU 0.808)
     assert result.measure.detail["error"] < 0.1 and result.measure.detail["iou"] >= 0.8
     done = [e["node"] for e in events(recs, "pick_place_done")]
     assert done == [
