@@ -4,15 +4,16 @@ Both are part of the mask-guided design, not of the network, and are reported se
 (``eval-affordance`` scores every model with and without them):
 
 - ``gate``: the heat times the camera-side object mask (``perception.mask``, found from RGB-D,
-  never the simulator's), dilated by ``dilate`` px so a map on the mask's edge (a corner, a hem)
-  keeps its rim. The second stream already sees only the masked image; the gate removes what
-  the image stream puts on the table.
+  never the simulator's), optionally dilated by ``dilate`` px (default 0: at 64 px one pixel is
+  3.5 px of the 224 map and left 6-8 % of the heat outside even on a towel). The second stream
+  already sees only the masked image; the gate removes what the image stream puts on the table.
 - ``one_region``: of the regions above the map's half-way level (min + 0.5 (max - min), where
   the skills and the fragmentation metric cut), the one holding most heat is kept; every other
-  pixel above the kept region's own half-way level (min + 0.5 (its peak - min): the map's
-  half-way once the others are lowered) is lowered to just under it. The rest is left as it is
-  (zeroing it would make KLD punish every GT pixel it covers), so a skill taking the region
-  above the half-way sees exactly one.
+  pixel above 0.8 x the kept region's own half-way level (min + 0.4 (its peak - min)) is lowered
+  to it: the margin keeps them under the half-way once the map is resized (to the metrics' 224,
+  to the frame), which lowers the peak a little. The rest is left as it is (zeroing it would
+  make KLD punish every GT pixel it covers), so a skill taking the region above the half-way
+  sees exactly one.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 __all__ = ["gate", "one_region", "postprocess"]
 
 
-def gate(heat: np.ndarray, mask: np.ndarray, dilate: int = 1) -> np.ndarray:
+def gate(heat: np.ndarray, mask: np.ndarray, dilate: int = 0) -> np.ndarray:
     """``heat`` (H, W) times the 0/1 ``mask`` (same shape) dilated by ``dilate`` px."""
     import cv2
 
@@ -35,8 +36,11 @@ def gate(heat: np.ndarray, mask: np.ndarray, dilate: int = 1) -> np.ndarray:
     return heat * m
 
 
-def one_region(heat: np.ndarray, threshold: float = 0.5) -> np.ndarray:
-    """``heat`` with only the hottest region (by heat mass) above the half-way ``threshold``."""
+def one_region(heat: np.ndarray, threshold: float = 0.5, margin: float = 0.8) -> np.ndarray:
+    """``heat`` with only the hottest region (by heat mass) above the half-way ``threshold``;
+    the others lowered to ``margin`` x that level (resizing lowers the peak: a map lowered to
+    just under the level had regions pop back over it at 224).
+    """
     import cv2
 
     heat = np.asarray(heat, np.float32)
@@ -50,12 +54,12 @@ def one_region(heat: np.ndarray, threshold: float = 0.5) -> np.ndarray:
     mass = np.bincount(labels.ravel(), weights=heat.ravel(), minlength=n)
     mass[0] = -1.0
     kept = labels == int(np.argmax(mass))
-    cap = np.float32(lo + threshold * (float(heat[kept].max()) - lo))
+    cap = np.float32(lo + margin * threshold * (float(heat[kept].max()) - lo))
     out = heat.copy()
-    out[~kept] = np.minimum(out[~kept], np.nextafter(cap, np.float32(lo)))
+    out[~kept] = np.minimum(out[~kept], cap)
     return out
 
 
-def postprocess(heat: np.ndarray, mask: np.ndarray, dilate: int = 1) -> np.ndarray:
+def postprocess(heat: np.ndarray, mask: np.ndarray, dilate: int = 0) -> np.ndarray:
     """``one_region(gate(heat, mask, dilate))``: what the ``model`` provider hands the skills."""
     return one_region(gate(heat, mask, dilate))

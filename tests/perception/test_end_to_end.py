@@ -56,9 +56,10 @@ def test_train_resume_evaluate_and_provider(tiny, tmp_path):
             "--json", str(out), "--overlays", str(tmp_path / "ov"), "--limit", "4"]  # fmt: skip
     assert _run(eval_cli, argv) == 0
     res = json.loads(out.read_text())["train"]
-    assert {"scbr", "scbr+icrf 2x2", "distance"} <= set(res)
+    assert {"scbr", "scbr+icrf 2x2", "scbr+icrf 2x2 +post", "distance"} <= set(res)
     for key in ("kld", "sim", "nss", "overflow", "fragmentation"):
         assert np.isfinite(res["scbr+icrf 2x2"]["mean"][key])
+        assert np.isfinite(res["scbr+icrf 2x2 +post"]["mean"][key])
     assert (tmp_path / "ov" / "train" / "overlays.png").is_file()
 
     from tracer_bt.perception.provider import ModelAffordance

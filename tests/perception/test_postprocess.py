@@ -29,9 +29,9 @@ def test_one_region_keeps_the_region_holding_most_heat():
     assert fragmentation(heat) == 2
     out = one_region(heat)
     assert fragmentation(out) == 1
-    # lowered to just under the kept region's half-way, min + (0.9 - min) / 2: the new map's cut
-    level = 0.05 + 0.5 * (0.9 - 0.05)
-    assert np.all(out[12:14, 12:14] < level) and np.all(out[12:14, 12:14] > level - 1e-4)
+    # lowered to 0.8 x the kept region's half-way, min + 0.4 (0.9 - min): under the new map's cut
+    cap = 0.05 + 0.4 * (0.9 - 0.05)
+    assert np.allclose(out[12:14, 12:14], cap)
     untouched = np.ones_like(heat, bool)
     untouched[12:14, 12:14] = False
     assert np.array_equal(out[untouched], heat[untouched])  # the rest of the map as it was
@@ -50,6 +50,6 @@ def test_postprocess_removes_heat_off_the_mask():
     mask = np.zeros((20, 20), np.uint8)
     mask[1:8, 1:8] = 1
     assert overflow(heat, mask) > 0.2
-    out = postprocess(heat, mask, dilate=0)
+    out = postprocess(heat, mask)
     assert overflow(out, mask) < 0.02  # not 0: the metric's resize to 224 blurs the mask's edge
     assert fragmentation(out) == 1
