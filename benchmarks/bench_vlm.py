@@ -1,4 +1,4 @@
-"""Benchmark of ``--vlm vision``: time per question on 2 CPU threads.
+"""Benchmark of ``--vlm vision``: time per question (torch on ``--threads``, default 1).
 
 Target (issue 11): a question answered in at most 30 ms on 2 CPU cores. Measured on 640 x 480
 RGB-D frames of the world's test cell (hoodie, towel, tissue, mask): the first question about a
@@ -16,6 +16,7 @@ import dataclasses
 import json
 import pathlib
 import sys
+import time
 
 from tracer_bt.robots.gl import headless_gl
 
@@ -38,9 +39,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=20, help="repetitions per figure")
     parser.add_argument("--json", help="write the results here")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (1, as the backend)")
     args = parser.parse_args()
-    torch.set_num_threads(2)
     vlm = VisionVLM()
+    torch.set_num_threads(args.threads)
     rows = {}
     for name in ("cloth_hat", "towel", "tissue", "mask"):
         state = next(scene_states([name], [3], textures=["plaid"], size=(640, 480)))
@@ -65,7 +67,12 @@ def main() -> int:
                 ),
                 args.n,
             )
+        cpu = time.process_time()
+        for _ in range(args.n):
+            fresh_question()
         rows[name] = {
+            # CPU time is what carries over between loads of a shared machine; wall is not
+            "first_question_cpu_ms": (time.process_time() - cpu) / args.n * 1000,
             "first_question_ms": median_ms(fresh_question, args.n),
             "cached_question_ms": median_ms(lambda q=query: vlm.ask(q), args.n),
             "mask_ms": median_ms(lambda s=small: object_mask(s), args.n),
@@ -95,11 +102,13 @@ def main() -> int:
     }
     print(json.dumps(out, indent=1))
     print(
-        f"\n{'object':<12}{'first q':>9}{'cached q':>10}{'mask':>8}{'features':>10}{'net':>7}  [ms]"
+        f"\n{'object':<12}{'first q':>9}{'CPU':>7}{'cached q':>10}{'mask':>8}{'features':>10}"
+        f"{'net':>7}  [ms]"
     )
     for name, r in rows.items():
         print(
-            f"{name:<12}{r['first_question_ms']:9.1f}{r['cached_question_ms']:10.2f}"
+            f"{name:<12}{r['first_question_ms']:9.1f}{r['first_question_cpu_ms']:7.1f}"
+            f"{r['cached_question_ms']:10.2f}"
             f"{r['mask_ms']:8.1f}{r['features_ms']:10.1f}{r['network_ms']:7.2f}"
         )
     print(

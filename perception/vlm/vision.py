@@ -14,6 +14,7 @@ their probability.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from pathlib import Path
@@ -42,7 +43,9 @@ class VisionVLM:
         import torch
         from tracer_bt.perception.vlm.vision_model import WEIGHTS, load_net
 
-        torch.set_num_threads(min(2, torch.get_num_threads()))
+        # one thread, as the perception provider (TRACER_TORCH_THREADS): for an 88 k-parameter
+        # network a second thread only spins; on 2 busy cores it made a question 9x dearer
+        torch.set_num_threads(int(os.environ.get("TRACER_TORCH_THREADS", "1")))
         extra = getattr(getattr(session, "options", None), "extra", None) or {}
         weights = weights or extra.get("vision_weights") or WEIGHTS  # --set vision_weights=FILE
         try:
@@ -72,8 +75,8 @@ class VisionVLM:
 
     def probabilities(self, query: VLMQuery) -> dict[str, np.ndarray]:
         """Topic -> class probabilities for the query's frame (one pass per observation)."""
-        import torch
         from tracer_bt.perception.vlm.vision_features import features
+        from tracer_bt.perception.vlm.vision_model import probabilities
 
         frame = query.frame
         if frame is None or frame.depth is None:
@@ -89,9 +92,8 @@ class VisionVLM:
                 f = features(frame, self._capsules())
             except ValueError as exc:
                 raise VLMError(f"vlm 'vision': {exc}") from None
-            with torch.no_grad():
-                out = self.net(torch.as_tensor(f.grid[None]), torch.as_tensor(f.scalars[None]))
-            probs = {t: torch.softmax(v[0], dim=0).numpy() for t, v in out.items()}
+            batch = probabilities(self.net, f.grid[None], f.scalars[None])
+            probs = {t: p[0] for t, p in batch.items()}
             self._last = (digest, probs)
             return probs
 

@@ -1,10 +1,13 @@
 """The vision backend's network: a small CNN over the height map with one head per topic.
 
 One forward pass answers every question about a frame: a shared trunk (three 3x3 conv +
-max-pool stages over the 4 x 40 x 40 maps, the global scalars joined after) and a
-linear head per topic whose classes are that topic's answers. About 30 k parameters: it
-ships in the package (``perception/weights/vision_vlm.pt``, ~70 kB) and answers in about a
-millisecond on a CPU core.
+max-pool stages over the 4-channel maps, the global scalars joined after) and a linear head
+per topic whose classes are that topic's answers. The shipped size (:data:`WIDTHS`, 8 / 16 /
+32 channels and a joint layer of 96) has 88 k parameters: it ships in the package
+(``perception/weights/vision_vlm.pt``, ~180 kB as float16) and answers in about a millisecond
+on a CPU core. The original 8 / 16 / 16 / 64 (33 k) did not fit its own training set (94.6 %
+of questions), the joint layer being the bottleneck; wider convolutions cost ten times the
+training time for nothing measurable.
 """
 
 from __future__ import annotations
@@ -12,7 +15,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-__all__ = ["HEADS", "WEIGHTS", "build_net", "load_net"]
+from tracer_bt.perception.vlm.vision_features import GRID, VERSION
+
+__all__ = ["HEADS", "WEIGHTS", "build_net", "load_net", "probabilities"]
 
 _OBJECTS = (
     "bag",
@@ -58,30 +63,42 @@ HEADS: dict[str, tuple[str, ...]] = {
 WEIGHTS = Path(__file__).resolve().parents[1] / "weights" / "vision_vlm.pt"
 
 
-def build_net(n_scalars: int, heads: Mapping[str, tuple[str, ...]] = HEADS, channels: int = 4):
+#: Channels of the three conv stages and the joint layer's width (the shipped size).
+WIDTHS = (8, 16, 32, 96)
+
+
+def build_net(
+    n_scalars: int,
+    heads: Mapping[str, tuple[str, ...]] = HEADS,
+    channels: int = 4,
+    widths: tuple[int, int, int, int] = WIDTHS,
+    grid: int = GRID,
+):
     """A fresh, untrained torch network: ``net(grid, scalars) -> {topic: logits}``."""
     import torch
     from torch import nn
+
+    c1, c2, c3, hidden = widths
 
     class Net(nn.Module):
         def __init__(self) -> None:
             super().__init__()
             self.trunk = nn.Sequential(
-                nn.Conv2d(channels, 8, 3, padding=1),
+                nn.Conv2d(channels, c1, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
-                nn.Conv2d(8, 16, 3, padding=1),
+                nn.Conv2d(c1, c2, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
-                nn.Conv2d(16, 16, 3, padding=1),
+                nn.Conv2d(c2, c3, 3, padding=1),
                 nn.ReLU(),
                 nn.MaxPool2d(2),
                 nn.Flatten(),
             )
             self.joint = nn.Sequential(
-                nn.Linear(16 * 5 * 5 + n_scalars, 64), nn.ReLU(), nn.Dropout(0.2)
+                nn.Linear(c3 * (grid // 8) ** 2 + n_scalars, hidden), nn.ReLU(), nn.Dropout(0.2)
             )
-            self.heads = nn.ModuleDict({t: nn.Linear(64, len(c)) for t, c in heads.items()})
+            self.heads = nn.ModuleDict({t: nn.Linear(hidden, len(c)) for t, c in heads.items()})
 
         def forward(self, grid: torch.Tensor, scalars: torch.Tensor) -> dict[str, torch.Tensor]:
             z = self.joint(torch.cat([self.trunk(grid), scalars], dim=1))
@@ -106,7 +123,33 @@ def load_net(path: Path | str = WEIGHTS):
         )
     saved = torch.load(path, map_location="cpu", weights_only=True)
     heads = {t: tuple(c) for t, c in saved["heads"].items()}
-    net = build_net(int(saved["n_scalars"]), heads, int(saved.get("channels", 4)))
+    version = int(saved.get("features", 2))
+    if version != VERSION:
+        raise FileNotFoundError(
+            f"vision VLM weights {path} were trained on features version {version}, these are "
+            f"version {VERSION}; make new ones with "
+            "`python -m tracer_bt.perception.vlm.vision_train` (docs/vlm.md)"
+        )
+    widths = tuple(saved.get("widths", (8, 16, 16, 64)))  # files before widths were saved
+    grid = int(saved.get("grid", 40))
+    net = build_net(int(saved["n_scalars"]), heads, int(saved.get("channels", 4)), widths, grid)
     net.load_state_dict(saved["state"])
     net.eval()
     return net, heads, dict(saved.get("meta", {}))
+
+
+def probabilities(net, grids, scalars) -> dict:
+    """Topic -> class probabilities (N, classes) for a batch, the scene and its mirror averaged.
+
+    Every object and every answer is symmetric left to right, so the mirrored height map
+    (world y reversed) asks the same questions; averaging the two passes removes the
+    network's own left-right bias (training mirrors at random) for a second ~0.5 ms pass.
+    """
+    import torch
+
+    with torch.no_grad():
+        grids = torch.as_tensor(grids)
+        scalars = torch.as_tensor(scalars)
+        both = net(torch.cat([grids, torch.flip(grids, dims=[3])]), torch.cat([scalars, scalars]))
+    n = len(grids)
+    return {t: torch.softmax(v, dim=1).reshape(2, n, -1).mean(0).numpy() for t, v in both.items()}

@@ -1,18 +1,16 @@
 r"""Train the vision backend's network on rendered scene states (the documented command).
 
-    python -m tracer_bt.perception.vlm.vision_data --out data/vision/train --seeds 100:140 \
-        --textures solid stripes dots noise
-    python -m tracer_bt.perception.vlm.vision_data --out data/vision/heldout --seeds 2000:2012 \
-        --textures plaid print
     python -m tracer_bt.perception.vlm.vision_train --data data/vision/train \
-        --heldout data/vision/heldout --steps 4500
+        data/vision/phys_train data/vision/phys_train --heldout data/vision/heldout --steps 4000
 
-trains on the first folder (textures solid, stripes, dots, noise) and reports accuracy on the
-second (textures plaid and print, other seeds, never seen in training); docs/vlm.md has the
-figures of the shipped weights.
-Each head learns only from states where its topic applies. Augmentation: the scene mirrored
-left to right (every object and label is symmetric) and shifted by up to two cells. The
-weights go to ``perception/weights/vision_vlm.pt`` with what they were trained on.
+trains on the folders of ``--data`` (``vision_data`` output, textures solid, stripes, dots,
+noise; a folder named twice counts twice: the few gripper-carried folds of ``--physics``) and
+reports accuracy on ``--heldout`` (textures plaid and print, other seeds, never seen in
+training); docs/vlm.md has the commands that make the folders and the figures of the shipped
+weights. Each head learns only from states where its topic applies, each answer weighed by its
+rarity (``--balance``). Augmentation: the scene mirrored left to right (every object and label
+is symmetric), shifted by up to two cells, heights scaled by 1 +- ``--jitter``. The weights go
+to ``perception/weights/vision_vlm.pt`` with what they were trained on.
 """
 
 from __future__ import annotations
@@ -24,8 +22,20 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from tracer_bt.perception.vlm.vision_features import CHANNELS, N_SCALARS, VERSION, features
-from tracer_bt.perception.vlm.vision_model import HEADS, WEIGHTS, build_net
+from tracer_bt.perception.vlm.vision_features import (
+    CHANNELS,
+    GRID,
+    N_SCALARS,
+    VERSION,
+    features,
+)
+from tracer_bt.perception.vlm.vision_model import (
+    HEADS,
+    WEIGHTS,
+    WIDTHS,
+    build_net,
+    probabilities,
+)
 
 __all__ = ["feature_table", "gripper_capsules", "main", "predict", "train"]
 
@@ -86,21 +96,39 @@ def train(
     *,
     steps: int = 1500,
     seed: int = 0,
+    balance: float = 0.5,
+    jitter: float = 0.1,
+    widths: tuple[int, int, int, int] = WIDTHS,
     log=print,
 ):
-    """Train a fresh network for ``steps`` batches of 64; returns it in eval mode."""
+    """Train a fresh network for ``steps`` batches of 64; returns it in eval mode.
+
+    Args:
+        grids: the maps (N, CHANNELS, GRID, GRID) of :func:`feature_table`.
+        scalars: the global numbers (N, N_SCALARS).
+        truths: per state, topic -> answer (None where the topic does not apply).
+        steps: batches of 64 (rounded to whole epochs).
+        seed: torch's and the batch order's seed.
+        log: called with a line every tenth epoch.
+        balance: each class's loss weight is (its share of the head's labels) ** -balance,
+            normalised to a mean of 1 (0: no balancing; rare answers such as a folded hood
+            otherwise count for little).
+        jitter: heights scaled by a random factor in 1 +- jitter per batch (cloth thickness
+            and settling differ between the kinematic folds and the carried ones).
+        widths: the network's size (:data:`~tracer_bt.perception.vlm.vision_model.WIDTHS`).
+    """
     import torch
 
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    net = build_net(N_SCALARS)
+    net = build_net(N_SCALARS, widths=tuple(widths))
     targets = {t: torch.as_tensor(v) for t, v in _targets(truths).items()}
     g_all, s_all = torch.as_tensor(grids), torch.as_tensor(scalars)
     n = len(grids)
     epochs = max(1, round(steps / -(-n // 64)))
     optimiser = torch.optim.Adam(net.parameters(), lr=3e-3, weight_decay=1e-4)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, epochs)
-    loss_fn = torch.nn.CrossEntropyLoss(ignore_index=-1, reduction="sum")
+    loss_fns = {t: _loss(targets[t], len(HEADS[t]), balance) for t in HEADS}
     for epoch in range(epochs):
         net.train()
         order = rng.permutation(n)
@@ -113,8 +141,11 @@ def train(
             g = torch.roll(
                 g, shifts=(int(rng.integers(-2, 3)), int(rng.integers(-2, 3))), dims=(2, 3)
             )
+            if jitter:
+                g = g.clone()
+                g[:, 1:3] *= float(rng.uniform(1 - jitter, 1 + jitter))
             out = net(g, s_all[idx])
-            loss = sum(loss_fn(out[t], targets[t][idx]) for t in HEADS) / len(idx)
+            loss = sum(loss_fns[t](out[t], targets[t][idx]) for t in HEADS) / len(idx)
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
@@ -126,13 +157,21 @@ def train(
     return net
 
 
-def predict(net, grids: np.ndarray, scalars: np.ndarray) -> list[dict[str, dict[str, float]]]:
-    """Per state: topic -> {answer: probability}."""
+def _loss(target, classes: int, balance: float):
+    """Cross-entropy over the states where the topic applies, classes weighted by rarity."""
     import torch
 
-    with torch.no_grad():
-        out = net(torch.as_tensor(grids), torch.as_tensor(scalars))
-    probs = {t: torch.softmax(v, dim=1).numpy() for t, v in out.items()}
+    counts = np.bincount(target[target >= 0].numpy(), minlength=classes).astype(float)
+    weight = np.where(counts > 0, np.maximum(counts, 1.0) ** -balance, 0.0)
+    weight *= (counts > 0).sum() / max(weight.sum(), 1e-12)
+    return torch.nn.CrossEntropyLoss(
+        weight=torch.as_tensor(weight, dtype=torch.float32), ignore_index=-1, reduction="sum"
+    )
+
+
+def predict(net, grids: np.ndarray, scalars: np.ndarray) -> list[dict[str, dict[str, float]]]:
+    """Per state: topic -> {answer: probability}."""
+    probs = probabilities(net, grids, scalars)
     return [
         {t: dict(zip(HEADS[t], map(float, probs[t][i]))) for t in HEADS} for i in range(len(grids))
     ]
@@ -169,12 +208,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--heldout", type=Path, nargs="*", default=[], help="reported only")
     parser.add_argument("--out", type=Path, default=WEIGHTS, help="weights file")
     parser.add_argument("--steps", type=int, default=1500, help="batches of 64 (1500)")
+    parser.add_argument(
+        "--balance", type=float, default=0.5, help="class weight = share ** -balance (0.5)"
+    )
+    parser.add_argument("--jitter", type=float, default=0.1, help="height scale +- (0.1)")
+    parser.add_argument(
+        "--widths", type=int, nargs=4, default=list(WIDTHS), help="conv channels x3, hidden"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="initialisation and batch order")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
     grids, scalars, truths, metas = _tables(args.data)
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
-    net = train(grids, scalars, truths, steps=args.steps)
+    net = train(
+        grids,
+        scalars,
+        truths,
+        steps=args.steps,
+        seed=args.seed,
+        balance=args.balance,
+        jitter=args.jitter,
+        widths=tuple(args.widths),
+    )
     report = {"train": _evaluate(net, grids, scalars, truths)}
     if args.heldout:
         hg, hs, ht, _ = _tables(args.heldout)
@@ -184,6 +240,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "textures": sorted({m["texture"] for m in metas}),
         "seeds": sorted({m["seed"] for m in metas}),
         "steps": args.steps,
+        "balance": args.balance,
+        "jitter": args.jitter,
         "report": report,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -194,6 +252,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             "heads": HEADS,
             "n_scalars": N_SCALARS,
             "channels": CHANNELS,
+            "widths": list(args.widths),
+            "grid": GRID,
+            "features": VERSION,
             "meta": meta,
         },
         args.out,

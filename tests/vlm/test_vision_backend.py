@@ -68,6 +68,10 @@ def test_accuracy_on_a_fixed_rendered_set(rendered, vlm):
     assert acc["whole_path"] >= 0.65, acc
 
 
+class ReachedAnAction(Exception):
+    """The tree started its first action (the still camera has no arms to move)."""
+
+
 class StillCamera:
     """A robot that shows one frame and cannot move (the tree stops at its first action)."""
 
@@ -75,6 +79,9 @@ class StillCamera:
 
     def __init__(self, frame):
         self.frame = frame
+
+    def state(self):
+        raise ReachedAnAction  # an action reads the arms first (flatten: its home joints)
 
     def camera(self, *, depth=True, segmentation=True):
         return dataclasses.replace(self.frame, depth=self.frame.depth if depth else None)
@@ -111,7 +118,10 @@ def test_universal_tree_routes_each_category_from_pixels(rendered, vlm, index, e
     context = RunContext(robot=StillCamera(state.frame), vlm=vlm, journal=Journal())
     py_trees.trees.setup(root, context=context)
     for _ in range(400):
-        root.tick_once()
+        try:
+            root.tick_once()
+        except ReachedAnAction:
+            break
         for node in root.iterate():  # as the runner's fast mode: wait for a query in flight
             future = node.background() if isinstance(node, Ask) else None
             if future is not None:

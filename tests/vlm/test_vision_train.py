@@ -1,0 +1,55 @@
+"""The vision network's training pieces: class weights worked out by hand, the mirrored pass."""
+
+import numpy as np
+import pytest
+import torch
+from tracer_bt.perception.vlm.vision_features import CHANNELS, GRID, N_SCALARS
+from tracer_bt.perception.vlm.vision_model import HEADS, build_net, probabilities
+from tracer_bt.perception.vlm.vision_train import _loss, train
+
+
+def test_rare_answers_weigh_more():
+    target = torch.tensor([0, 0, 0, 1, -1, -1])  # three yes, one no, two states without the topic
+    w = _loss(target, 2, 0.5).weight.numpy()
+    raw = np.array([3**-0.5, 1.0])
+    assert w == pytest.approx(raw * 2 / raw.sum(), rel=1e-6)  # mean 1 over the classes seen
+    assert _loss(target, 2, 0.0).weight.numpy() == pytest.approx([1.0, 1.0])
+    # a class never seen gets no weight (and does not dilute the others)
+    assert _loss(torch.tensor([0, 0]), 3, 0.5).weight.numpy() == pytest.approx([1.0, 0.0, 0.0])
+
+
+def test_the_answer_of_a_scene_and_of_its_mirror_is_the_same():
+    torch.manual_seed(3)
+    net = build_net(N_SCALARS).eval()
+    rng = np.random.default_rng(0)
+    grid = rng.random((2, CHANNELS, GRID, GRID), dtype=np.float32)
+    scalars = rng.random((2, N_SCALARS), dtype=np.float32)
+    p = probabilities(net, grid, scalars)
+    q = probabilities(net, np.ascontiguousarray(grid[..., ::-1]), scalars)
+    assert set(p) == set(HEADS)
+    for topic in HEADS:
+        assert p[topic].shape == (2, len(HEADS[topic]))
+        assert p[topic].sum(axis=1) == pytest.approx([1.0, 1.0], rel=1e-5)
+        assert p[topic] == pytest.approx(q[topic], abs=1e-6)
+
+
+@pytest.mark.slow
+def test_training_learns_a_footprint_rule_and_keeps_its_width():
+    """Large sheets are 'folded: no', half-size ones 'yes': learnt in 150 batches."""
+    rng = np.random.default_rng(1)
+    grids = np.zeros((32, CHANNELS, GRID, GRID), np.float32)
+    truths = []
+    for i in range(32):
+        folded = i % 2 == 1
+        rows = 8 if folded else 16
+        r0, c0 = rng.integers(8, 14), rng.integers(8, 14)
+        grids[i, 0, r0 : r0 + rows, c0 : c0 + 16] = 1.0
+        grids[i, 1, r0 : r0 + rows, c0 : c0 + 16] = 0.12 if folded else 0.06
+        truths.append({"category": "towel", "final_fold": "yes" if folded else "no"})
+    scalars = np.zeros((32, N_SCALARS), np.float32)
+    scalars[:, 0] = grids[:, 0].sum(axis=(1, 2)) * 0.025**2 * 10  # the footprint area, as features
+    net = train(grids, scalars, truths, steps=150, widths=(4, 8, 8, 16), log=lambda *_: None)
+    assert net.joint[0].out_features == 16
+    p = probabilities(net, grids, scalars)["final_fold"]
+    answers = np.where(p[:, HEADS["final_fold"].index("yes")] > 0.5, "yes", "no")
+    assert (answers == [t["final_fold"] for t in truths]).mean() >= 0.9
