@@ -19,7 +19,7 @@ from tracer_bt.robots.world.mesh import LayeredMesh, seam_vertices
 from tracer_bt.robots.world.scripted import fold_step
 
 from .conftest import FLAT, build
-from .test_measures import scrunch
+from .test_measures import drag
 
 TWO = dataclasses.replace(FLAT, layers=2)
 GARMENTS = ("cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress")
@@ -134,16 +134,20 @@ def test_layers_stay_apart_when_the_garment_settles_flat():
 
 
 @pytest.mark.slow
-def test_a_neat_fold_of_the_two_layer_tshirt_passes_and_a_scrunch_fails():
+def test_a_neat_fold_of_the_two_layer_tshirt_passes_each_step():
     world, _, _ = build("short_T-shirt", options=TWO)
     world.settle(None, 0.2)
     for measure in world.measures():
         fold_step(world, measure, lay=True)
         got = world.measure(measure)
         assert got.passed, got
+
+
+@pytest.mark.slow
+def test_a_dragged_two_layer_tshirt_fails_every_measure():
     world, _, _ = build("short_T-shirt", options=TWO)
     world.settle(None, 0.2)
-    scrunch(world)
+    drag(world)
     for measure in world.measures():
         got = world.measure(measure)
         assert not got.passed, got
