@@ -43,7 +43,7 @@ class VisionVLM:
         import torch
         from tracer_bt.perception.vlm.vision_model import WEIGHTS, load_net
 
-        # one thread, as the perception provider (TRACER_TORCH_THREADS): for an 88 k-parameter
+        # one thread, as the perception provider (TRACER_TORCH_THREADS): for a 122 k-parameter
         # network a second thread only spins; on 2 busy cores it made a question 9x dearer
         torch.set_num_threads(int(os.environ.get("TRACER_TORCH_THREADS", "1")))
         extra = getattr(getattr(session, "options", None), "extra", None) or {}

@@ -31,13 +31,15 @@ from tracer_bt.protocols import CameraFrame, CameraIntrinsics
 
 __all__ = ["CELL", "CHANNELS", "GRID", "N_SCALARS", "Features", "features", "subsample"]
 
-GRID = 40
-CELL = 0.025  # [m]: 40 x 2.5 cm = 1 m square
+# 48 cells of 1.5625 cm: 0.75 m holds the largest object's footprint (a long T-shirt's 0.65 m
+# span); the 2.5 cm cells of version 2 blurred a pair of shorts into a towel
+GRID = 48
+CELL = 0.75 / GRID  # [m]
 HEIGHT_SCALE = 0.1  # [m]
 LAYER = 0.006  # [m] a second layer stands at least this much above the first
-ELEVATION = 0.0125  # [m] per row of the side elevation (40 rows: 0.5 m)
+ELEVATION = 0.0125  # [m] per row of the side elevation (48 rows: 0.6 m)
 CHANNELS = 4
-VERSION = 2  # bump when the features change: cached feature tables are then rebuilt
+VERSION = 3  # bump when the features change: cached feature tables are then rebuilt
 N_SCALARS = 12
 WIDTH = 160  # [px] working width
 # The table is most of the view (inlier share > 0.6): 32 hypotheses miss it with p < 1e-3, and

@@ -1,13 +1,13 @@
 """The vision backend's network: a small CNN over the height map with one head per topic.
 
 One forward pass answers every question about a frame: a shared trunk (three 3x3 conv +
-max-pool stages over the 4-channel maps, the global scalars joined after) and a linear head
-per topic whose classes are that topic's answers. The shipped size (:data:`WIDTHS`, 8 / 16 /
-32 channels and a joint layer of 96) has 88 k parameters: it ships in the package
-(``perception/weights/vision_vlm.pt``, ~180 kB as float16) and answers in about a millisecond
-on a CPU core. The original 8 / 16 / 16 / 64 (33 k) did not fit its own training set (94.6 %
-of questions), the joint layer being the bottleneck; wider convolutions cost ten times the
-training time for nothing measurable.
+max-pool stages over the 4-channel maps, 48 x 48 pooled to 6 x 6, the global scalars joined
+after) and a linear head per topic whose classes are that topic's answers. The shipped size
+(:data:`WIDTHS`, 8 / 16 / 32 channels and a joint layer of 96) has 122 k parameters: it ships
+in the package (``perception/weights/vision_vlm.pt``, ~250 kB as float16) and answers in
+about a millisecond on a CPU core. The original 8 / 16 / 16 / 64 (33 k) did not fit its own
+training set (94.6 % of questions), the joint layer being the bottleneck; wider convolutions
+cost ten times the training time.
 """
 
 from __future__ import annotations
