@@ -49,8 +49,8 @@ def _bottoms(
         "grasp_pantswaist": ("left_waist", "right_waist"),
         "pick": legs,
         "put_pantslegs": ("waist_band",),
-        # flattening is a tug in place (leg ends lifted and laid back down): placing them at the
-        # crotch folded the legs already, so the leg fold was skipped and the final fold crumpled
+        # the leg ends, not the crotch: placing them at the crotch folded the legs already, so the
+        # leg fold was skipped and the final fold crumpled (the trees flatten with `flatten`)
         "place": legs,
         "put_hem": legs,
     }
