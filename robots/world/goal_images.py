@@ -34,7 +34,8 @@ def draw_goal(
     layers = [built.rest, goal.goal]
     fitted = None
     if current is not None:
-        fitted = align(current, goal.goal, mesh_area(built.flat_uv, tris), goal.mirror).aligned
+        area = mesh_area(built.flat_uv, built.mesh.front_triangles)  # a two-layer outline once
+        fitted = align(current, goal.goal, area, goal.mirror).aligned
         layers.append(fitted)
     both = np.vstack([p[:, :2] for p in layers])
     lo = both.min(axis=0) - 10 * cell
