@@ -209,9 +209,15 @@ def main(args: argparse.Namespace) -> int:
           f"{len(providers)} provider set(s) x {args.episodes}), {args.workers} at a time "
           f"({args.executor}); output {out}", flush=True)  # fmt: skip
     results: list[EpisodeResult] = []
+    halted: list[EpisodeResult] = []
     progress = Progress(len(work))
 
     def done(result: EpisodeResult) -> None:
+        # An episode the bench's own stop halted says nothing about success: kept out of the
+        # table (its run folder stays), however the stop and its result raced each other.
+        if result.outcome == "interrupted":
+            halted.append(result)
+            return
         results.append(result)
         progress(result)
 
@@ -229,7 +235,8 @@ def main(args: argparse.Namespace) -> int:
             _write(out, results, bench, args.bar)
         raise
     progress.close()
-    bench.update(wall_s=round(time.monotonic() - start, 1), complete=code is None)
+    complete = code is None and not halted
+    bench.update(wall_s=round(time.monotonic() - start, 1), complete=complete, halted=len(halted))
     if not results:
         return code or EXIT_FAILURE
     with _signals_held():  # a second Ctrl-C / SIGTERM must not lose the episodes that finished

@@ -40,7 +40,8 @@ class EpisodeResult:
         seed: the seed it ran with.
         object: the object folded.
         texture_used: the texture the backend reports (a drawn one's name, or the file).
-        outcome: ``success`` | ``failure`` | ``timeout`` | ``error`` (as ``tracer-bt run``).
+        outcome: ``success`` | ``failure`` | ``timeout`` | ``error`` | ``interrupted`` (as
+            ``tracer-bt run``; the bench keeps interrupted episodes out of its table).
         passed: the tree succeeded and the task's success measure passed.
         reason: why it failed ("" when it passed).
         measure: the success measure's name ("" without one).
