@@ -23,21 +23,29 @@ the figures before and after.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import py_trees
 from tracer_bt.skills.flatness import Flatness, UnfoldMove, cloth_view, unfold_move
-from tracer_bt.skills.motions import AllHandles, Step, Wait, laying_points
+from tracer_bt.skills.motions import (
+    AllHandles,
+    Step,
+    Wait,
+    holding_check,
+    laying_points,
+    linear_to,
+)
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, home_joints
 from tracer_bt.skills.planning import choose_arm
 from tracer_bt.skills.targets import tcp_pose_above
 
 from tracer_bt.errors import SkillError
-from tracer_bt.failures import Failure, FailureKind
+from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
-from tracer_bt.protocols import CameraFrame
+from tracer_bt.protocols import CameraFrame, MotionHandle
 from tracer_bt.skill import register_skill
 
 __all__ = ["Flatten"]
@@ -217,13 +225,10 @@ class Flatten(PipelineSkill["Flatten.Params"]):
         }
         home = home_joints(self.context)
 
-        def held() -> Failure | None:
-            if robot.state().arms[arm].holding:
-                return None
-            return Failure(FailureKind.GRASP_LOST, f"grasp lost ({arm}) laying the flap", (arm,))
+        held = holding_check(robot, arm, "laying the flap")
 
-        def line(key: str):
-            return lambda: robot.move_poses({arm: poses[key]}, linear=True)
+        def line(key: str) -> Callable[[], MotionHandle]:
+            return linear_to(robot, arm, poses[key])
 
         return [
             Step("approach", lambda: robot.move_poses({arm: poses["approach"]})),

@@ -9,20 +9,21 @@ holding (``hang``: the object hangs from the gripper).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import py_trees
 from tracer_bt.skills.grasp_points import left_arm_image_side, pixels_per_arm
-from tracer_bt.skills.motions import AllHandles, Step, Wait
+from tracer_bt.skills.motions import AllHandles, Step, Wait, holding_check, linear_to
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import choose_arm
 from tracer_bt.skills.targets import highest_point, pixel_to_world, tcp_pose_above
 
 from tracer_bt.errors import PerceptionError
-from tracer_bt.failures import Failure, FailureKind
-from tracer_bt.protocols import CameraFrame
+from tracer_bt.failures import FailureKind
+from tracer_bt.protocols import CameraFrame, MotionHandle
 from tracer_bt.skill import register_skill
 from tracer_bt.vocabulary import Affordance
 
@@ -115,13 +116,10 @@ class GraspMove(PipelineSkill["GraspMove.Params"]):
             "rise": tcp_pose_above(point + move, p.approach_height, 0.004, yaw),
         }
 
-        def held() -> Failure | None:
-            if robot.state().arms[arm].holding:
-                return None
-            return Failure(FailureKind.GRASP_LOST, f"grasp lost ({arm}) while moving", (arm,))
+        held = holding_check(robot, arm, "while moving")
 
-        def line(key: str):
-            return lambda: robot.move_poses({arm: poses[key]}, linear=True)
+        def line(key: str) -> Callable[[], MotionHandle]:
+            return linear_to(robot, arm, poses[key])
 
         steps = [
             Step("approach", lambda: robot.move_poses({arm: poses["approach"]})),

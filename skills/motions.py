@@ -33,8 +33,26 @@ __all__ = [
     "beyond",
     "edge_places",
     "handle_failure",
+    "holding_check",
     "laying_points",
+    "linear_to",
 ]
+
+
+def holding_check(robot: Robot, arm: str, doing: str) -> Callable[[], Failure | None]:
+    """A step check: ``arm`` still holds cloth, else a ``grasp_lost`` failure "... ``doing``"."""
+
+    def check() -> Failure | None:
+        if robot.state().arms[arm].holding:
+            return None
+        return Failure(FailureKind.GRASP_LOST, f"grasp lost ({arm}) {doing}", (arm,))
+
+    return check
+
+
+def linear_to(robot: Robot, arm: str, pose: object) -> Callable[[], MotionHandle]:
+    """A step start: a straight TCP line of ``arm`` to ``pose`` (arms at rest)."""
+    return lambda: robot.move_poses({arm: pose}, linear=True)
 
 
 def handle_failure(handle: MotionHandle) -> Failure | None:
