@@ -14,8 +14,12 @@ up. So the depth image alone says where the cloth is not flat, without a model o
   (both from the points binned on a ``cell`` grid, so near and far pixels weigh alike).
 
 The unfold move (:func:`unfold_move`) takes the biggest raised patch as a flap folded over along
-a straight crease. The crease is where the flap meets the table (the patch's pixels next to bare
-table): a line fitted to them, its normal pointing away from the flap. The flap's tip is its
+a straight crease. The crease is where the flap meets the table: the patch's pixels within 8 mm
+of bare table (the fold's rounded edge, a layer lower than the flap, lies between them). A flap as
+wide as the cloth under it (a cuff folded back along its sleeve) meets the table along its sides
+too, so each straight run of those pixels is a candidate and the crease is the long one whose
+normal points outward, from the cloth's centre past the flap (a corner or cuff is turned in;
+laid back, it goes out): its normal points away from the flap. The flap's tip is its
 point farthest inside the crease; grasped a little inside the tip and carried to its mirror
 image across the crease, the flap is laid back where it came from (the reflection that folded
 it, undone). The line is moved onto the flap's outermost point (a flap lies against its crease).
@@ -137,23 +141,44 @@ def _largest_patch(mask: np.ndarray, min_px: int) -> np.ndarray | None:
     return labels == best
 
 
-def _crease_line(edge: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _crease_line(
+    edge: np.ndarray, centre: np.ndarray, outward: np.ndarray, band: float = 0.008
+) -> tuple[np.ndarray, np.ndarray]:
     """Unit normal (2,) pointing away from the flap and a point (2,) of the crease line.
 
-    A line fitted to the flap's points next to bare table, refitted on those within 1 cm of
-    it (the ends of the flap's other sides touch the table too).
+    The flap's points next to bare table lie on several straight sides: the crease, and, for a
+    flap as wide as the cloth it lies on (a cuff folded back along its sleeve, a hem strip), the
+    cloth's own sides too. Each direction's best line (the most points within ``band``) is a
+    candidate; the crease is the candidate of most points times how far its normal points
+    outward (``outward``: from the cloth's centre to the flap's): a flap is a corner, cuff or hem
+    turned in towards the middle, so laid back it goes outward, never along its sleeve. The
+    chosen line is refitted on the points within 1 cm of it.
     """
-    keep = np.ones(len(edge), bool)
+    best, point, normal = -1.0, edge.mean(axis=0), np.array([1.0, 0.0])
+    for angle in np.deg2rad(np.arange(0.0, 180.0, 2.0)):
+        n = np.array([np.cos(angle), np.sin(angle)])
+        s = np.sort(edge @ n)
+        count = np.searchsorted(s, s + band, side="right") - np.arange(len(s))
+        start = int(np.argmax(count))
+        offset = float(np.median(s[start : start + count[start]]))
+        if (centre @ n) > offset:  # the normal points away from the flap
+            n, offset = -n, -offset
+        score = count[start] * max(float(n @ outward), 0.05)
+        if score > best:
+            best, normal = score, n
+            point = edge[np.abs(edge @ n - offset) < band].mean(axis=0)
+    keep = np.abs((edge - point) @ normal) < 0.01
     for _ in range(3):
+        if keep.sum() < 3:
+            break
         point = edge[keep].mean(axis=0)
         _, _, vt = np.linalg.svd(edge[keep] - point, full_matrices=False)
-        normal = np.array([-vt[0, 1], vt[0, 0]])
+        fitted = np.array([-vt[0, 1], vt[0, 0]])
+        normal = fitted if fitted @ normal > 0 else -fitted
         near = np.abs((edge - point) @ normal) < 0.01
-        if near.sum() < 3 or np.array_equal(near, keep):
+        if np.array_equal(near, keep):
             break
         keep = near
-    if (centre - point) @ normal > 0:
-        normal = -normal
     return normal, point
 
 
@@ -164,6 +189,7 @@ def unfold_move(
     crease_px: int = 15,
     inset: float = 0.004,
     overshoot: float = 0.01,
+    outline: float = 0.008,
 ) -> UnfoldMove | None:
     """The move that lays the biggest raised patch back flat, or ``None`` when none is seen.
 
@@ -175,6 +201,8 @@ def unfold_move(
             tip's outline is a vertex radius beyond its last cloth point).
         overshoot: the place lies this far [m] beyond the tip's mirror image (the laid flap
             slides back a little as it is let go).
+        outline: flap points this near [m] bare table are on the cloth's outline (the fold's
+            rounded edge, seen lower than the flap, lies between a crease and the table).
     """
     import cv2
 
@@ -185,15 +213,23 @@ def unfold_move(
     flap = pts[patch][:, :2]
     centre = flap.mean(axis=0)
     table = ~view.cloth
-    near_table = cv2.dilate(table.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    rows, cols = np.nonzero(patch)
+    inner = cols + 1 < pts.shape[1]
+    step = pts[rows[inner], cols[inner] + 1, :2] - pts[rows[inner], cols[inner], :2]
+    pixel = float(np.median(np.linalg.norm(step, axis=1))) if inner.any() else 0.002
+    reach_px = max(2, round(outline / max(pixel, 1e-4)))
+    size = (2 * reach_px + 1, 2 * reach_px + 1)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, size)
+    near_table = cv2.dilate(table.astype(np.uint8), kernel).astype(bool)
     edge = pts[patch & near_table][:, :2]
     crease: np.ndarray | None = None
+    outward = centre - pts[view.cloth][:, :2].mean(axis=0)
+    norm = float(np.linalg.norm(outward))
+    outward = outward / norm if norm > 1e-6 else np.array([1.0, 0.0])
     if len(edge) >= crease_px:
-        normal, crease = _crease_line(edge, centre)
+        normal, crease = _crease_line(edge, centre, outward)
     else:  # no crease in view: pull the patch outward, away from the cloth's centre
-        outward = centre - pts[view.cloth][:, :2].mean(axis=0)
-        norm = float(np.linalg.norm(outward))
-        normal = outward / norm if norm > 1e-6 else np.array([1.0, 0.0])
+        normal = outward
     # how far inside the crease each flap point is; the crease touches the flap's outer side
     depth_in = -(flap - centre) @ normal
     depth_in -= depth_in.min()
@@ -203,7 +239,6 @@ def unfold_move(
     reach = float(depth_in[tip])
     grasp_xy = flap[tip] + min(inset, 0.5 * reach) * normal
     # the grasp pixel: the flap pixel nearest the inset grasp point (its depth is the flap's)
-    rows, cols = np.nonzero(patch)
     k = int(np.argmin(np.linalg.norm(flap - grasp_xy, axis=1)))
     grasp = pts[rows[k], cols[k]].astype(float)
     distance = reach - min(inset, 0.5 * reach)  # from the grasp to the crease

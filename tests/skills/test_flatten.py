@@ -87,6 +87,40 @@ def test_a_folded_corner_is_raised_and_laid_back_across_its_crease(layers):
     assert move.place[2] == 0.0
 
 
+# A cuff folded back along its sleeve: a 0.30 x 0.08 m sleeve off a 0.15 x 0.24 m body, its end
+# folded back across a crease 10 deg off square, 10 cm from the cuff. The flap is as wide as the
+# sleeve it lies on, so its long sides meet bare table (10 cm each) as its crease does (8 cm);
+# the fold's rounded edge lies 5 mm beyond the crease, one layer high (cloth, not raised)
+S_CREASE = np.array([0.55, 0.0])
+S_N = np.array([np.cos(np.radians(10)), np.sin(np.radians(10))])
+S_TIP = np.array([0.65, 0.04])  # the cuff corner farthest beyond the crease
+
+
+def _sleeve_folded(x, y):
+    body = (x >= 0.20) & (x < 0.35) & (np.abs(y) <= 0.12)
+    sleeve = (x >= 0.35) & (x <= 0.65) & (np.abs(y) <= 0.04)
+    d = (x - S_CREASE[0]) * S_N[0] + (y - S_CREASE[1]) * S_N[1]
+    mx, my = x - 2 * d * S_N[0], y - 2 * d * S_N[1]
+    flap = (d < 0) & (mx <= 0.65) & (np.abs(my) <= 0.04)  # the cuff's end, mirrored
+    under = body | (sleeve & (d <= 0))
+    bend = sleeve & (d > 0) & (d <= 0.005)
+    flap = flap | bend
+    return np.where(flap & under, 0.012, np.where(under | flap, 0.006, 0.0))
+
+
+def test_a_cuff_folded_back_along_its_sleeve_is_laid_back_outward_not_along_the_sleeve():
+    view = cloth_view(_frame(_sleeve_folded))
+    assert view.flatness.raised_fraction > 0.1
+    move = unfold_move(view, inset=0.0, overshoot=0.0)
+    assert move is not None
+    # the crease, not a long side of the flap (whose normal would be across the sleeve)
+    assert move.normal == pytest.approx(S_N, abs=0.05)
+    assert abs((move.crease - S_CREASE) @ S_N) < 0.006
+    # the cuff's far corner grasped where it lies and laid back where it was
+    assert move.grasp[:2] == pytest.approx(S_TIP - 2 * ((S_TIP - S_CREASE) @ S_N) * S_N, abs=0.008)
+    assert move.place[:2] == pytest.approx(S_TIP, abs=0.012)
+
+
 def test_the_overshoot_and_inset_move_the_points_along_the_crease_normal():
     view = cloth_view(_frame(_folded))
     plain = unfold_move(view, inset=0.0, overshoot=0.0)
