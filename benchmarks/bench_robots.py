@@ -146,13 +146,22 @@ def bench_ruckig(n):
             "online_cycle_median_us": online[0], "online_cycle_p99_us": online[1]}  # fmt: skip
 
 
-def bench_egm(seconds, rt_priority=None, planning=False, process=False):
+def bench_egm(
+    seconds, rt_priority=None, planning=False, process=False, cpu=None, spin_us=0.0, tag=None
+):
     """The driver in this process, the stub in its own (as two controllers would be).
 
     ``planning``: a thread plans straight lines back to back meanwhile (the GIL contention a
     planning thread brings; the driver sets a 1 ms GIL switch interval against it).
     ``process``: the driver in its own process (robots.abb.process), fed over shared memory.
+    ``cpu``: the EGM loop and the stub's loop on this CPU, the EGM loop one real-time priority
+    above the stub (it runs the moment a message is sent), this process (planner, feeder) on
+    the others. ``spin_us``: the stub sleeps until that long before each send, then spins.
+    Besides the receive jitter (the driver's intake intervals, the figure of every earlier run)
+    each row gives the sender's own jitter (the stub's stamps), delivery and reply times
+    (robots.abb.cycle_log).
     """
+    import os
     import subprocess
     import sys
     import threading
@@ -167,18 +176,24 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
     ports = [s.getsockname()[1] for s in socks]
     for s in socks:
         s.close()
+    affinity = os.sched_getaffinity(0)
+    if cpu is not None:
+        os.sched_setaffinity(0, (affinity - {cpu}) or affinity)  # inherited by our threads
+    stub_opts = ["--rt-priority", str(rt_priority)] if rt_priority else []
+    stub_opts += ["--cpu", str(cpu)] if cpu is not None else []
+    stub_opts += ["--spin-us", str(spin_us)] if spin_us else []
     stub = subprocess.Popen(
         [sys.executable, "-m", "tracer_bt", "abb-stub", "--left-port", str(ports[0]),
          "--right-port", str(ports[1]), "--duration", str(seconds + 5),
-         "--left-source-port", "0", "--right-source-port", "0"]
-        + (["--rt-priority", str(rt_priority)] if rt_priority else []),
+         "--left-source-port", "0", "--right-source-port", "0", *stub_opts],
         stdout=subprocess.DEVNULL,
     )  # fmt: skip
     robot = AbbRobot(
         {"left": ports[0], "right": ports[1]},
         connect_timeout_s=15.0,
-        rt_priority=rt_priority,
+        rt_priority=rt_priority + 1 if rt_priority and cpu is not None else rt_priority,
         process=process,
+        egm_cpu=cpu,
     )
     busy = threading.Event()
 
@@ -196,6 +211,7 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
         home = {a: s.q for a, s in robot.state().arms.items()}
         step = np.array([0.4, 0.2, -0.3, 0.4, -0.3, 0.5])
         t_end = time.monotonic() + seconds
+        t_cpu = _cpu_seconds(stub.pid)
         sign = 1.0
         while time.monotonic() < t_end:
             h = robot.move_joints(
@@ -204,8 +220,10 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
             while not h.done and time.monotonic() < t_end:
                 time.sleep(0.01)
             sign = -sign
-        tag = "egm" + ("_plan" if planning else "") + ("_rt" if rt_priority else "")
-        tag += "_proc" if process else ""
+        stub_cpu = (_cpu_seconds(stub.pid) - t_cpu) / seconds
+        if tag is None:
+            tag = "egm" + ("_plan" if planning else "") + ("_rt" if rt_priority else "")
+            tag += "_proc" if process else ""
         stats = {
             f"{tag}_{a}_{k}": v
             for a in ("left", "right")
@@ -213,71 +231,112 @@ def bench_egm(seconds, rt_priority=None, planning=False, process=False):
         }
         stats[f"{tag}_faults"] = len(robot.faults())
         stats[f"{tag}_driver_scheduling"] = robot.driver.scheduling
+        stats[f"{tag}_stub_cpu_fraction"] = stub_cpu
         return stats
     finally:
         busy.clear()
         robot.close()
         stub.terminate()
         stub.wait(5)
+        os.sched_setaffinity(0, affinity)
 
 
-def _udp_sender(port, cycle_s, n, rt_priority):
+def _cpu_seconds(pid):
+    """User + system CPU time [s] of process ``pid`` so far (Linux /proc)."""
     import os
 
-    if rt_priority:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _udp_sender(port, cycle_s, n, rt_priority, cpu, spin_s, out):
+    """Send ``n`` datagrams every ``cycle_s`` (each carries its send time); report the times."""
+    import struct
+
+    from tracer_bt.robots.abb.stub import pace_until, pin_cpu, try_realtime
+
+    try_realtime(rt_priority)
+    pin_cpu(cpu)
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    t = time.perf_counter()
-    for _ in range(n):
+    payload = bytearray(200)
+    sent, due = np.zeros(n), np.zeros(n)
+    t = time.perf_counter() + 0.05
+    cpu0 = time.process_time()
+    for i in range(n):
         t += cycle_s
-        if t > time.perf_counter():
-            time.sleep(t - time.perf_counter())
-        s.sendto(b"x" * 200, ("127.0.0.1", port))
+        pace_until(t, spin_s)
+        now = time.perf_counter()
+        struct.pack_into("<d", payload, 0, now)
+        s.sendto(payload, ("127.0.0.1", port))
+        sent[i], due[i] = now, t
     s.close()
+    out.put((sent.tolist(), due.tolist(), (time.process_time() - cpu0) / (n * cycle_s)))
 
 
-def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004):
+def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004, cpu=None, spin_us=0.0, tag="udp_floor"):
     """The loopback link alone: a bare sender process every ``cycle_s``, a bare receiver here.
 
     No EGM, no protobuf, no planning: the jitter this machine's scheduler and network stack
     give any two processes talking over UDP at 250 Hz (both SCHED_FIFO when allowed). The EGM
-    rows are read against it: the driver cannot beat the link it listens on.
+    rows are read against it: the driver cannot beat the link it listens on. Each datagram
+    carries its send time, so the receive jitter splits into the sender's own (its wake-up) and
+    the delivery (kernel and the receiver's wake-up). ``cpu``: both on that CPU, the receiver
+    one priority above the sender (as ``bench_egm``); ``spin_us``: the sender spins that last
+    part of each wait.
     """
     import multiprocessing
     import os
+    import struct
 
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
-        prior = "SCHED_FIFO"
-    except (AttributeError, OSError):
-        rt_priority, prior = 0, "normal scheduling"
+    from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
+
+    affinity = os.sched_getaffinity(0)
+    rx_prio = rt_priority + 1 if rt_priority and cpu is not None else rt_priority
+    prior = try_realtime(rx_prio)
+    if "refused" in prior:
+        rt_priority = rx_prio = 0
+    prior += pin_cpu(cpu)
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     rx.bind(("127.0.0.1", 0))
     rx.settimeout(2.0)
     n = int(seconds / cycle_s)
-    tx = multiprocessing.get_context("spawn").Process(
-        target=_udp_sender, args=(rx.getsockname()[1], cycle_s, n, rt_priority)
-    )
+    ctx = multiprocessing.get_context("spawn")
+    out = ctx.Queue()
+    args = (rx.getsockname()[1], cycle_s, n, rt_priority, cpu, spin_us * 1e-6, out)
+    tx = ctx.Process(target=_udp_sender, args=args)
     tx.start()
-    times = []
+    got, sent_at = [], []
     try:
-        while len(times) < n:
-            rx.recv(1024)
-            times.append(time.perf_counter())
+        while len(got) < n:
+            data = rx.recv(1024)
+            got.append(time.perf_counter())
+            sent_at.append(struct.unpack_from("<d", data)[0])
     except TimeoutError:
         pass
     finally:
         if rt_priority:
             os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        os.sched_setaffinity(0, affinity)
+        sent, due, tx_cpu = out.get(timeout=10)
         tx.join(5)
         rx.close()
-    d = np.diff(times[10:])
-    jitter = np.abs(d - cycle_s) * 1000
+    got, sent_at = np.array(got[10:]), np.array(sent_at[10:])
+    sent, due = np.array(sent[10:]), np.array(due[10:])
+    d, ds = np.diff(got), np.diff(sent)
+    jitter, send_jitter = np.abs(d - cycle_s) * 1000, np.abs(ds - cycle_s) * 1000
+    late, delivery = (sent - due) * 1000, (got - sent_at) * 1000
     return {
-        "udp_floor_p50_jitter_ms": float(np.percentile(jitter, 50)),
-        "udp_floor_p99_jitter_ms": float(np.percentile(jitter, 99)),
-        "udp_floor_max_interval_ms": float(d.max() * 1000),
-        "udp_floor_scheduling": prior,
+        f"{tag}_p50_jitter_ms": float(np.percentile(jitter, 50)),
+        f"{tag}_p99_jitter_ms": float(np.percentile(jitter, 99)),
+        f"{tag}_max_interval_ms": float(d.max() * 1000),
+        f"{tag}_sender_p99_jitter_ms": float(np.percentile(send_jitter, 99)),
+        f"{tag}_sender_p99_late_ms": float(np.percentile(late, 99)),
+        f"{tag}_sender_max_late_ms": float(late.max()),
+        f"{tag}_delivery_p50_ms": float(np.percentile(delivery, 50)),
+        f"{tag}_delivery_p99_ms": float(np.percentile(delivery, 99)),
+        f"{tag}_delivery_max_ms": float(delivery.max()),
+        f"{tag}_sender_cpu_fraction": float(tx_cpu),
+        f"{tag}_scheduling": prior,
     }
 
 
@@ -310,41 +369,96 @@ def bench_mujoco(sim_seconds):
     return {"mujoco_realtime_factor": ours, "mujoco_bare_step_realtime_factor": bare}
 
 
+def egm_rows(seconds):
+    """The EGM loop while lines are planned, own process, SCHED_FIFO, and the bare loopback link
+    under the same options, run side by side: as placed by the OS (the figure of record), EGM
+    loop and stub on one CPU (the loop a priority above), and the stub spinning its last 0.5 ms.
+    """
+    import os
+
+    pin = max(os.sched_getaffinity(0))
+    runs = {
+        "floor": lambda: bench_udp_floor(seconds, tag="udp_floor"),
+        "floor_pin": lambda: bench_udp_floor(seconds, cpu=pin, tag="udp_floor_pin"),
+        "floor_pin_spin": lambda: bench_udp_floor(seconds, cpu=pin, spin_us=500, tag="udp_floor_pin_spin"),
+        "egm": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True),
+        "egm_pin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, tag="egm_pin"),
+        "egm_pin_spin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, spin_us=500, tag="egm_pin_spin"),
+    }  # fmt: skip
+    r = {"load_average_1min_before": os.getloadavg()[0], "egm_pinned_cpu": pin}
+    for run in runs.values():
+        r.update(run())
+    r["load_average_1min_after"] = os.getloadavg()[0]
+
+    def egm(tag, label, floor):
+        k = f"{tag}_left_"
+        return (
+            label,
+            f"{r.get(k + 'p99_jitter_ms', 0):.3f} ms",
+            "< 1 ms",
+            f"{r.get(k + 'p99_jitter_ms', 0) / max(r[floor + '_p99_jitter_ms'], 1e-9):.2f}x its link; p50 {r.get(k + 'p50_jitter_ms', 0):.3f}, max gap {r.get(k + 'max_interval_ms', 0):.1f} ms; "
+            f"stub's own p99 {r.get(k + 'sender_p99_jitter_ms', 0):.3f}, delivery p99 {r.get(k + 'delivery_p99_ms', 0):.3f}, reply p99 {r.get(k + 'reply_p99_ms', 0):.3f} ms; stub CPU {r.get(tag + '_stub_cpu_fraction', 0):.0%}",
+        )
+
+    def floor(tag, label):
+        return (
+            label,
+            f"{r[tag + '_p99_jitter_ms']:.3f} ms",
+            "",
+            f"p50 {r[tag + '_p50_jitter_ms']:.3f}, max gap {r[tag + '_max_interval_ms']:.1f} ms; sender late p99 {r[tag + '_sender_p99_late_ms']:.3f} (max {r[tag + '_sender_max_late_ms']:.1f}), delivery p99 {r[tag + '_delivery_p99_ms']:.3f} ms; sender CPU {r[tag + '_sender_cpu_fraction']:.0%}",
+        )
+
+    rows = [
+        egm("egm_plan_rt_proc", "EGM p99 jitter, lines planned, own process, SCHED_FIFO", "udp_floor"),
+        egm("egm_pin", f"  the same, EGM loop + stub on CPU {pin}, planner off it", "udp_floor_pin"),
+        egm("egm_pin_spin", "  the same, the stub spins its last 0.5 ms", "udp_floor_pin_spin"),
+        ("  send to reply, driver side (what a controller sees)", f"{r.get('egm_pin_spin_left_response_p99_ms', 0):.3f} ms", "", f"p99, pinned + spin; as placed by the OS {r.get('egm_plan_rt_proc_left_response_p99_ms', 0):.3f} ms; max {r.get('egm_pin_spin_left_response_max_ms', 0):.2f} ms"),
+        floor("udp_floor", "bare loopback UDP link, 250 Hz (the floor)"),
+        floor("udp_floor_pin", f"  the same, sender + receiver on CPU {pin}"),
+        floor("udp_floor_pin_spin", "  the same, the sender spins its last 0.5 ms"),
+        ("load average (1 min), before / after", f"{r['load_average_1min_before']:.1f} / {r['load_average_1min_after']:.1f}", "", f"{os.cpu_count()} CPUs"),
+    ]  # fmt: skip
+    return r, rows
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--quick", action="store_true", help="fewer samples (CI smoke)")
+    p.add_argument("--egm-only", action="store_true", help="only the EGM jitter and link rows")
+    p.add_argument("--seconds", type=float, default=None, help="length of each EGM run [s] (8)")
     a = p.parse_args()
     n = 200 if a.quick else 1000
-    r = {}
-    r.update(bench_ik(n))
-    r.update(bench_ruckig(n))
-    r.update(bench_collision(min(n, 300)))
-    r.update(bench_egm(1.5 if a.quick else 4.0))
-    r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
-    r.update(bench_egm(1.5 if a.quick else 4.0, planning=True))
-    r.update(bench_egm(1.5 if a.quick else 4.0, planning=True, process=True))
-    r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10, planning=True, process=True))
-    r.update(bench_udp_floor(1.5 if a.quick else 4.0))
-    r.update(bench_mujoco(2.0 if a.quick else 5.0))
-    rows = [
-        ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
-        ("12-DoF trajectory (plan_joint_motion)", f"{r['traj12_median_us']:.1f} us", "< 50 us", f"{r['traj12_median_us'] / r['ruckig_raw_median_us']:.2f}x raw Ruckig"),
-        ("online cycle Ruckig(12, 4 ms)", f"{r['online_cycle_median_us']:.1f} us", "< 20 us", ""),
-        ("our stream cycle (sample 2 arms + advance)", f"{r['stream_cycle_median_us']:.1f} us", "< 20 us", "MotionStreamer"),
-        ("collision check, one configuration", f"{r['collision_config_median_us']:.0f} us", "", "2 arms, 20 capsules"),
-        ("move_joints incl. collision check", f"{r['move_joints_checked_median_ms']:.1f} ms", "", "every 20 ms of the motion"),
-        ("move_joints call returns (plans on a thread)", f"{r['move_joints_return_median_us']:.0f} us", "< 1000 us", f"{r['move_joints_return_median_us'] / 1e3 / r['move_joints_checked_median_ms']:.3f}x its plan"),
-        ("linear 0.15 m descent planned + checked", f"{r['linear_plan_median_ms']:.1f} ms", "", "IK every 4 ms cycle"),
-        ("linear move call returns", f"{r['linear_return_median_us']:.0f} us", "< 1000 us", f"{r['linear_return_median_us'] / 1e3 / r['linear_plan_median_ms']:.4f}x its plan"),
-        ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
-        ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
-        ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
-        ("EGM p99 jitter, left, lines planned meanwhile", f"{r.get('egm_plan_left_p99_jitter_ms', 0):.3f} ms", "< 4 ms", f"{r.get('egm_plan_left_p99_jitter_ms', 0) / max(r.get('egm_left_p99_jitter_ms', 0), 1e-9):.2f}x idle; max gap {r.get('egm_plan_left_max_interval_ms', 0):.1f} ms"),
-        ("EGM p99 jitter, left, lines planned, own process", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0) / max(r.get('egm_plan_left_p99_jitter_ms', 0), 1e-9):.2f}x in-process; p50 {r.get('egm_plan_proc_left_p50_jitter_ms', 0):.3f} vs {r.get('egm_plan_left_p50_jitter_ms', 0):.3f} ms"),
-        ("EGM p99 jitter, lines planned, own process, SCHED_FIFO", f"{r.get('egm_plan_rt_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_rt_proc_left_p99_jitter_ms', 0) / max(r['udp_floor_p99_jitter_ms'], 1e-9):.2f}x the bare link; max gap {r.get('egm_plan_rt_proc_left_max_interval_ms', 0):.1f} ms"),
-        ("bare loopback UDP link, 250 Hz (the floor)", f"{r['udp_floor_p99_jitter_ms']:.3f} ms", "", f"{r['udp_floor_scheduling']}; p50 {r['udp_floor_p50_jitter_ms']:.3f} ms, max gap {r['udp_floor_max_interval_ms']:.1f} ms"),
-        ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
-    ]  # fmt: skip
+    egm_s = a.seconds or (1.5 if a.quick else 8.0)
+    r, rows = {}, []
+    if not a.egm_only:
+        r.update(bench_ik(n))
+        r.update(bench_ruckig(n))
+        r.update(bench_collision(min(n, 300)))
+        r.update(bench_egm(1.5 if a.quick else 4.0))
+        r.update(bench_egm(1.5 if a.quick else 4.0, rt_priority=10))
+        r.update(bench_egm(1.5 if a.quick else 4.0, planning=True))
+        r.update(bench_egm(1.5 if a.quick else 4.0, planning=True, process=True))
+        r.update(bench_mujoco(2.0 if a.quick else 5.0))
+        rows = [
+            ("IK median (top-down, workspace)", f"{r['ik_median_us']:.0f} us", "< 1000 us", f"{r['ik_median_us'] / r['fk_median_us']:.0f}x FK"),
+            ("12-DoF trajectory (plan_joint_motion)", f"{r['traj12_median_us']:.1f} us", "< 50 us", f"{r['traj12_median_us'] / r['ruckig_raw_median_us']:.2f}x raw Ruckig"),
+            ("online cycle Ruckig(12, 4 ms)", f"{r['online_cycle_median_us']:.1f} us", "< 20 us", ""),
+            ("our stream cycle (sample 2 arms + advance)", f"{r['stream_cycle_median_us']:.1f} us", "< 20 us", "MotionStreamer"),
+            ("collision check, one configuration", f"{r['collision_config_median_us']:.0f} us", "", "2 arms, 20 capsules"),
+            ("move_joints incl. collision check", f"{r['move_joints_checked_median_ms']:.1f} ms", "", "every 20 ms of the motion"),
+            ("move_joints call returns (plans on a thread)", f"{r['move_joints_return_median_us']:.0f} us", "< 1000 us", f"{r['move_joints_return_median_us'] / 1e3 / r['move_joints_checked_median_ms']:.3f}x its plan"),
+            ("linear 0.15 m descent planned + checked", f"{r['linear_plan_median_ms']:.1f} ms", "", "IK every 4 ms cycle"),
+            ("linear move call returns", f"{r['linear_return_median_us']:.0f} us", "< 1000 us", f"{r['linear_return_median_us'] / 1e3 / r['linear_plan_median_ms']:.4f}x its plan"),
+            ("EGM rate, left", f"{r.get('egm_left_rate_hz', 0):.1f} Hz", "250 Hz", ""),
+            ("EGM p99 cycle jitter, left", f"{r.get('egm_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", "normal scheduling"),
+            ("EGM p99 cycle jitter, left, SCHED_FIFO", f"{r.get('egm_rt_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", r.get("egm_rt_driver_scheduling", "")),
+            ("EGM p99 jitter, left, lines planned meanwhile", f"{r.get('egm_plan_left_p99_jitter_ms', 0):.3f} ms", "< 4 ms", f"{r.get('egm_plan_left_p99_jitter_ms', 0) / max(r.get('egm_left_p99_jitter_ms', 0), 1e-9):.2f}x idle; max gap {r.get('egm_plan_left_max_interval_ms', 0):.1f} ms"),
+            ("EGM p99 jitter, left, lines planned, own process", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0) / max(r.get('egm_plan_left_p99_jitter_ms', 0), 1e-9):.2f}x in-process; p50 {r.get('egm_plan_proc_left_p50_jitter_ms', 0):.3f} vs {r.get('egm_plan_left_p50_jitter_ms', 0):.3f} ms"),
+            ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
+        ]  # fmt: skip
+    egm_r, more = egm_rows(egm_s)
+    r.update(egm_r)
+    rows += more
     w = max(len(x[0]) for x in rows)
     for name, value, target, ratio in rows:
         print(f"{name:<{w}}  {value:>18}  {target:>10}  {ratio}")

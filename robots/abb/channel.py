@@ -45,6 +45,9 @@ class EgmFeedback:
         mci_state: motion control state name (``MCI_RUNNING``, ``MCI_ERROR``, ...), or None.
         rapid_running: the RAPID program runs (None when not reported).
         collision: the controller's collision detection triggered.
+        sent_at: the controller's time stamp of the message (``feedBack.time``, seconds on the
+            controller's clock; None where absent). The stub stamps it with this host's wall
+            clock just before it sends, so on one host it times the link.
     """
 
     seqno: int
@@ -55,6 +58,7 @@ class EgmFeedback:
     mci_state: str | None
     rapid_running: bool | None
     collision: bool
+    sent_at: float | None = None
 
 
 def _pb() -> Any:
@@ -82,6 +86,7 @@ def decode_feedback(buf: bytes) -> EgmFeedback:
     motors = None
     if msg.HasField("motorState"):
         motors = msg.motorState.state == pb.EgmMotorState.MotorStateType.Value("MOTORS_ON")
+    clock = msg.feedBack.time
     rapid_running = None
     if msg.HasField("rapidExecState"):
         running = pb.EgmRapidCtrlExecState.RapidCtrlExecStateType.Value("RAPID_RUNNING")
@@ -95,6 +100,7 @@ def decode_feedback(buf: bytes) -> EgmFeedback:
         mci_state=mci,
         rapid_running=rapid_running,
         collision=bool(msg.CollisionInfo.collsionTriggered),
+        sent_at=clock.sec + clock.usec * 1e-6 if msg.feedBack.HasField("time") else None,
     )
 
 

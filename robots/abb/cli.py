@@ -7,6 +7,7 @@ Ctrl-C ends it and prints what was exchanged.
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import time
 
@@ -37,6 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add("--duration", type=float, default=None, metavar="S", help="exit after S seconds")
     add("--seed", type=int, default=0, help="seed of packet loss")
     add("--rt-priority", type=int, default=None, metavar="N", help="SCHED_FIFO priority (Linux)")
+    add("--cpu", type=int, default=None, metavar="N", help="run the stub loop on CPU N only")
+    add("--spin-us", type=float, default=0.0, metavar="US", help="spin the last US before a send")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -57,7 +60,10 @@ def main(args: argparse.Namespace) -> int:
         start_q=home_joints(),
         rt_priority=args.rt_priority,
         source_ports={"left": args.left_source_port, "right": args.right_source_port},
+        cpu=args.cpu,
+        spin_s=args.spin_us * 1e-6,
     )
+    gc.freeze()  # all there is now lives as long as the process: collections skip it
     stub = EgmControllerStub(config).start()
     # This thread wakes every 50 ms and takes the GIL: at normal priority it can be preempted
     # while holding it, and the real-time stub thread then waits a whole time slice for it.

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from tracer_bt.robots.abb.channel import EgmChannel, EgmFeedback
+from tracer_bt.robots.abb.cycle_log import CycleLog
 from tracer_bt.robots.abb.health import FOLLOW_BOUND_RAD, LinkHealth
 from tracer_bt.robots.limits import JointLimits, arm_limits
 from tracer_bt.robots.models import ARMS
@@ -80,6 +81,7 @@ class EgmDriver:
         bind_host: local address of the sockets (default: the one facing the controller).
         on_warning: called with each warning about the link (once per kind and arm).
         follow_bound: following-error bound [rad] (None: not checked).
+        cpu: CPU the loop thread runs on (None: any); see ``StubConfig.cpu``.
     """
 
     def __init__(
@@ -96,6 +98,7 @@ class EgmDriver:
         bind_host: str | None = None,
         on_warning: Callable[[str], None] = lambda message: None,
         follow_bound: float | None = FOLLOW_BOUND_RAD,
+        cpu: int | None = None,
     ):
         if missing_cycles < 1:
             raise RobotError(f"missing_cycles must be >= 1, got {missing_cycles}")
@@ -121,9 +124,9 @@ class EgmDriver:
         self.fault_at: float | None = None
         self.sent = dict.fromkeys(ARMS, 0)
         self.refused = 0
-        self._rx_times: dict[str, list[float]] = {a: [] for a in ARMS}
+        self.log = {a: CycleLog(cycle_s) for a in ARMS}
         self._t0 = time.perf_counter()
-        self.rt_priority = rt_priority
+        self.rt_priority, self.cpu = rt_priority, cpu
         self.scheduling = "not started"
         self._stop = threading.Event()
         self._switch_interval: float | None = None  # the GIL switch interval before start()
@@ -170,9 +173,9 @@ class EgmDriver:
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
-        from tracer_bt.robots.abb.stub import try_realtime
+        from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
 
-        self.scheduling = try_realtime(self.rt_priority)
+        self.scheduling = try_realtime(self.rt_priority) + pin_cpu(self.cpu)
         socks = {self.channels[a].sock: a for a in ARMS}
         while not self._stop.is_set():
             try:
@@ -202,9 +205,7 @@ class EgmDriver:
 
     def _answer(self, arm: str, state: EgmFeedback) -> None:
         now = time.perf_counter()
-        self._rx_times[arm].append(now)
-        if len(self._rx_times[arm]) > 100_000:
-            del self._rx_times[arm][:50_000]
+        row = self.log[arm].intake(now, time.time(), state.sent_at)
         opening = state.rapid[0] / 1000.0 if state.rapid else 0.0
         prev = self.feedback[arm]
         planned = state.planned_deg if state.planned_deg is not None else state.joints_deg
@@ -230,6 +231,7 @@ class EgmDriver:
             self._last_sent[arm] = (t, q.copy())
             health.on_sent(t, q.copy())
             self.sent[arm] += 1
+            self.log[arm].replied(row, time.perf_counter())
 
     def _unsafe(self, arm: str, t: float, q: np.ndarray) -> str:
         lim = self.limits[arm]
@@ -298,16 +300,7 @@ class EgmDriver:
         return out
 
     def cycle_stats(self, arm: str = "left", skip: int = 10) -> dict[str, float]:
-        """Feedback intervals of ``arm``: rate [Hz], mean, p50/p99 |interval - cycle| [ms]."""
-        t = np.array(self._rx_times[arm][skip:])
-        if len(t) < 3:
-            return {"n": float(len(t))}
-        d = np.diff(t)
-        jitter = np.abs(d - self.cycle_s) * 1000
-        return {
-            "n": float(len(d)),
-            "rate_hz": float(1.0 / d.mean()),
-            "p50_jitter_ms": float(np.percentile(jitter, 50)),
-            "p99_jitter_ms": float(np.percentile(jitter, 99)),
-            "max_interval_ms": float(d.max() * 1000),
-        }
+        """Message timing of ``arm``: rate [Hz], p50/p99 |interval - cycle| [ms], the sender's
+        own jitter, delivery and reply times (robots.abb.cycle_log).
+        """
+        return self.log[arm].stats(skip)

@@ -9,6 +9,7 @@ feedback back, and answers ``stats`` / ``resume`` / ``close`` over the socket pa
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import sys
@@ -109,6 +110,7 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
     links = {a: (ch.address, ch.controller) for a, ch in driver.channels.items()}
     conn.send(("ready", driver.ports, links))
     driver._t0 = args["t0"]
+    gc.freeze()  # all there is now lives as long as the process: collections skip it
     driver.start()
     # The main thread only waits from here on, but it took the GIL a moment ago: real-time too,
     # so that no normal-priority slice of this process can hold the GIL the loop needs.
@@ -139,6 +141,7 @@ def _driver(
         rt_priority=args["rt_priority"],
         controller=args["controller"],
         bind_host=args["bind_host"],
+        cpu=args.get("cpu"),
     )
 
 

@@ -92,6 +92,7 @@ class EgmProcess:
         rt_priority: int | None = None,
         controller: Mapping[str, tuple[str, int]] | None = None,
         bind_host: str | None = None,
+        cpu: int | None = None,
         **_ignored: object,
     ):
         self._setpoint, self._on_cycle = setpoint, on_cycle
@@ -115,6 +116,7 @@ class EgmProcess:
             "rt_priority": rt_priority,
             "controller": {a: list(c) for a, c in controller.items()} if controller else None,
             "bind_host": bind_host,
+            "cpu": cpu,
             "t0": self._t0,
         }
         self._args = args

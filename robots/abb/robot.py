@@ -53,6 +53,7 @@ class AbbRobot:
         bind_host: local address of the EGM sockets (default: the one facing the controller).
         process: run the EGM loop in its own process (robots.abb.process), out of reach of
             the planner's GIL; otherwise on a thread of this one.
+        egm_cpu: CPU the EGM loop runs on (None: any); a quiet core of its own on a real cell.
     """
 
     arms: tuple[str, ...] = ARMS
@@ -69,6 +70,7 @@ class AbbRobot:
         controller: Mapping[str, tuple[str, int]] | None = None,
         bind_host: str | None = None,
         process: bool = False,
+        egm_cpu: int | None = None,
     ):
         # Build what the first commands need before the EGM thread runs: Pinocchio models and
         # Ruckig imports hold the GIL for tens of ms, which would stall the 4 ms loop.
@@ -98,6 +100,7 @@ class AbbRobot:
             controller=controller,
             bind_host=bind_host,
             on_warning=self._warnings.append,
+            cpu=egm_cpu,
         )
         self.driver.start()
         try:

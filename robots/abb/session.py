@@ -3,7 +3,8 @@
 ``open_abb(task, options)`` connects to the controllers (or ``tracer-bt abb-stub``) on the
 ports in ``options.extra`` (``--set left_port=6510 --set right_port=6511``, and
 ``missing_cycles``, ``connect_timeout_s``, ``rt_priority`` for SCHED_FIFO on the EGM thread,
-the EGM loop in its own process unless ``egm_process=false``: robots.abb.process).
+the EGM loop in its own process unless ``egm_process=false``: robots.abb.process;
+``egm_cpu=N`` runs the loop on CPU N only).
 ``camera`` gives the camera skills their frames (``realsense``, ``realsense:SERIAL``,
 ``realsense:FILE.db3`` or ``recorded:DIR``: see :mod:`tracer_bt.robots.cameras`), posed by the
 hand-eye file ``hand_eye`` (default: robots/calibration/hand_eye.yaml).
@@ -77,6 +78,7 @@ def open_abb(task: Any, options: Any) -> AbbSession:
         connect_timeout_s=float(extra.get("connect_timeout_s", 3.0)),
         rt_priority=int(extra["rt_priority"]) if "rt_priority" in extra else None,
         process=str(extra.get("egm_process", "true")).lower() in ("1", "true", "yes"),
+        egm_cpu=int(extra["egm_cpu"]) if "egm_cpu" in extra else None,
     )
     if "camera" in extra:  # camera skills: a D435i, a recording of one, or saved frames
         from tracer_bt.robots.camera import HAND_EYE_YAML
@@ -98,5 +100,5 @@ open_abb.SETTINGS = {  # type: ignore[attr-defined]
     "left_port": int, "right_port": int, "controller_host": str, "left_controller_port": int,
     "right_controller_port": int, "bind_host": str, "missing_cycles": int,
     "connect_timeout_s": float, "rt_priority": int, "egm_process": bool, "camera": str,
-    "hand_eye": str,
+    "hand_eye": str, "egm_cpu": int,
 }  # fmt: skip

@@ -35,7 +35,7 @@ from tracer_bt.robots.kinematics import arm_kinematics
 from tracer_bt.robots.limits import arm_limits
 from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 
-__all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until", "try_realtime"]
+__all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until", "pin_cpu", "try_realtime"]
 
 DEFAULT_PORTS = {"left": 6510, "right": 6511}
 #: Ports ``tracer-bt abb-stub`` sends from (what ``--backend abb`` trusts by default).
@@ -58,6 +58,12 @@ class StubConfig:
         start_q: joints [rad] per arm at start (zeros when not given).
         rt_priority: SCHED_FIFO priority of the stub thread (None: normal scheduling).
         source_ports: UDP port each controller sends from (None or 0: a free port).
+        cpu: CPU the stub thread runs on (None: any). With the EGM loop on the same CPU at a
+            higher real-time priority, the driver runs the moment a message is sent (no
+            cross-CPU wake-up; see docs/robots.md).
+        spin_s: sleep until this long before each send, then spin to it (0: sleep only). A
+            late wake-up within the margin costs nothing; the price is ``spin_s / cycle_s``
+            of a CPU.
     """
 
     ports: dict[str, int] = field(default_factory=lambda: dict(DEFAULT_PORTS))
@@ -71,6 +77,8 @@ class StubConfig:
     start_q: dict[str, np.ndarray] | None = None
     rt_priority: int | None = None
     source_ports: dict[str, int] | None = None
+    cpu: int | None = None
+    spin_s: float = 0.0
 
 
 class ArmSim:
@@ -120,15 +128,29 @@ class ArmSim:
         self.opening = float(np.clip(goal, self.opening - step, self.opening + step))
 
 
-def pace_until(deadline: float) -> None:
-    """Sleep until ``deadline`` (time.perf_counter).
+def pace_until(deadline: float, spin_s: float = 0.0) -> None:
+    """Sleep until ``deadline`` (time.perf_counter), the last ``spin_s`` of it spinning.
 
     On an idle machine ``time.sleep`` wakes within ~0.1 ms; on a loaded one the scheduler
     decides (measured here: p99 2.4 ms at load 5 on 2 cores), which ``rt_priority`` fixes.
+    Spinning absorbs a wake-up up to ``spin_s`` late.
     """
-    left = deadline - time.perf_counter()
+    left = deadline - spin_s - time.perf_counter()
     if left > 0:
         time.sleep(left)
+    while time.perf_counter() < deadline:
+        pass
+
+
+def pin_cpu(cpu: int | None) -> str:
+    """Run the calling thread on ``cpu`` only (None: leave it); returns what happened."""
+    if cpu is None:
+        return ""
+    try:
+        os.sched_setaffinity(0, {int(cpu)})
+    except (AttributeError, OSError, ValueError) as e:
+        return f", CPU {cpu} refused ({e})"
+    return f", CPU {cpu}"
 
 
 def try_realtime(priority: int | None) -> str:
@@ -164,7 +186,7 @@ class EgmControllerStub:
             s.setblocking(False)
             self._socks[a] = s
         self._rng = np.random.default_rng(self.config.seed)
-        self._outbox: list[tuple[float, int, str, bytes]] = []
+        self._outbox: list[tuple[float, int, str, Any]] = []
         self._seq = 0
         self._seqno = dict.fromkeys(ARMS, 0)  # messages generated per arm (lost ones too)
         self._motors_on = True
@@ -230,8 +252,8 @@ class EgmControllerStub:
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
-        self.scheduling = try_realtime(self.config.rt_priority)
-        cycle = self.config.cycle_s
+        self.scheduling = try_realtime(self.config.rt_priority) + pin_cpu(self.config.cpu)
+        cycle, spin = self.config.cycle_s, self.config.spin_s
         next_t = last_step = time.perf_counter()
         while not self._stop.is_set():
             now = time.perf_counter()
@@ -245,7 +267,7 @@ class EgmControllerStub:
             next_t += cycle
             if next_t < time.perf_counter() - cycle:  # fell far behind: don't burst
                 next_t = time.perf_counter()
-            pace_until(next_t)
+            pace_until(next_t, spin)
 
     def _receive(self, arm: str) -> None:
         sock = self._socks[arm]
@@ -266,7 +288,7 @@ class EgmControllerStub:
             if len(msg.RAPIDtoRobot.dnum) >= 1:
                 sim.close_gripper = msg.RAPIDtoRobot.dnum[0] > 0.5
 
-    def _queue(self, arm: str, payload: bytes) -> None:
+    def _queue(self, arm: str, payload: Any) -> None:
         if self.config.loss and self._rng.random() < self.config.loss:
             self.dropped += 1
             return
@@ -277,14 +299,21 @@ class EgmControllerStub:
     def _flush(self) -> None:
         now = time.perf_counter()
         while self._outbox and self._outbox[0][0] <= now:
-            _, _, arm, payload = heapq.heappop(self._outbox)
+            _, _, arm, msg = heapq.heappop(self._outbox)
+            # Stamped as it leaves (less the simulated network delay): on one host the driver
+            # can tell the sender's timing from the delivery.
+            t = time.time() - self.config.latency_s
+            msg.feedBack.time.sec = int(t)
+            msg.feedBack.time.usec = int((t % 1) * 1e6)
             try:
-                self._socks[arm].sendto(payload, ("127.0.0.1", self.config.ports[arm]))
+                self._socks[arm].sendto(
+                    msg.SerializeToString(), ("127.0.0.1", self.config.ports[arm])
+                )
                 self.sent[arm] += 1
             except OSError:
                 pass
 
-    def _message(self, arm: str) -> bytes:
+    def _message(self, arm: str) -> Any:
         pb, sim = self._pb, self.arms[arm]
         m = pb.EgmRobot()
         self._seqno[arm] += 1
@@ -293,9 +322,6 @@ class EgmControllerStub:
         m.header.mtype = pb.EgmHeader.MessageType.Value("MSGTYPE_DATA")
         m.feedBack.joints.joints.extend(np.degrees(sim.q).tolist())
         _set_pose(m.feedBack.cartesian, arm, sim.q)
-        t = time.time()
-        m.feedBack.time.sec = int(t)
-        m.feedBack.time.usec = int((t % 1) * 1e6)
         m.planned.joints.joints.extend(np.degrees(sim.planned).tolist())
         _set_pose(m.planned.cartesian, arm, sim.planned)
         motors = "MOTORS_ON" if self._motors_on else "MOTORS_OFF"
@@ -305,7 +331,7 @@ class EgmControllerStub:
             "RAPID_RUNNING"
         )
         m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0, float(sim.limit_events)])
-        return bytes(m.SerializeToString())
+        return m
 
 
 def _set_pose(pose: Any, arm: str, q: np.ndarray) -> None:

@@ -1,0 +1,109 @@
+"""What the EGM timing figures mean, and the knobs that steady the loop (CPU, spin)."""
+
+import os
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from tracer_bt.robots.abb.cycle_log import CycleLog
+from tracer_bt.robots.abb.robot import AbbRobot
+from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig, pace_until, pin_cpu
+from tracer_bt.robots.models import home_joints
+
+from tests.robots.test_abb import free_ports
+
+
+def test_the_log_splits_receive_jitter_into_sender_delivery_and_reply():
+    log = CycleLog(0.004)
+    # sender sends every 4 ms except one 1 ms late send (row 5); delivery 0.2 ms, one 2 ms
+    # (row 8); the driver replies 0.1 ms after intake, the reply to row 3 never leaves
+    stamps = 100.0 + 0.004 * np.arange(12)
+    stamps[5] += 0.001
+    delivery = np.full(12, 0.0002)
+    delivery[8] = 0.002
+    for i in range(12):
+        wall = stamps[i] + delivery[i]
+        perf = wall - 90.0  # another clock, the same pace
+        row = log.intake(perf, wall, stamps[i])
+        if i != 3:
+            log.replied(row, perf + 0.0001)
+    s = log.stats(skip=0)
+    assert s["n"] == 11
+    # sender: +1 ms then -1 ms around row 5, otherwise exact
+    assert s["sender_max_interval_ms"] == pytest.approx(5.0)
+    assert s["sender_p50_jitter_ms"] == pytest.approx(0.0, abs=1e-6)
+    # intake: row 5 late by 1 ms, row 8 late by 1.8 ms: intervals 5, 3, 5.8, 2.2 ms
+    assert s["max_interval_ms"] == pytest.approx(5.8)
+    assert s["delivery_p50_ms"] == pytest.approx(0.2)
+    assert s["delivery_max_ms"] == pytest.approx(2.0)
+    assert s["reply_max_ms"] == pytest.approx(0.1, abs=1e-6)
+    assert s["response_max_ms"] == pytest.approx(2.1, abs=1e-6)  # row 8: 2 ms + 0.1 ms
+
+
+def test_the_log_keeps_the_last_messages_in_order_when_full():
+    log = CycleLog(0.004, capacity=8)
+    for i in range(20):
+        log.intake(i * 0.004, 0.0, None)
+    assert len(log) == 8
+    s = log.stats(skip=0)
+    assert s["n"] == 7 and s["max_interval_ms"] == pytest.approx(4.0)  # no wrap-around jump
+    assert "sender_p99_jitter_ms" not in s  # no stamps (a controller without feedBack.time)
+
+
+def test_pace_until_never_returns_early_and_spins_only_the_margin():
+    for spin in (0.0, 0.002):
+        deadline = time.perf_counter() + 0.005
+        cpu0 = time.thread_time()
+        pace_until(deadline, spin)
+        assert time.perf_counter() >= deadline
+        # sleeping costs no CPU; the spin costs at most its margin (plus a wake-up's worth)
+        assert time.thread_time() - cpu0 < spin + 0.001
+
+
+def test_pin_cpu_pins_the_calling_thread_only_and_reports_a_refusal():
+    cpu = max(os.sched_getaffinity(0))
+    before = os.sched_getaffinity(0)
+    seen = {}
+
+    def pinned():
+        seen["note"] = pin_cpu(cpu)
+        seen["affinity"] = os.sched_getaffinity(0)
+
+    t = threading.Thread(target=pinned)
+    t.start()
+    t.join()
+    assert seen == {"note": f", CPU {cpu}", "affinity": {cpu}}
+    assert os.sched_getaffinity(0) == before
+    assert pin_cpu(None) == ""
+    assert "CPU 4096 refused" in pin_cpu(4096)
+
+
+def test_the_egm_process_runs_its_loop_on_the_cpu_asked_and_times_the_stub_link():
+    cpu = max(os.sched_getaffinity(0))
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=home_joints())).start()
+    robot = AbbRobot(
+        ports, controller=stub.addresses, process=True, connect_timeout_s=15, egm_cpu=cpu
+    )
+    try:
+        time.sleep(0.6)
+        pid = robot.driver._child.pid
+        allowed = {
+            (task / "status").read_text().split("Cpus_allowed_list:")[1].split()[0]
+            for task in Path(f"/proc/{pid}/task").iterdir()
+        }
+        assert str(cpu) in allowed  # the loop thread; the main thread waits anywhere
+        s = robot.driver.cycle_stats("left")
+        # the stub stamps each message as it leaves: delivery over loopback is positive and
+        # short, and the driver answers each message (real UDP, real processes)
+        assert 0.0 < s["delivery_p50_ms"] < 50.0
+        assert 0.0 < s["reply_p50_ms"] < 50.0
+        assert s["response_p50_ms"] == pytest.approx(
+            s["delivery_p50_ms"] + s["reply_p50_ms"], rel=0.5
+        )
+        assert not robot.faults()
+    finally:
+        robot.close()
+        stub.close()
