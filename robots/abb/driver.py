@@ -303,4 +303,5 @@ class EgmDriver:
         """Message timing of ``arm``: rate [Hz], p50/p99 |interval - cycle| [ms], the sender's
         own jitter, delivery and reply times (robots.abb.cycle_log).
         """
-        return self.log[arm].stats(skip)
+        stats: dict[str, float] = self.log[arm].stats(skip)
+        return stats
