@@ -153,19 +153,32 @@ root:
                                             - ask: {question: "Does the garment have a hood?", answers: ["yes", "no"], key: hood}
                                             - check: {expr: hood == "yes"}
                                       branch:
-                                        feedback:
-                                          name: fold the hood back
-                                          verify:
-                                            sequence:
-                                              name: hood folded?
-                                              memory: true
-                                              children:
-                                                - ask: {question: "Is the hood folded onto the body?", answers: ["yes", "no"], key: hood_folded}
-                                                - check: {expr: hood_folded == "yes"}
-                                          act:
-                                            # `place`: the hoodie's own place affordance (put_hood, just below the neckline, where
-                                            # the goal folds the hood); put_center overshot (a 0.30 m carry)
-                                            skill: {name: grasp_hat -> place, skill: pick_place, params: {pick: grasp_hat, place: place, arm: auto}}
+                                        sequence:
+                                          name: flatten, then the hood
+                                          memory: true
+                                          children:
+                                            # a cuff folded back along its sleeve (or a corner) laid back from depth first: the
+                                            # cuffs' fold cannot lay a cuff that lies on its own sleeve; a flap that will not lie
+                                            # back is folded as it lies (the check after the skill)
+                                            - selector:
+                                                name: flatten first
+                                                memory: true
+                                                children:
+                                                  - skill: {name: flatten, skill: flatten}
+                                                  - check: {name: fold as it lies, expr: hood == "yes"}
+                                            - feedback:
+                                                name: fold the hood back
+                                                verify:
+                                                  sequence:
+                                                    name: hood folded?
+                                                    memory: true
+                                                    children:
+                                                      - ask: {question: "Is the hood folded onto the body?", answers: ["yes", "no"], key: hood_folded}
+                                                      - check: {expr: hood_folded == "yes"}
+                                                act:
+                                                  # `place`: the hoodie's own place affordance (put_hood, just below the neckline, where
+                                                  # the goal folds the hood); put_center overshot (a 0.30 m carry)
+                                                  skill: {name: grasp_hat -> place, skill: pick_place, params: {pick: grasp_hat, place: place, arm: auto}}
                                   - check: {name: no hood, expr: hood == "no"}
                             - layer:
                                 kind: attribute
