@@ -214,6 +214,44 @@ def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("seed", [2, 5])
+def test_a_hoodie_cuff_folded_back_along_its_sleeve_lies_flat_after_one_move(seed):
+    pytest.importorskip("mujoco")
+    from tracer_bt.robots.world import WorldOptions, render_frame
+
+    # seed 2: the left cuff's end folded back onto its sleeve, 5: the right one's (with a corner
+    # of the hem); the crease once fitted along the sleeve's sides left them at 0.020 / 0.022
+    world, camera, data = _fixture("cloth_hat", seed, WorldOptions(fold_probability=1.0))
+    try:
+        error0, _ = _flat_error(world)
+        before = _lay_back(world, camera, data)
+        error1, _ = _flat_error(world)
+        after = cloth_view(render_frame(camera, data)).flatness
+    finally:
+        camera.close()
+    # measured: error 0.026 / 0.036 -> 0.007 / 0.006, raised 5.3 / 6.5 % -> 2.7 / 2.4 %
+    assert error0 > 0.02 and before.raised_fraction > 0.04
+    assert error1 < 0.35 * error0 and error1 < 0.01
+    assert after.raised_fraction <= Flatten.Params().target
+
+
+@pytest.mark.slow
+def test_a_flat_hoodie_is_left_alone():
+    pytest.importorskip("mujoco")
+    from tracer_bt.robots.world import WorldOptions, render_frame
+
+    world, camera, data = _fixture("cloth_hat", 1, WorldOptions(fold_probability=0.0))
+    try:
+        view = cloth_view(render_frame(camera, data))
+    finally:
+        camera.close()
+    # the hood, sleeves and body lie one layer high: nothing raised, no move
+    assert view.flatness.area_m2 > 0.1
+    assert view.flatness.raised_fraction <= 0.005
+    assert unfold_move(view) is None
+
+
+@pytest.mark.slow
 def test_a_dragged_towel_is_much_flatter_after_one_move():
     pytest.importorskip("mujoco")
     from tracer_bt.robots.world import WorldOptions
