@@ -65,8 +65,8 @@ def main(args: argparse.Namespace) -> int:
     )
     gc.freeze()  # all there is now lives as long as the process: collections skip it
     stub = EgmControllerStub(config).start()
-    # This thread wakes every 50 ms and takes the GIL: at normal priority it can be preempted
-    # while holding it, and the real-time stub thread then waits a whole time slice for it.
+    # This thread takes the GIL when it wakes: at normal priority it can be preempted while
+    # holding it, and the real-time stub thread then waits a whole time slice for it.
     try_realtime(args.rt_priority)
     sys.stdout.write(
         f"abb-stub: two EGM controllers on 127.0.0.1 -> sensor ports left {args.left_port}, "
@@ -77,13 +77,14 @@ def main(args: argparse.Namespace) -> int:
     sys.stdout.write(f"abb-stub: scheduling: {stub.scheduling}\n")
     sys.stdout.flush()
     start = time.monotonic()
-    try:
-        while args.duration is None or time.monotonic() - start < args.duration:
-            if args.die_after is not None and time.monotonic() - start >= args.die_after:
-                if stub.alive:
-                    stub.kill()
-                    sys.stdout.write("abb-stub: connection dropped (--die-after)\n")
-            time.sleep(0.05)
+    try:  # wakes only for --die-after and --duration (each wake-up takes the stub's GIL)
+        if args.die_after is not None:
+            _sleep_until(start + args.die_after, start, args.duration)
+            if args.duration is None or args.die_after < args.duration:
+                stub.kill()
+                sys.stdout.write("abb-stub: connection dropped (--die-after)\n")
+                sys.stdout.flush()
+        _sleep_until(start + (args.duration if args.duration is not None else float("inf")))
     except KeyboardInterrupt:
         pass
     finally:
@@ -93,3 +94,11 @@ def main(args: argparse.Namespace) -> int:
         f"limit events { {a: s.limit_events for a, s in stub.arms.items()} }\n"
     )
     return 0
+
+
+def _sleep_until(t: float, start: float = 0.0, duration: float | None = None) -> None:
+    """Sleep until monotonic ``t``, or the end of ``duration`` from ``start`` if sooner."""
+    if duration is not None:
+        t = min(t, start + duration)
+    while (left := t - time.monotonic()) > 0:
+        time.sleep(min(left, 3600.0))  # Ctrl-C still interrupts it

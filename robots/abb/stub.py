@@ -27,7 +27,7 @@ import socket
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -50,7 +50,8 @@ class StubConfig:
         ports: sensor UDP port per arm (where feedback is sent, on 127.0.0.1).
         cycle_s: EGM cycle (4 ms = 250 Hz).
         lag_s: time constant of the first-order joint response.
-        delay_cycles: transport delay of commands, in cycles.
+        delay_cycles: transport delay of commands, in cycles (at least 1: each message is built
+            a cycle before it leaves, see ``EgmControllerStub``).
         loss: probability of dropping each packet (each direction).
         latency_s: extra delay added to every feedback packet.
         gripper_speed: gripper opening speed [m/s].
@@ -169,7 +170,12 @@ def try_realtime(priority: int | None) -> str:
 
 
 class EgmControllerStub:
-    """Both simulated controllers on one thread; ``start()``, ``kill()``, ``close()``."""
+    """Both simulated controllers on one thread; ``start()``, ``kill()``, ``close()``.
+
+    Each tick sends the messages built at the end of the previous one (the state the arms reach
+    at this tick under the commands received by then), then takes in the commands and builds
+    the next: a command received at one tick shows in the feedback of the next, as before.
+    """
 
     def __init__(self, config: StubConfig | None = None):
         from abb_robot_client._egm_protobuf import egm_pb2
@@ -177,7 +183,9 @@ class EgmControllerStub:
         self._pb = egm_pb2
         self.config = config or StubConfig()
         q0 = self.config.start_q or {}
-        self.arms = {a: ArmSim(a, q0.get(a, np.zeros(6)), self.config) for a in ARMS}
+        # One cycle of the delay is the send-ahead (below): the arms delay the rest.
+        ahead = replace(self.config, delay_cycles=max(self.config.delay_cycles - 1, 0))
+        self.arms = {a: ArmSim(a, q0.get(a, np.zeros(6)), ahead) for a in ARMS}
         self._socks = {}
         source = self.config.source_ports or {}
         for a in ARMS:
@@ -255,15 +263,27 @@ class EgmControllerStub:
         self.scheduling = try_realtime(self.config.rt_priority) + pin_cpu(self.config.cpu)
         cycle, spin = self.config.cycle_s, self.config.spin_s
         next_t = last_step = time.perf_counter()
+        ready: dict[str, Any] = {}  # each arm's message for the coming tick
         while not self._stop.is_set():
+            # The tick: take in the commands of the last cycle, send what was built for this
+            # tick, then move the arms to the next one and build its messages. Building (0.3 ms
+            # median, 0.6 ms p99 here) then never shifts when a message leaves, as on a
+            # controller that samples and sends on its clock; every reply had a whole cycle to
+            # arrive, so each tick moves on the command of the one before (none skipped).
+            alive = self._alive.is_set()
+            for a in ARMS:
+                if alive:
+                    self._receive(a)
+                    if a in ready:
+                        self._queue(a, ready[a])
+            ready.clear()
+            self._flush()
             now = time.perf_counter()
             elapsed, last_step = now - last_step, now
-            if self._alive.is_set():
+            if alive:
                 for a in ARMS:
-                    self._receive(a)
                     self.arms[a].step(elapsed)
-                    self._queue(a, self._message(a))
-            self._flush()
+                    ready[a] = self._message(a)
             next_t += cycle
             if next_t < time.perf_counter() - cycle:  # fell far behind: don't burst
                 next_t = time.perf_counter()

@@ -85,7 +85,12 @@ def test_the_egm_process_runs_its_loop_on_the_cpu_asked_and_times_the_stub_link(
     ports = free_ports()
     stub = EgmControllerStub(StubConfig(ports=ports, start_q=home_joints())).start()
     robot = AbbRobot(
-        ports, controller=stub.addresses, process=True, connect_timeout_s=15, egm_cpu=cpu
+        ports,
+        controller=stub.addresses,
+        process=True,
+        connect_timeout_s=15,
+        egm_cpu=cpu,
+        missing_cycles=250,  # pinned at normal priority, a loaded CPU can hold it up (no escape)
     )
     try:
         time.sleep(0.6)
