@@ -340,6 +340,57 @@ def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004, cpu=None, spin_us=0.
     }
 
 
+def bench_timer(seconds, cpu, rt_priority=11, cycle_s=0.004):
+    """The 250 Hz wake-up alone: a SCHED_FIFO thread on ``cpu`` sleeping to absolute deadlines.
+
+    For each wake-up it reads how long the kernel saw it runnable but not running
+    (``/proc/thread-self/schedstat``, run_delay). A late wake-up with no such wait was not held
+    up by this kernel (another task, kernel preemption): its timer fired late, which on a
+    virtual machine means the host did not run the vCPU; ``steal`` (/proc/stat) counts that time.
+    """
+    import os
+    import threading
+
+    from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
+
+    out = {}
+
+    def steal():
+        with open("/proc/stat") as f:
+            return next(int(x.split()[8]) for x in f if x.startswith(f"cpu{cpu} "))
+
+    def loop():
+        note = try_realtime(rt_priority) + pin_cpu(cpu)
+        rows = np.zeros((int(seconds / cycle_s), 2))
+        with open("/proc/thread-self/schedstat", "rb", buffering=0) as f:
+            s0, t = steal(), time.perf_counter() + 0.01
+            for i in range(len(rows)):
+                t += cycle_s
+                f.seek(0)
+                waited = int(f.read().split()[1])
+                time.sleep(max(t - time.perf_counter(), 0.0))
+                rows[i, 0] = time.perf_counter() - t
+                f.seek(0)
+                rows[i, 1] = (int(f.read().split()[1]) - waited) * 1e-9
+        out.update(rows=rows * 1000, steal=(steal() - s0) / os.sysconf("SC_CLK_TCK"), note=note)
+
+    th = threading.Thread(target=loop)
+    th.start()
+    th.join()
+    late, waited = out["rows"][:, 0], out["rows"][:, 1]
+    big = late > 0.5
+    return {
+        "timer_p50_late_ms": float(np.percentile(late, 50)),
+        "timer_p99_late_ms": float(np.percentile(late, 99)),
+        "timer_max_late_ms": float(late.max()),
+        "timer_late_over_0p5ms": int(big.sum()),
+        "timer_late_over_0p5ms_total_ms": float(late[big].sum()),
+        "timer_late_over_0p5ms_runnable_ms": float(waited[big].sum()),
+        "timer_steal_ms": out["steal"] * 1000,
+        "timer_scheduling": out["note"],
+    }
+
+
 def bench_mujoco(sim_seconds):
     import mujoco
     from tracer_bt.robots.models import cell_spec
@@ -388,6 +439,7 @@ def egm_rows(seconds):
     r = {"load_average_1min_before": os.getloadavg()[0], "egm_pinned_cpu": pin}
     for run in runs.values():
         r.update(run())
+    r.update(bench_timer(seconds, pin))
     r["load_average_1min_after"] = os.getloadavg()[0]
 
     def egm(tag, label, floor):
@@ -416,6 +468,7 @@ def egm_rows(seconds):
         floor("udp_floor", "bare loopback UDP link, 250 Hz (the floor)"),
         floor("udp_floor_pin", f"  the same, sender + receiver on CPU {pin}"),
         floor("udp_floor_pin_spin", "  the same, the sender spins its last 0.5 ms"),
+        (f"250 Hz wake-up alone, SCHED_FIFO sleep on CPU {pin}: p99 late", f"{r['timer_p99_late_ms']:.3f} ms", "", f"p50 {r['timer_p50_late_ms']:.3f}, max {r['timer_max_late_ms']:.1f} ms; {r['timer_late_over_0p5ms']} wake-ups > 0.5 ms late, {r['timer_late_over_0p5ms_total_ms']:.1f} ms, of it runnable here {r['timer_late_over_0p5ms_runnable_ms']:.1f} ms (the rest: the host); steal {r['timer_steal_ms']:.0f} ms"),
         ("load average (1 min), before / after", f"{r['load_average_1min_before']:.1f} / {r['load_average_1min_after']:.1f}", "", f"{os.cpu_count()} CPUs"),
     ]  # fmt: skip
     return r, rows
