@@ -24,7 +24,7 @@ import numpy as np
 import py_trees
 from tracer_bt.skills.motions import AllHandles, Step, Wait, beyond, edge_places, laying_points
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
-from tracer_bt.skills.planning import PickPlacePlan, arm_gap, plan_pick_place
+from tracer_bt.skills.planning import PickPlacePlan, across_places, arm_gap, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
 
 from tracer_bt.errors import SkillError
@@ -70,6 +70,14 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             attempts: grasp attempts (a lost grasp re-perceives and tries again).
             min_arm_gap: two arms whose TCPs would pass closer than this [m] while carrying
                 (e.g. both cuffs to one centre line) act one after the other instead.
+            yaw_deg: gripper yaw about world z [deg]; at 0 the palm (13 cm across, 5 cm along
+                the fingers' closing line) lies across world y, so two arms closer than about
+                13 cm touch; at 90 it lies along x and two grasps 10 cm apart fit.
+            pick_at: ``centre`` (each pick region's execution pixel) or ``outer`` (two arms
+                grasp their regions' outer ends: :func:`~tracer_bt.skills.planning.outer_pixels`).
+            carry: ``edge`` (two arms laying one edge move it rigidly, above) or ``across``
+                (each arm straight across the line through the two place points, onto it:
+                :func:`~tracer_bt.skills.planning.across_places`).
             threshold, approach_height, grasp_height, settle_s: as every pipeline skill
                 (:class:`~tracer_bt.skills.pipeline.PipelineParams`).
         """
@@ -85,6 +93,9 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
         lay_rise: float = 0.3
         attempts: int = 2
         min_arm_gap: float = 0.12
+        yaw_deg: float = 0.0
+        carry: Literal["edge", "across"] = "edge"
+        pick_at: Literal["centre", "outer"] = "centre"
 
         def __post_init__(self) -> None:
             check_affordance("pick_place pick", self.pick)
@@ -134,7 +145,9 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
     def plan(self, frame: CameraFrame, heats: dict[str, np.ndarray]) -> None:
         """Pixels and world points per arm, the journal record and overlay, then the motions."""
         p = self.params
-        plan = plan_pick_place(frame, heats[p.pick], heats[p.place], p.arm, p.threshold)
+        plan = plan_pick_place(
+            frame, heats[p.pick], heats[p.place], p.arm, p.threshold, pick_at=p.pick_at
+        )
         self.last_plan = plan
         record = {"node": self.name, "attempt": self.attempt, "pick": p.pick, "place": p.place}
         record.update(plan.to_dict())
@@ -190,7 +203,11 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
     def _releases(self, plan: PickPlacePlan) -> dict[str, np.ndarray]:
         """Where each arm lets go: the place points, an edge laid rigidly, plus ``overshoot``."""
         p = self.params
-        places = edge_places(plan.pick_world, plan.place_world) if p.lay else plan.place_world
+        places = plan.place_world
+        if p.carry == "across":
+            places = across_places(plan.pick_world, plan.place_world)
+        elif p.lay:
+            places = edge_places(plan.pick_world, plan.place_world)
         if p.overshoot:
             places = {a: beyond(plan.pick_world[a], q, p.overshoot) for a, q in places.items()}
         return places
@@ -203,11 +220,13 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
         robot = self.context.robot
         carry_z = max(p.lift_height, p.lift_ratio * plan.carry_distance_m)
 
+        yaw = float(np.radians(p.yaw_deg))
+
         def above(points: dict[str, np.ndarray], height: float) -> dict[str, Pose]:
-            return {a: tcp_pose_above(points[a], height, min_z_m=0.004) for a in arms}
+            return {a: tcp_pose_above(points[a], height, 0.004, yaw) for a in arms}
 
         def at_z(points: dict[str, np.ndarray], z: float) -> dict[str, Pose]:
-            return {a: tcp_pose_above(points[a] * [1, 1, 0], z) for a in arms}
+            return {a: tcp_pose_above(points[a] * [1, 1, 0], z, yaw_rad=yaw) for a in arms}
 
         places = {a: q for a, q in self._releases(plan).items() if a in arms}
         poses = {

@@ -27,7 +27,14 @@ from tracer_bt.errors import PerceptionError
 from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.protocols import CameraFrame
 
-__all__ = ["PickPlacePlan", "arm_gap", "choose_arm", "plan_pick_place"]
+__all__ = [
+    "PickPlacePlan",
+    "across_places",
+    "arm_gap",
+    "choose_arm",
+    "outer_pixels",
+    "plan_pick_place",
+]
 
 
 @dataclass(frozen=True)
@@ -120,6 +127,31 @@ def arm_gap(picks: dict[str, np.ndarray], places: dict[str, np.ndarray]) -> floa
     return float(np.linalg.norm(pa - pb, axis=1).min())
 
 
+def across_places(
+    picks: dict[str, np.ndarray], places: dict[str, np.ndarray]
+) -> dict[str, np.ndarray]:
+    """Two arms' release points straight across the line through their place points, onto it.
+
+    Each pick moves along the line's normal (table plane) until it reaches the line; the height
+    stays the place point's. A tank top's final fold takes each strap straight down to the hem
+    (the goal's ``u = pick``): the two straps lie at different heights on the centre line, and
+    moving both by one shift across the line between them (``edge_places``) tilts that shift
+    by the same angle (15 degrees for 2.7 cm over 10 cm) and lays the top half skewed.
+    """
+    if len(picks) != 2:
+        return dict(places)
+    a, b = picks
+    line = np.asarray(places[b], float)[:2] - np.asarray(places[a], float)[:2]
+    if float(np.linalg.norm(line)) == 0:
+        return dict(places)
+    normal = np.array([-line[1], line[0]]) / np.linalg.norm(line)
+    out = {}
+    for arm in (a, b):
+        pick, place = np.asarray(picks[arm], float), np.asarray(places[arm], float)
+        out[arm] = np.append(pick[:2] + float((place - pick)[:2] @ normal) * normal, place[2])
+    return out
+
+
 def choose_arm(point_world: np.ndarray) -> str:
     """The arm on the point's side of the cell: ``left`` for y >= 0 (the left base is at +y)."""
     return "left" if float(point_world[1]) >= 0.0 else "right"
@@ -152,6 +184,40 @@ def _places_across(
     return nearest_pixels(places.regions[0], picks.pixels)
 
 
+def outer_pixels(picks: PixelChoice, quantile: float = 0.9) -> dict[str, tuple[int, int]]:
+    """Two arms' pick pixels moved to the outer ends of their regions (``pick_at: outer``).
+
+    Each arm's region (the one holding its pixel; its own half when both lie in one) gives its
+    pixel nearest the point of the line between the arms at the ``quantile`` of the region's
+    extent along it, outwards from the other arm. Two straps folded onto a tank top's centre
+    lie 7-10 cm apart: grasped at their middles, the arms' wrists would touch (the robot refuses
+    the two-arm motion under about 9.5 cm, even with the palms turned along the carry), and one
+    arm after the other folds the top edge corner first, skewed.
+    """
+    if len(picks.pixels) != 2:
+        return dict(picks.pixels)
+    arms = list(picks.pixels)
+    px = {a: np.asarray(picks.pixels[a], float) for a in arms}
+    out = {}
+    for a, b in (arms, arms[::-1]):
+        line = px[a] - px[b]
+        norm = float(np.linalg.norm(line))
+        region = next(
+            (r for r in picks.regions if (r.pixels == px[a].astype(int)).all(axis=1).any()), None
+        )
+        if region is None or norm == 0:
+            return dict(picks.pixels)
+        out_dir = line / norm
+        pts = region.pixels.astype(float)
+        along = (pts - 0.5 * (px[a] + px[b])) @ out_dir
+        pts, along = pts[along > 0], along[along > 0]  # its own half of a shared region
+        mid = 0.5 * (px[a] + px[b])
+        point = mid + float(np.quantile(along, quantile)) * out_dir  # on the line, outwards
+        best = pts[np.argmin(np.sum((pts - point) ** 2, axis=1))]
+        out[a] = (int(best[0]), int(best[1]))
+    return out
+
+
 def plan_pick_place(
     frame: CameraFrame,
     pick_heat: np.ndarray,
@@ -160,6 +226,7 @@ def plan_pick_place(
     threshold: float = 0.5,
     min_area_px: int = 20,
     min_separation_px: float = 30.0,
+    pick_at: str = "centre",
 ) -> PickPlacePlan:
     """Plan one pick-and-place from the two heatmaps of a frame.
 
@@ -172,10 +239,14 @@ def plan_pick_place(
         threshold: heat threshold of a region.
         min_area_px: smallest region kept [px].
         min_separation_px: least distance between two arms' pick pixels [px].
+        pick_at: ``centre`` (each region's execution pixel) or ``outer`` (two arms: the
+            outer ends of their regions, :func:`outer_pixels`).
     """
     options = ("left", "right", "both", "auto")
     if arm not in options:
         raise ValueError(f"arm must be one of {options}, got {arm!r}")
+    if pick_at not in ("centre", "outer"):
+        raise ValueError(f"pick_at must be 'centre' or 'outer', got {pick_at!r}")
     left_side = left_arm_image_side(frame.camera_in_world)
     search = {"threshold": threshold, "min_area_px": min_area_px, "left_side": left_side}
     arms: Sequence[str] = ("left", "right") if arm == "both" else (arm,)
@@ -196,6 +267,8 @@ def plan_pick_place(
         return dataclasses.replace(single, note=f"one arm: {picks.reason}")
     if not picks.ok:
         return PickPlacePlan(arms=arms, pick_choice=picks, reason=f"pick: {picks.reason}")
+    if pick_at == "outer":
+        picks = dataclasses.replace(picks, pixels=outer_pixels(picks))
     # release points may lie close together (both legs onto the crotch): two arms that would
     # meet act one after the other (PickPlace's min_arm_gap), so only the picks must be apart
     places = pixels_per_arm(place_heat, arms, min_separation_px=0.0, **search)

@@ -285,8 +285,28 @@ root:
                                 composite: selector
                                 children:
                                   - gate:
+                                      name: tank tops
+                                      condition: category == "cloth_sleeveless"
+                                      branch:
+                                        feedback:
+                                          name: straps to hem
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            # the straps lie 7-10 cm apart on the centre line: palms turned along the carry
+                                            # (yaw 90) and grasped at the straps' outer ends, both arms fit (the wrists touch
+                                            # under ~9.5 cm), each straight down to the hem line (one shift across the tilted
+                                            # strap line laid the top skewed); one arm after the other folded the top edge
+                                            # corner first (tuning seeds 1-3: 1st try 0.117-0.168 -> 0.072-0.080, IoU 0.90)
+                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025, yaw_deg: 90, min_arm_gap: 0.06, carry: across, pick_at: outer}}
+                                  - gate:
                                       name: tops and dresses
-                                      condition: category in ["cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress"]
+                                      condition: category in ["cloth_hat", "long_T-shirt", "short_T-shirt", "dress"]
                                       branch:
                                         feedback:
                                           name: shoulder to hem

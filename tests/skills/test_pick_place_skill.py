@@ -304,3 +304,22 @@ def test_a_table_collision_is_not_redone_one_arm_at_a_time(fake_robot, down_fram
     tick_until_done(skill, robot)
     assert skill.status == Status.FAILURE and skill.failure.kind is FailureKind.COLLISION
     assert "sequential_retry" not in [e for e, _ in ctx.journal.events]
+
+
+def test_straps_carried_across_the_hem_line_keep_their_own_columns(fake_robot, down_frame, blobs):
+    # picks 3 px (3 cm) apart in height, 40 px apart across; the hem halves at row 100. Across:
+    # each arm straight down its own column to the hem line, x 0.5 - 0.4 = 0.1 (rows at 1 cm);
+    # one shift across the tilted pick line would drag both sideways by the same 0.4 x 3/40
+    robot = fake_robot(frame=down_frame())
+    maps = {"grasp_sleeve": blobs([(60, 60), (100, 63)]), "put_hem": blobs([(40, 100), (120, 100)])}
+    params = {"pick": "grasp_sleeve", "place": "put_hem", "arm": "both", "carry": "across"}
+    params |= {"yaw_deg": 90.0, "min_arm_gap": 0.06}
+    skill, _ = make(robot, params, maps)
+    tick_until_done(skill, robot)
+    assert skill.status == Status.SUCCESS, skill.reason
+    descend, lower = robot.log[1][1], robot.log[6][1]
+    np.testing.assert_allclose(lower["left"].position, [0.1, 0.2, 0.02], atol=1e-9)
+    np.testing.assert_allclose(lower["right"].position, [0.1, -0.2, 0.02], atol=1e-9)
+    # yaw 90: the TCP x axis along world y, the palm's 13 cm along x, both arms at once
+    np.testing.assert_allclose(descend["left"].rotation[:, 0], [0, 1, 0], atol=1e-9)
+    assert [e[0] for e in robot.log].count("move_joints") == 1

@@ -112,3 +112,35 @@ def test_a_band_along_the_picks_still_splits_into_its_halves(down_frame, blobs):
     left, right = plan.place_px["left"], plan.place_px["right"]
     assert 48 <= left[0] <= 52 and 108 <= right[0] <= 112
     assert left[1] == right[1] == 100
+
+
+def test_across_places_move_each_pick_straight_onto_the_place_line():
+    from tracer_bt.skills.planning import across_places
+
+    picks = {"left": np.array([0.60, 0.05, 0.02]), "right": np.array([0.63, -0.05, 0.03])}
+    places = {"left": np.array([0.30, 0.08, 0.006]), "right": np.array([0.30, -0.08, 0.006])}
+    out = across_places(picks, places)  # the hem line x = 0.30: each keeps its own y
+    np.testing.assert_allclose(out["left"], [0.30, 0.05, 0.006])
+    np.testing.assert_allclose(out["right"], [0.30, -0.05, 0.006])
+    one = {"left": picks["left"]}
+    assert across_places(one, {"left": places["left"]})["left"] is places["left"]
+
+
+def test_outer_picks_take_each_regions_outer_end(down_frame, blobs):
+    # two straps 40 px apart, radius 10: at the middles the arms pass 0.40 m apart in this
+    # camera; at the outer ends (the 0.9 quantile of each disc outwards, 7 px) 0.54 m
+    frame = down_frame()
+    pick, place = blobs([(60, 60), (100, 60)], radius=10), blobs([(60, 100), (100, 100)])
+    centre = plan_pick_place(frame, pick, place, "both")
+    outer = plan_pick_place(frame, pick, place, "both", pick_at="outer")
+    assert set(centre.pick_px.values()) == {(60, 60), (100, 60)}
+    assert set(outer.pick_px.values()) == {(53, 60), (107, 60)}
+    gap = np.linalg.norm(outer.pick_world["left"] - outer.pick_world["right"])
+    assert gap == pytest.approx(0.54)
+    assert outer.place_px == centre.place_px  # the places stay the regions' own
+    # one region for two arms (a hem): each its own half's outer end, not the far one
+    halves = plan_pick_place(frame, band(40, 120, 55, 65), place, "both", pick_at="outer")
+    us = sorted(u for u, _ in halves.pick_px.values())
+    assert 44 <= us[0] <= 46 and 114 <= us[1] <= 116
+    with pytest.raises(ValueError, match="pick_at must be 'centre' or 'outer', got 'edge'"):
+        plan_pick_place(frame, pick, place, "both", pick_at="edge")
