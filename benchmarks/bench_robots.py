@@ -1,10 +1,12 @@
 # ruff: noqa: E501  (result rows are kept one per line)
 """Robot stack speed: IK, Ruckig offline and online, the EGM loop, the MuJoCo arm scene.
 
-Run: python benchmarks/bench_robots.py [--quick]. Prints a table and one JSON line. Targets (issue
-3): IK median < 1 ms; 12-DoF trajectory < 50 us median; online cycle < 20 us; EGM 250 Hz with
-p99 jitter < 1 ms; arm-only MuJoCo scene >= 5x real time. Each row also gives a baseline measured
-in the same run (FK, raw Ruckig, a bare mj_step loop) so that ratios survive slower machines.
+Run: python benchmarks/bench_robots.py [--quick] [--egm-only] [--seconds 8]. Prints a table and
+one JSON line. Targets (issue 3): IK median < 1 ms; 12-DoF trajectory < 50 us median; online
+cycle < 20 us; EGM 250 Hz with p99 jitter < 1 ms; arm-only MuJoCo scene >= 5x real time. Each row
+also gives a baseline measured in the same run (FK, raw Ruckig, a bare mj_step loop, the bare
+loopback link under the same options) so that ratios survive slower machines. ``--egm-only``: the
+EGM jitter study alone (about 80 s: each option, the bare link under it, the wake-up alone).
 """
 
 import argparse
