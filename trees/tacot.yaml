@@ -11,6 +11,9 @@ description: >-
   acting through affordance-grounded pick-and-place skills.
 params:
   arms: {type: str, default: both, enum: [left, right, both]}
+  # [m] the garment's thickness lying flat, for flatten's raised-cloth check: one cloth layer;
+  # a two-layer garment (--set world.layers=2) is 0.012 (front over back), docs/world.md
+  cloth_layer: {type: float, default: 0.006}
 blackboard:
   category:
     type: str
@@ -142,7 +145,7 @@ root:
                                         # a folded-over corner or hem laid back from depth until at most 3 % of the
                                         # cloth is raised (no flap: one look, no move); the towel's half fold is the
                                         # finalization layer's
-                                        skill: {name: flatten, skill: flatten}
+                                        skill: {name: flatten, skill: flatten, params: {layer: $cloth_layer}}
                                   - gate:
                                       name: hood
                                       condition:
@@ -164,7 +167,7 @@ root:
                                                 name: flatten first
                                                 memory: true
                                                 children:
-                                                  - skill: {name: flatten, skill: flatten}
+                                                  - skill: {name: flatten, skill: flatten, params: {layer: $cloth_layer}}
                                                   - check: {name: fold as it lies, expr: hood == "yes"}
                                             - feedback:
                                                 name: fold the hood back
@@ -179,7 +182,25 @@ root:
                                                   # `place`: the hoodie's own place affordance (put_hood, just below the neckline, where
                                                   # the goal folds the hood); put_center overshot (a 0.30 m carry)
                                                   skill: {name: grasp_hat -> place, skill: pick_place, params: {pick: grasp_hat, place: place, arm: auto}}
-                                  - check: {name: no hood, expr: hood == "no"}
+                                  - sequence:
+                                      name: no hood
+                                      memory: true
+                                      children:
+                                        - check: {name: hood absent, expr: hood == "no"}
+                                        # long T-shirts and tank tops: a cuff folded back along its sleeve, or a corner
+                                        # folded over, laid back from depth before the sleeves' fold (a cuff lying on its
+                                        # own sleeve cannot be laid at the hem); a flap that will not lie is folded as it
+                                        # lies (long T-shirt seed 18: one move, raised 4.7 % -> 0, then both folds met)
+                                        - selector:
+                                            name: flatten first
+                                            memory: true
+                                            children:
+                                              - gate:
+                                                  name: long sleeves and tank tops
+                                                  condition: category in ["long_T-shirt", "cloth_sleeveless"]
+                                                  branch:
+                                                    skill: {name: flatten, skill: flatten, params: {layer: $cloth_layer}}
+                                              - check: {name: fold as it lies, expr: hood == "no"}
                             - layer:
                                 kind: attribute
                                 name: attribute layer
@@ -305,8 +326,27 @@ root:
                                             # corner first (tuning seeds 1-3: 1st try 0.117-0.168 -> 0.072-0.080, IoU 0.90)
                                             skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025, yaw_deg: 90, min_arm_gap: 0.06, carry: across, pick_at: outer}}
                                   - gate:
+                                      name: long sleeves
+                                      condition: category == "long_T-shirt"
+                                      branch:
+                                        feedback:
+                                          name: shoulders to hem
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            # each shoulder straight down to the hem line: one is grasped near the neck (its
+                                            # outer part lies under the folded sleeve), and one shift across the tilted line
+                                            # between the picks carried both 5 cm sideways (seed 18: 1st try 0.097 / IoU 0.796
+                                            # -> 0.085 / 0.821; seed 1: 0.097 / 0.760 -> 0.093 / 0.790)
+                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025, carry: across}}
+                                  - gate:
                                       name: tops and dresses
-                                      condition: category in ["cloth_hat", "long_T-shirt", "short_T-shirt", "dress"]
+                                      condition: category in ["cloth_hat", "short_T-shirt", "dress"]
                                       branch:
                                         feedback:
                                           name: shoulder to hem
