@@ -53,7 +53,8 @@ class StubConfig:
         delay_cycles: transport delay of commands, in cycles (at least 1: each message is built
             a cycle before it leaves, see ``EgmControllerStub``).
         loss: probability of dropping each packet (each direction).
-        latency_s: extra delay added to every feedback packet.
+        latency_s: extra delay added to every feedback packet (rounded up to whole cycles:
+            the stub sends on its ticks).
         gripper_speed: gripper opening speed [m/s].
         seed: random seed of packet loss.
         start_q: joints [rad] per arm at start (zeros when not given).
@@ -194,7 +195,7 @@ class EgmControllerStub:
             s.setblocking(False)
             self._socks[a] = s
         self._rng = np.random.default_rng(self.config.seed)
-        self._outbox: list[tuple[float, int, str, Any]] = []
+        self._outbox: list[tuple[float, int, str, tuple[float, Any]]] = []
         self._seq = 0
         self._seqno = dict.fromkeys(ARMS, 0)  # messages generated per arm (lost ones too)
         self._motors_on = True
@@ -275,9 +276,9 @@ class EgmControllerStub:
                 if alive:
                     self._receive(a)
                     if a in ready:
-                        self._queue(a, ready[a])
+                        self._queue(a, ready[a], next_t)
             ready.clear()
-            self._flush()
+            self._flush(next_t)
             now = time.perf_counter()
             elapsed, last_step = now - last_step, now
             if alive:
@@ -308,21 +309,22 @@ class EgmControllerStub:
             if len(msg.RAPIDtoRobot.dnum) >= 1:
                 sim.close_gripper = msg.RAPIDtoRobot.dnum[0] > 0.5
 
-    def _queue(self, arm: str, payload: Any) -> None:
+    def _queue(self, arm: str, payload: Any, tick: float) -> None:
+        """Send ``payload`` at the first tick ``latency_s`` after ``tick`` (the nominal time of
+        this one: the delay is a whole number of cycles, the same for every message).
+        """
         if self.config.loss and self._rng.random() < self.config.loss:
             self.dropped += 1
             return
-        due = time.perf_counter() + self.config.latency_s
-        heapq.heappush(self._outbox, (due, self._seq, arm, payload))
+        due = tick + self.config.latency_s - 1e-6
+        heapq.heappush(self._outbox, (due, self._seq, arm, (time.time(), payload)))
         self._seq += 1
 
-    def _flush(self) -> None:
-        now = time.perf_counter()
-        while self._outbox and self._outbox[0][0] <= now:
-            _, _, arm, msg = heapq.heappop(self._outbox)
-            # Stamped as it leaves (less the simulated network delay): on one host the driver
-            # can tell the sender's timing from the delivery.
-            t = time.time() - self.config.latency_s
+    def _flush(self, tick: float) -> None:
+        while self._outbox and self._outbox[0][0] <= tick:
+            _, _, arm, (t, msg) = heapq.heappop(self._outbox)
+            # Stamped with when it would have left without the simulated network delay: on
+            # one host the driver can tell the sender's timing from the delivery.
             msg.feedBack.time.sec = int(t)
             msg.feedBack.time.usec = int((t % 1) * 1e6)
             try:

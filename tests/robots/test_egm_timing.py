@@ -112,3 +112,21 @@ def test_the_egm_process_runs_its_loop_on_the_cpu_asked_and_times_the_stub_link(
     finally:
         robot.close()
         stub.close()
+
+
+def test_a_late_link_shows_in_delivery_not_in_the_senders_timing():
+    ports = free_ports()
+    config = StubConfig(ports=ports, start_q=home_joints(), latency_s=0.02)
+    stub = EgmControllerStub(config).start()
+    robot = AbbRobot(ports, controller=stub.addresses, connect_timeout_s=2, missing_cycles=50)
+    try:
+        time.sleep(0.5)
+        s = robot.driver.cycle_stats("left")
+        # the stub holds each message 20 ms (the network) and stamps it as if sent unheld
+        assert 20.0 <= s["delivery_p50_ms"] < 30.0
+        # ... and still on its ticks: the 20 ms are not the sender's (a loaded host makes the
+        # in-process stub's own ticks irregular by 1.5-2 ms at the median)
+        assert s["sender_p50_jitter_ms"] < 5.0
+    finally:
+        robot.close()
+        stub.close()
