@@ -4,6 +4,10 @@ One source per number: the model file holds what the GoFa datasheet gives (range
 as ``<numeric name="max_speed_<joint>">``); ``robots/config/limits.yaml`` holds what it does not
 (acceleration, jerk, the speed scale for normal motion, Cartesian limits). The XML is read with
 ElementTree so that loading limits never imports MuJoCo.
+
+Two sets: the handling limits (an arm whose gripper is closed lifts, carries and lays cloth,
+whose motion shapes the fold) and the faster ``free_space`` ones (an open gripper carries
+nothing: approach, descent to a grasp, retreat, home), both inside the datasheet speeds.
 """
 
 from __future__ import annotations
@@ -114,11 +118,26 @@ def _yaml(path: str) -> dict:
         return yaml.safe_load(f)
 
 
-def arm_limits(arm: str, *, model_xml: Path = CELL_XML, config: Path = LIMITS_YAML) -> JointLimits:
-    """Limits of ``arm``'s six joints (base to flange)."""
+def _section(config: Path, free: bool) -> tuple[dict, str]:
+    """The YAML's handling limits, or its ``free_space`` ones (missing keys fall back to the
+    handling values), with the key prefix that error messages name.
+    """
+    cfg = _yaml(str(config))
+    if not free:
+        return cfg, ""
+    free_cfg = cfg.get("free_space") or {}
+    if not isinstance(free_cfg, dict):
+        raise RobotError(f"{config}: free_space must be a mapping, got {free_cfg!r}")
+    return {**cfg, **free_cfg}, "free_space." if "free_space" in cfg else ""
+
+
+def arm_limits(
+    arm: str, *, free: bool = False, model_xml: Path = CELL_XML, config: Path = LIMITS_YAML
+) -> JointLimits:
+    """Limits of ``arm``'s six joints (base to flange); ``free``: the free-space set."""
     check_arm(arm)
     joints = _model_joints(str(model_xml))
-    cfg = _yaml(str(config))
+    cfg, where = _section(config, free)
     names = arm_joint_names(arm)
     missing = [n for n in names if n not in joints]
     if missing:
@@ -127,20 +146,26 @@ def arm_limits(arm: str, *, model_xml: Path = CELL_XML, config: Path = LIMITS_YA
     acc = np.asarray(cfg["acceleration"], dtype=float)
     jerk = np.asarray(cfg["jerk"], dtype=float)
     if acc.shape != (6,) or jerk.shape != (6,):
-        raise RobotError(f"{config}: acceleration and jerk need 6 values each")
+        raise RobotError(f"{config}: {where}acceleration and {where}jerk need 6 values each")
     scale = float(cfg.get("velocity_scale", 1.0))
+    if not 0.0 < scale <= 1.0:
+        raise RobotError(
+            f"{config}: {where}velocity_scale must be in (0, 1] (1 = the datasheet speed), "
+            f"got {scale}"
+        )
     return JointLimits(names, lo, hi, vmax * scale, acc, jerk, vmax)
 
 
-def cell_limits(arms: tuple[str, ...] = ARMS) -> JointLimits:
+def cell_limits(arms: tuple[str, ...] = ARMS, *, free: bool = False) -> JointLimits:
     """Limits of the named arms' joints stacked in order (12 DoF for both)."""
-    limits = arm_limits(arms[0])
+    limits = arm_limits(arms[0], free=free)
     for arm in arms[1:]:
-        limits = limits.stack(arm_limits(arm))
+        limits = limits.stack(arm_limits(arm, free=free))
     return limits
 
 
-def cartesian_limits(config: Path = LIMITS_YAML) -> CartesianLimits:
-    """TCP limits for linear moves, from the YAML."""
-    c = _yaml(str(config))["cartesian"]
+def cartesian_limits(config: Path = LIMITS_YAML, *, free: bool = False) -> CartesianLimits:
+    """TCP limits for linear moves, from the YAML; ``free``: the free-space set."""
+    cfg, _ = _section(config, free)
+    c = cfg["cartesian"]
     return CartesianLimits(float(c["velocity"]), float(c["acceleration"]), float(c["jerk"]))

@@ -25,7 +25,7 @@ from tracer_bt.robots.cartesian import plan_linear
 from tracer_bt.robots.collision import CollisionChecker
 from tracer_bt.robots.handles import Handle, failed
 from tracer_bt.robots.kinematics import arm_kinematics
-from tracer_bt.robots.limits import JointLimits, arm_limits, cell_limits
+from tracer_bt.robots.limits import JointLimits, arm_limits, cartesian_limits, cell_limits
 from tracer_bt.robots.models import ARMS, check_arm
 from tracer_bt.robots.plans import Motion, Plan, PlanQueue, Replay, State, plan_error, sample_in
 from tracer_bt.robots.trajectory import Chain, Segment, plan_brake, plan_joint_motion
@@ -58,6 +58,9 @@ class MotionStreamer:
         plan_lead_s: how far ahead [s] a command for moving arms is planned from, so that it
             can blend in exactly then; 0 suits a clock that stands still while planning
             (the simulator waits, see ``wait_planned``), ~0.1 a wall clock.
+        carrying: whether an arm's gripper is closed (it may hold cloth); a command whose
+            arms all carry nothing is planned with the free-space limits
+            (``robots.limits``, ``free=True``). None: the handling limits for every command.
     """
 
     def __init__(
@@ -67,7 +70,9 @@ class MotionStreamer:
         clock: Callable[[], float],
         collisions: CollisionChecker | None = None,
         plan_lead_s: float = 0.0,
+        carrying: Callable[[str], bool] | None = None,
     ):
+        self.carrying = carrying
         self.cycle_s = float(cycle_s)
         self.collisions = collisions
         self.clock = clock
@@ -75,7 +80,7 @@ class MotionStreamer:
         self.plan_lead_s = float(plan_lead_s)
         self._plans = PlanQueue(self.lock)
         self._hold = {a: np.asarray(hold[a], dtype=float).copy() for a in ARMS}
-        self._limits = {a: arm_limits(a) for a in ARMS}
+        self._limits = {(a, free): arm_limits(a, free=free) for a in ARMS for free in (False, True)}
         self._motions: tuple[Motion, ...] = ()  # replaced whole, never mutated: see sample()
         self._stop_waits: list[tuple[Handle, list[Motion]]] = []
         self._unaccounted_dt = 0.0
@@ -136,7 +141,14 @@ class MotionStreamer:
         if moving:
             raise RobotError(f"a linear move needs the arms at rest; {moving} are moving")
         start = {a: self.sample(a, t)[0] for a in arms}
-        return plan_linear(start, {a: poses[a] for a in arms}, self.cycle_s)
+        free = self.free(arms)
+        return plan_linear(
+            start,
+            {a: poses[a] for a in arms},
+            self.cycle_s,
+            limits=cartesian_limits(free=free),
+            joint_limits=self.limits(arms),
+        )
 
     def _submit(self, what: str, targets: Mapping[str, object], compute) -> Handle:
         """Check the command now (arm names, faults), queue its planning, return its handle."""
@@ -286,9 +298,16 @@ class MotionStreamer:
             for a, q in hold.items():
                 self._hold[a] = np.asarray(q, dtype=float).copy()
 
+    def free(self, arms: tuple[str, ...]) -> bool:
+        """Whether the named arms all carry nothing (their motions use the free-space limits)."""
+        return self.carrying is not None and not any(self.carrying(a) for a in arms)
+
     def limits(self, arms: tuple[str, ...]) -> JointLimits:
-        """Planning limits of the named arms stacked (6 or 12 joints)."""
-        return cell_limits(arms) if len(arms) > 1 else self._limits[arms[0]]
+        """Planning limits of the named arms stacked (6 or 12 joints), free-space ones when
+        none of them carries (see ``carrying``).
+        """
+        free = self.free(arms)
+        return cell_limits(arms, free=free) if len(arms) > 1 else self._limits[arms[0], free]
 
     # ------------------------------------------------------------------ time
     def advance(self, dt: float) -> None:

@@ -54,13 +54,17 @@ class PipelineParams:
         threshold: heat threshold of a candidate region.
         approach_height: TCP height above the grasp point before descending.
         grasp_height: TCP height above the grasp point when the gripper closes.
-        settle_s: simulated / robot time to let the object settle after the release [s].
+        settle_s: simulated / robot time to let the object settle after the arms are home
+            [s]. The arms go home at the free-space limits (``tracer_bt.robots.limits``), and
+            1.1 s after it gives the cloth about the 2.5 s from the release to the next look
+            that it had when they moved at the handling limits (0.4 s after a slower home):
+            looked at sooner, a folded layer still sinks and the next grasp lands higher.
     """
 
     threshold: float = 0.5
     approach_height: float = 0.08
     grasp_height: float = 0.0
-    settle_s: float = 0.4
+    settle_s: float = 1.1
 
 
 def check_affordance(what: str, value: str) -> None:

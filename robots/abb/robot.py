@@ -115,6 +115,7 @@ class AbbRobot:
             clock=getattr(self.driver, "plan_now", self.driver.now),  # the EGM process plays later
             collisions=checker,
             plan_lead_s=_PLAN_LEAD_S,
+            carrying=self._gripper_closed.__getitem__,  # open: free-space limits
         )
 
     # -- driver callbacks (EGM thread) -------------------------------------------------

@@ -129,6 +129,7 @@ class MujocoRobot:
             clock=lambda: float(self.data.time),
             collisions=CollisionChecker() if check_collisions else None,
             plan_lead_s=_REALTIME_PLAN_LEAD_S if realtime else 0.0,
+            carrying=self._gripper_closing,
         )
         self._grippers: dict[str, _GripperCommand] = {}
         self._closed = {
@@ -173,6 +174,11 @@ class MujocoRobot:
 
     def faults(self) -> tuple[str, ...]:
         return tuple(self._faults)
+
+    def _gripper_closing(self, arm: str) -> bool:
+        """Closed or closing: the arm may hold cloth, so it moves at the handling limits."""
+        cmd = self._grippers.get(arm)
+        return self._closed[arm] or (cmd is not None and cmd.close)
 
     def _holding(self, arm: str) -> bool:
         for h in self._hooks:

@@ -96,7 +96,7 @@ def test_both_arms_arrive_together_and_stream_within_limits(robot):
             if a not in stopped and np.abs(s.arms[a].dq).max() < 1e-9 and len(stream) > 5:
                 stopped[a] = s.time
     assert abs(stopped["left"] - stopped["right"]) <= 2 * robot.dt
-    assert check_limits(np.array(stream), robot.dt, cell_limits()) == []
+    assert check_limits(np.array(stream), robot.dt, cell_limits(free=True)) == []  # grippers open
     np.testing.assert_allclose(robot.state().arms["left"].q, far, atol=1e-9)
 
 
