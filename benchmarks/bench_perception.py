@@ -26,7 +26,7 @@ headless_gl()
 
 import torch  # noqa: E402
 from tracer_bt.perception.mask import object_mask  # noqa: E402
-from tracer_bt.perception.model import icrf_integrate  # noqa: E402
+from tracer_bt.perception.model import flow_state, icrf_integrate  # noqa: E402
 from tracer_bt.perception.oracle import OracleAffordance  # noqa: E402
 from tracer_bt.perception.provider import ModelAffordance  # noqa: E402
 from tracer_bt.perception.trainset import to_input  # noqa: E402
@@ -84,7 +84,7 @@ def main() -> None:
 
     with torch.no_grad():
         a, b, feats = p.net.streams(image, mask, aff, obj)
-    x0 = 0.5 * (a + b)
+    x0 = flow_state(0.5 * (a + b), p.flow_space)
     res = {
         "frame": "224x224",
         "network_input": f"{p.size}x{p.size}",
@@ -96,7 +96,8 @@ def main() -> None:
     }
     for n, m in ((1, 1), (2, 2), (4, 2), (4, 4)):
         res[f"icrf_{n}x{m}_ms"] = median_ms(
-            lambda n=n, m=m: icrf_integrate(p.refiner, x0, feats, n, m), args.repeat
+            lambda n=n, m=m: icrf_integrate(p.refiner, x0, feats, n, m, noise=p.flow_noise),
+            args.repeat,
         )
     res["stage1_plus_icrf_2x2_ms"] = res["stage1_ms"] + res["icrf_2x2_ms"]
 

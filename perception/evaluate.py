@@ -37,7 +37,7 @@ def model_variant(
     icrf: tuple[int, int] | None,
     orb: bool = False,
     stream: str = "fused",
-    noise: float = 0.1,
+    noise: float | None = None,
     post: bool = False,
 ) -> Variant:
     """A variant running ``predictor`` (ICRF ``icrf``; ``orb``: times (1 + ORB prior); ``post``:

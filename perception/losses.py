@@ -43,8 +43,21 @@ def gradient_penalty(prob: torch.Tensor, band: torch.Tensor) -> torch.Tensor:
     return ((gx * band) ** 2 + (gy * band) ** 2).mean()
 
 
-def symmetric_kl(p_logits: torch.Tensor, q_logits: torch.Tensor) -> torch.Tensor:
-    """Mean over the batch of the symmetric KL of two maps as spatial distributions."""
+def symmetric_kl(
+    p_logits: torch.Tensor, q_logits: torch.Tensor, form: str = "pixel"
+) -> torch.Tensor:
+    """Symmetric KL of two streams' maps (logits), mean over the batch.
+
+    ``pixel``: each pixel a Bernoulli, KL(p || q) + KL(q || p) halved, averaged over the map's
+    pixels (as the BCE it sits beside, and the public code's per-pixel mean); per pixel this is
+    (p - q) (z_p - z_q) / 2 in probabilities p, q and logits z. ``spatial``: each map
+    sum-normalised into one distribution over the pixels, the KL summed over them.
+    """
+    if form == "pixel":
+        diff = torch.sigmoid(p_logits) - torch.sigmoid(q_logits)
+        return (0.5 * diff * (p_logits - q_logits)).flatten(1).mean(1).mean()
+    if form != "spatial":
+        raise ValueError(f"symmetric_kl: form must be 'pixel' or 'spatial', got {form!r}")
     eps = 1e-8
     p = torch.sigmoid(p_logits).flatten(1)
     q = torch.sigmoid(q_logits).flatten(1)
@@ -64,6 +77,7 @@ def scbr_loss(
     c_con: float = 0.1,
     c_grad: float = 0.05,
     eps: float = 1e-3,
+    kl_form: str = "pixel",
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """Stage-1 loss of both streams' logits against the soft GT; ``scbr=False``: L_sup only."""
     sup = F.binary_cross_entropy_with_logits(p_img, gt) + F.binary_cross_entropy_with_logits(
@@ -72,7 +86,7 @@ def scbr_loss(
     parts = {"sup": float(sup.detach())}
     if not scbr:
         return sup, parts
-    con = symmetric_kl(p_img, p_sem)
+    con = symmetric_kl(p_img, p_sem, kl_form)
     band = boundary_band(gt)
     grad = gradient_penalty(torch.sigmoid(p_img), band) + gradient_penalty(
         torch.sigmoid(p_sem), band
@@ -84,14 +98,31 @@ def scbr_loss(
 
 
 def flow_sample(
-    x0: torch.Tensor, gt: torch.Tensor, generator: torch.Generator | None = None
+    x0: torch.Tensor,
+    gt: torch.Tensor,
+    generator: torch.Generator | None = None,
+    space: str = "logit",
+    noise: float = 0.1,
+    clamp: float = 10.0,
 ) -> tuple[torch.Tensor, ...]:
-    """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 detached stage-1 logits."""
+    """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 the detached stage-1 map.
+
+    ``space``: ``logit``, x0 the stage-1 logits and x1 the GT as logits clamped to [-clamp,
+    clamp]; ``prob``, x0 the stage-1 probabilities and x1 the soft GT itself. ``noise``: the
+    scale of v0 ~ N(0, 1). The clamp must sit below stage 1's own floor: at the public code's 5,
+    sigmoid(-5) = 0.0067 on every background pixel made the target itself hold about a fifth of
+    its heat outside the GT (ICRF learnt to raise the background to it); at 10 that is 0.2 %.
+    """
+    if space == "prob":
+        x1 = gt
+    elif space == "logit":
+        x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-clamp, clamp)
+    else:
+        raise ValueError(f"flow_sample: space must be 'prob' or 'logit', got {space!r}")
     b = x0.shape[0]
-    x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-5.0, 5.0)
     t = torch.rand(b, generator=generator)
     tau = torch.rand(b, generator=generator)
-    v0 = 0.1 * torch.randn(x0.shape, generator=generator)
+    v0 = noise * torch.randn(x0.shape, generator=generator)
     tt, tt_tau = t[:, None, None, None], tau[:, None, None, None]
     x_t = (1 - tt) * x0 + tt * x1
     v_tau = (1 - tt_tau) * v0 + tt_tau * (x1 - x0)

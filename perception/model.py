@@ -19,7 +19,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-__all__ = ["AffordanceNet", "Refiner", "icrf_integrate"]
+__all__ = ["AffordanceNet", "Refiner", "flow_heat", "flow_state", "icrf_integrate"]
 
 
 def _block(cin: int, cout: int) -> nn.Sequential:
@@ -154,3 +154,13 @@ def icrf_integrate(
             v = v + refiner(v, torch.full((b,), j / inner), x, t, features) / inner
         x = x + v / outer
     return x
+
+
+def flow_state(logits: torch.Tensor, space: str) -> torch.Tensor:
+    """ICRF's x0 from stage-1 logits: probabilities (``prob``) or the logits (``logit``)."""
+    return torch.sigmoid(logits) if space == "prob" else logits
+
+
+def flow_heat(x: torch.Tensor, space: str) -> torch.Tensor:
+    """A heatmap in [0, 1] from an ICRF state: clipped (``prob``) or through the sigmoid."""
+    return x.clamp(0.0, 1.0) if space == "prob" else torch.sigmoid(x)

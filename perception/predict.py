@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tracer_bt.perception.model import AffordanceNet, Refiner, icrf_integrate
+from tracer_bt.perception.model import AffordanceNet, Refiner, flow_heat, flow_state, icrf_integrate
 from tracer_bt.perception.postprocess import postprocess
 from tracer_bt.perception.trainset import to_input
 
@@ -33,6 +33,9 @@ class Predictor:
         self.objects: list[str] = list(ck["objects"])
         self.info = ck.get("info", {})
         self.has_refiner = int(ck["config"].get("stage2_steps", 0)) > 0
+        # checkpoints from before these keys flowed in logit space with v0 ~ 0.1 N(0, 1)
+        self.flow_space: str = ck["config"].get("flow_space", "logit")
+        self.flow_noise = float(ck["config"].get("flow_noise", 0.1))
 
     @classmethod
     def load(cls, path: str | Path) -> Predictor:
@@ -63,15 +66,15 @@ class Predictor:
         objects: np.ndarray,
         icrf: tuple[int, int] | None = DEFAULT_ICRF,
         stream: str = "fused",
-        noise: float = 0.1,
+        noise: float | None = None,
         post: bool = False,
     ) -> np.ndarray:
         """Probabilities (B, S, S) float32 for uint8 RGB (B, S, S, 3) and 0/1 masks (B, S, S).
 
         ``affordances`` / ``objects`` are indices into ``self.affordances`` / ``self.objects``;
         ``stream``: ``fused`` (the mean of both streams' logits), ``img`` or ``sem`` alone;
-        ``noise``: the scale of ICRF's initial velocity v_0; ``post``: gate by the dilated
-        camera mask and keep one region (``perception.postprocess``).
+        ``noise``: the scale of ICRF's initial velocity v_0 (None: the training's); ``post``:
+        gate by the dilated camera mask and keep one region (``perception.postprocess``).
         """
         image, mask = to_input(rgb, cmask)
         aff = torch.as_tensor(np.asarray(affordances)).long()
@@ -79,8 +82,12 @@ class Predictor:
         p_img, p_sem, feats = self.net.streams(image, mask, aff, obj)
         logits = {"fused": 0.5 * (p_img + p_sem), "img": p_img, "sem": p_sem}[stream]
         if icrf and icrf[0] > 0 and icrf[1] > 0 and self.has_refiner:
-            logits = icrf_integrate(self.refiner, logits, feats, icrf[0], icrf[1], noise=noise)
-        heat = torch.sigmoid(logits)[:, 0].numpy()
+            x = flow_state(logits, self.flow_space)
+            noise = self.flow_noise if noise is None else noise
+            x = icrf_integrate(self.refiner, x, feats, icrf[0], icrf[1], noise=noise)
+            heat = flow_heat(x, self.flow_space)[:, 0].numpy()
+        else:
+            heat = torch.sigmoid(logits)[:, 0].numpy()
         if post:
             heat = np.stack([postprocess(h, m) for h, m in zip(heat, np.asarray(cmask))])
         return heat

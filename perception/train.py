@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from tracer_bt.perception.losses import flow_sample, scbr_loss
-from tracer_bt.perception.model import AffordanceNet, Refiner
+from tracer_bt.perception.model import AffordanceNet, Refiner, flow_state
 from tracer_bt.perception.progress import Progress
 from tracer_bt.perception.trainset import Samples, load_samples
 
@@ -39,6 +39,10 @@ class TrainConfig:
     scbr: bool = True
     con_weight: float = 0.1  # c_con of lambda_con = c_con / (L_sup + eps)
     grad_weight: float = 0.05  # c_grad of lambda_grad
+    kl_form: str = "pixel"  # L_con: per-pixel Bernoulli KL ("pixel") or over the map ("spatial")
+    flow_space: str = "logit"  # ICRF's x0 / x1: logits ("logit") or probabilities ("prob")
+    flow_noise: float = 0.1  # the scale of ICRF's v0 ~ N(0, 1)
+    flow_clamp: float = 10.0  # x1 = logit(GT) clamped to +-this (logit space)
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -135,12 +139,16 @@ def train(
                 p_img, p_sem, _ = net.streams(image, mask, aff, obj)
                 loss, parts = scbr_loss(
                     p_img, p_sem, gt, scbr=config.scbr, c_con=config.con_weight,
-                    c_grad=config.grad_weight,
+                    c_grad=config.grad_weight, kl_form=config.kl_form,
                 )  # fmt: skip
             else:
                 with torch.no_grad():
                     p_img, p_sem, feats = net.streams(image, mask, aff, obj)
-                v, tau, x_t, t, target = flow_sample(0.5 * (p_img + p_sem), gt)
+                x0 = flow_state(0.5 * (p_img + p_sem), config.flow_space)
+                v, tau, x_t, t, target = flow_sample(
+                    x0, gt, space=config.flow_space, noise=config.flow_noise,
+                    clamp=config.flow_clamp,
+                )  # fmt: skip
                 loss = torch.mean((refiner(v, tau, x_t, t, feats) - target) ** 2)
                 parts = {"mse": float(loss.detach())}
             opt.zero_grad()

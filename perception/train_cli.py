@@ -34,6 +34,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="SCBR c_con: lambda_con = c_con / (L_sup + eps)")  # fmt: skip
     parser.add_argument("--grad-weight", type=float, default=d.grad_weight,
                         help="SCBR c_grad: lambda_grad = c_grad / (L_sup + eps)")  # fmt: skip
+    parser.add_argument("--kl-form", choices=("pixel", "spatial"), default=d.kl_form,
+                        help="SCBR L_con: per-pixel Bernoulli KL or KL over the map")  # fmt: skip
+    parser.add_argument("--flow-space", choices=("prob", "logit"), default=d.flow_space,
+                        help="ICRF's x0 and x1: probabilities or logits")  # fmt: skip
+    parser.add_argument("--flow-noise", type=float, default=d.flow_noise,
+                        help="ICRF's v0 scale (v0 = noise N(0, 1))")  # fmt: skip
+    parser.add_argument("--flow-clamp", type=float, default=d.flow_clamp,
+                        help="ICRF's x1 = logit(GT) clamped to +-this")  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
     parser.add_argument("--batch", type=int, default=d.batch, help="samples per step")
@@ -67,7 +75,8 @@ def main(args: argparse.Namespace) -> int:
     config = TrainConfig(
         stage1_steps=args.stage1_steps, stage2_steps=args.stage2_steps, batch=args.batch,
         scbr=args.loss == "scbr", con_weight=args.con_weight, grad_weight=args.grad_weight,
-        seed=args.seed, size=args.size, threads=args.threads,
+        seed=args.seed, size=args.size, threads=args.threads, kl_form=args.kl_form,
+        flow_space=args.flow_space, flow_noise=args.flow_noise, flow_clamp=args.flow_clamp,
     )  # fmt: skip
     try:
         if args.render:

@@ -11,7 +11,13 @@ from tracer_bt.perception.losses import (
     scbr_loss,
     symmetric_kl,
 )
-from tracer_bt.perception.model import AffordanceNet, Refiner, icrf_integrate
+from tracer_bt.perception.model import (
+    AffordanceNet,
+    Refiner,
+    flow_heat,
+    flow_state,
+    icrf_integrate,
+)
 from tracer_bt.perception.provider import _paste
 from tracer_bt.perception.samples import crop, crop_box
 
@@ -65,12 +71,26 @@ def test_scbr_keeps_the_gt_its_own_optimum():
     assert kld(p, gt[0, 0].numpy()) < 0.01
 
 
-def test_symmetric_kl():
+@pytest.mark.parametrize("form", ["pixel", "spatial"])
+def test_symmetric_kl(form):
     a = torch.randn(2, 1, 8, 8)
-    assert symmetric_kl(a, a).item() == pytest.approx(0.0, abs=1e-6)
+    assert symmetric_kl(a, a, form).item() == pytest.approx(0.0, abs=1e-6)
     b = torch.randn(2, 1, 8, 8)
-    assert symmetric_kl(a, b).item() == pytest.approx(symmetric_kl(b, a).item(), rel=1e-5)
-    assert symmetric_kl(a, b).item() > 0
+    ab, ba = symmetric_kl(a, b, form).item(), symmetric_kl(b, a, form).item()
+    assert ab == pytest.approx(ba, rel=1e-5)
+    assert symmetric_kl(a, b, form).item() > 0
+
+
+def test_symmetric_kl_per_pixel_by_hand():
+    # p = 0.5 (logit 0), q = 0.75 (logit ln 3): KL(p||q) = 0.5 ln(2/3) + 0.5 ln 2 = 0.143841,
+    # KL(q||p) = 0.75 ln 1.5 + 0.25 ln 0.5 = 0.130812; their mean 0.137327 on every pixel
+    p, q = torch.zeros(1, 1, 4, 4), torch.full((1, 1, 4, 4), float(np.log(3.0)))
+    assert symmetric_kl(p, q, "pixel").item() == pytest.approx(0.137327, abs=1e-6)
+    # a map only half of whose pixels differ: half the mean (an expectation over the pixels)
+    q[..., :2] = 0.0
+    assert symmetric_kl(p, q, "pixel").item() == pytest.approx(0.137327 / 2, abs=1e-6)
+    with pytest.raises(ValueError, match="'pixel' or 'spatial'"):
+        symmetric_kl(p, q, "channel")
 
 
 def test_scbr_weights_are_inverse_to_supervision():
@@ -85,17 +105,49 @@ def test_scbr_weights_are_inverse_to_supervision():
     assert bce.item() == pytest.approx(parts["sup"], rel=1e-6)
 
 
-def test_flow_sample_matches_the_paper():
+@pytest.mark.parametrize("space", ["prob", "logit"])
+def test_flow_sample_matches_the_paper(space):
     gen = torch.Generator().manual_seed(0)
-    x0 = torch.randn(3, 1, 8, 8)
+    x0 = torch.rand(3, 1, 8, 8) if space == "prob" else torch.randn(3, 1, 8, 8)
     gt = torch.rand(3, 1, 8, 8)
-    v_tau, tau, x_t, t, a = flow_sample(x0, gt, gen)
-    x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-5, 5)
+    noise = 0.01 if space == "prob" else 0.1
+    v_tau, tau, x_t, t, a = flow_sample(x0, gt, gen, space=space, noise=noise)
+    x1 = gt if space == "prob" else torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-10, 10)
     tt, ta = t[:, None, None, None], tau[:, None, None, None]
     assert torch.allclose(x_t, (1 - tt) * x0 + tt * x1, atol=1e-6)
     v0 = (x1 - x0) - a  # a = (x1 - x0) - v0
     assert torch.allclose(v_tau, (1 - ta) * v0 + ta * (x1 - x0), atol=1e-5)
-    assert v0.std().item() == pytest.approx(0.1, rel=0.3)
+    assert v0.std().item() == pytest.approx(noise, rel=0.3)
+
+
+def test_flow_target_keeps_the_gt_heat_inside_the_gt():
+    """x1 as a heatmap (its sigmoid) must still be the GT: a 6 x 6 region of a 64 x 64 map.
+
+    With the public code's clamp at 5 every background pixel keeps sigmoid(-5) = 0.0067, which is
+    (4096 - 36) x 0.0067 = 27 against the region's 36: 43 % of the target's heat outside the GT
+    (what the refiner learnt to reproduce); at 10 it is 0.5 %.
+    """
+    gt = torch.zeros(1, 1, 64, 64)
+    gt[..., 20:26, 30:36] = 1.0
+    x0 = torch.zeros_like(gt)
+
+    def outside(clamp):
+        _, _, x_t, t, _ = flow_sample(x0, gt, torch.Generator().manual_seed(0), clamp=clamp)
+        heat = torch.sigmoid(x_t / t[:, None, None, None])  # x_t = t x1 from x0 = 0
+        return (heat * (gt == 0)).sum().item() / heat.sum().item()
+
+    assert outside(5.0) == pytest.approx(0.43, abs=0.01)
+    assert outside(10.0) < 0.006
+
+
+def test_flow_state_and_heat_stay_in_the_maps_space():
+    logits = torch.tensor([-2.0, 0.0, 3.0])
+    assert torch.allclose(flow_state(logits, "prob"), torch.sigmoid(logits))
+    assert torch.equal(flow_state(logits, "logit"), logits)
+    # a probability-space state is clipped to [0, 1], a logit one goes through the sigmoid
+    x = torch.tensor([-0.2, 0.4, 1.3])
+    assert torch.allclose(flow_heat(x, "prob"), torch.tensor([0.0, 0.4, 1.0]))
+    assert torch.allclose(flow_heat(x, "logit"), torch.sigmoid(x))
 
 
 class _ExactField(torch.nn.Module):
