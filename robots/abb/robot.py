@@ -115,7 +115,10 @@ class AbbRobot:
             clock=getattr(self.driver, "plan_now", self.driver.now),  # the EGM process plays later
             collisions=checker,
             plan_lead_s=_PLAN_LEAD_S,
-            carrying=self._gripper_closed.__getitem__,  # open: free-space limits
+            # No free-space limits on a real controller: at 0.9 of the datasheet speed one late
+            # EGM cycle makes the controller clamp the command (the stub's speed check counted
+            # 26 in a second on a long move); every motion keeps the handling limits here.
+            carrying=None,
         )
 
     # -- driver callbacks (EGM thread) -------------------------------------------------
