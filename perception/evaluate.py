@@ -41,7 +41,7 @@ def model_variant(
     post: bool = False,
 ) -> Variant:
     """A variant running ``predictor`` (ICRF ``icrf``; ``orb``: times (1 + ORB prior); ``post``:
-    then the post-steps, gate and one region, as the provider applies them).
+    then the post-steps, gate and main regions, as the provider applies them).
     """
 
     def run(s: Samples, idx: np.ndarray) -> np.ndarray:

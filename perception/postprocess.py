@@ -1,4 +1,4 @@
-"""Post-steps on a predicted heatmap: keep it on the object, keep one region.
+"""Post-steps on a predicted heatmap: keep it on the object, keep its main regions.
 
 Both are part of the mask-guided design, not of the network, and are reported separately
 (``eval-affordance`` scores every model with and without them):
@@ -7,20 +7,23 @@ Both are part of the mask-guided design, not of the network, and are reported se
   never the simulator's), optionally dilated by ``dilate`` px (default 0: at 64 px one pixel is
   3.5 px of the 224 map and left 6-8 % of the heat outside even on a towel). The second stream
   already sees only the masked image; the gate removes what the image stream puts on the table.
-- ``one_region``: of the regions above the map's half-way level (min + 0.5 (max - min), where
-  the skills and the fragmentation metric cut), the one holding most heat is kept; every other
-  pixel above 0.8 x the kept region's own half-way level (min + 0.4 (its peak - min)) is lowered
-  to it: the margin keeps them under the half-way once the map is resized (to the metrics' 224,
-  to the frame), which lowers the peak a little. The rest is left as it is (zeroing it would
-  make KLD punish every GT pixel it covers), so a skill taking the region above the half-way
-  sees exactly one.
+- ``main_regions``: of the regions above the map's half-way level (min + 0.5 (max - min), where
+  the skills and the fragmentation metric cut), the one holding most heat is kept, and up to
+  ``count - 1`` more holding at least ``share`` of its heat each (default: 2 regions, half: one
+  per arm, as the GT of a pair of corners, sleeves or shoulders has two, and a region kept for
+  one corner only turned a two-arm towel fold into a one-arm one that failed); every other
+  pixel above 0.8 x the kept regions' own half-way level (min + 0.4 (their peak - min)) is
+  lowered to it: the margin keeps them under the half-way once the map is resized (to the
+  metrics' 224, to the frame), which lowers the peak a little. The rest is left as it is
+  (zeroing it would make KLD punish every GT pixel it covers). ``count=1``: one region (the
+  setting of the figures before this).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["gate", "one_region", "postprocess"]
+__all__ = ["gate", "main_regions", "postprocess"]
 
 
 def gate(heat: np.ndarray, mask: np.ndarray, dilate: int = 0) -> np.ndarray:
@@ -36,10 +39,14 @@ def gate(heat: np.ndarray, mask: np.ndarray, dilate: int = 0) -> np.ndarray:
     return heat * m
 
 
-def one_region(heat: np.ndarray, threshold: float = 0.5, margin: float = 0.8) -> np.ndarray:
-    """``heat`` with only the hottest region (by heat mass) above the half-way ``threshold``;
-    the others lowered to ``margin`` x that level (resizing lowers the peak: a map lowered to
-    just under the level had regions pop back over it at 224).
+def main_regions(
+    heat: np.ndarray, count: int = 2, share: float = 0.5, threshold: float = 0.5,
+    margin: float = 0.8,
+) -> np.ndarray:  # fmt: skip
+    """``heat`` with only its main regions above the half-way ``threshold``: the one holding
+    most heat and up to ``count - 1`` more holding at least ``share`` of that each; the others
+    lowered to ``margin`` x that level (resizing lowers the peak: a map lowered to just under
+    the level had regions pop back over it at 224).
     """
     import cv2
 
@@ -53,13 +60,19 @@ def one_region(heat: np.ndarray, threshold: float = 0.5, margin: float = 0.8) ->
         return heat.copy()
     mass = np.bincount(labels.ravel(), weights=heat.ravel(), minlength=n)
     mass[0] = -1.0
-    kept = labels == int(np.argmax(mass))
+    order = np.argsort(mass)[::-1][:count]
+    chosen = [int(order[0])] + [int(i) for i in order[1:] if mass[i] >= share * mass[order[0]]]
+    kept = np.isin(labels, chosen)
     cap = np.float32(lo + margin * threshold * (float(heat[kept].max()) - lo))
     out = heat.copy()
     out[~kept] = np.minimum(out[~kept], cap)
     return out
 
 
-def postprocess(heat: np.ndarray, mask: np.ndarray, dilate: int = 0) -> np.ndarray:
-    """``one_region(gate(heat, mask, dilate))``: what the ``model`` provider hands the skills."""
-    return one_region(gate(heat, mask, dilate))
+def postprocess(
+    heat: np.ndarray, mask: np.ndarray, dilate: int = 0, regions: int = 2
+) -> np.ndarray:
+    """``main_regions(gate(heat, mask, dilate), regions)``: what the ``model`` provider hands
+    the skills.
+    """
+    return main_regions(gate(heat, mask, dilate), regions)

@@ -5,7 +5,7 @@ back to float32). ``heatmaps(rgb, cmask, affordances, objects, icrf=(N, M))`` re
 probabilities at the network's size: stage 1 is the mean of the image stream's and the
 mask-guided stream's logits; with ``icrf`` the refiner integrates those logits N x M times
 (``icrf=None`` or ``(0, 0)``: stage 1 alone); ``post=True`` adds the post-steps of
-``perception.postprocess`` (the map kept on the dilated camera mask, one region above half-way).
+``perception.postprocess`` (the map kept on the camera mask, its main regions above half-way).
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ class Predictor:
         ``affordances`` / ``objects`` are indices into ``self.affordances`` / ``self.objects``;
         ``stream``: ``fused`` (the mean of both streams' logits), ``img`` or ``sem`` alone;
         ``noise``: the scale of ICRF's initial velocity v_0 (None: the training's); ``post``:
-        gate by the dilated camera mask and keep one region (``perception.postprocess``).
+        gate by the camera mask and keep the main regions (``perception.postprocess``).
         """
         image, mask = to_input(rgb, cmask)
         aff = torch.as_tensor(np.asarray(affordances)).long()

@@ -3,8 +3,9 @@
 Per frame (cached across the affordances asked of it): the object mask from RGB-D
 (``perception.mask.object_mask``, the arms painted out from the robot's joint state), a square
 crop around it, stage 1 on the image and mask-guided streams, ICRF (default 2 x 2), the post-steps
-(``perception.postprocess``: the heat kept on the camera mask dilated by 1 px, and only the region
-holding most heat left above the half-way level, so a skill sees one region); the crop's
+(``perception.postprocess``: the heat kept on the camera mask, and only its main regions left
+above the half-way level: the one holding most heat and a second holding at least half as
+much, one per arm); the crop's
 heatmap is pasted back into a full-frame (H, W) map, zero outside the crop. Nothing here reads
 the simulator: the same provider runs on the ABB backend given its camera frames.
 
