@@ -68,7 +68,9 @@ def save_states(states: Sequence, path: Path) -> None:
 def load_states(folder: Path | str) -> list[tuple[CameraFrame, dict, dict]]:
     """Every saved state under ``folder``: (frame, truth, meta), in file-name order."""
     out = []
-    for path in sorted(Path(folder).glob("*-*.npz")):  # not features.npz
+    for path in sorted(Path(folder).glob("*-*.npz")):
+        if path.name.startswith("features"):  # the feature tables cached beside the states
+            continue
         z = np.load(path)
         fx, fy, cx, cy, w, h = z["intrinsics"]
         k = CameraIntrinsics(fx, fy, cx, cy, int(w), int(h))

@@ -22,13 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from tracer_bt.perception.vlm.vision_features import (
-    CHANNELS,
-    GRID,
-    N_SCALARS,
-    VERSION,
-    features,
-)
+from tracer_bt.perception.vlm.vision_features import CHANNELS, GRID, N_SCALARS, VERSION
 from tracer_bt.perception.vlm.vision_model import (
     HEADS,
     WEIGHTS,
@@ -36,49 +30,9 @@ from tracer_bt.perception.vlm.vision_model import (
     build_net,
     probabilities,
 )
+from tracer_bt.perception.vlm.vision_tables import split, tables
 
-__all__ = ["feature_table", "gripper_capsules", "main", "predict", "train"]
-
-GRIPPER_RADIUS = 0.045  # [m] the mocap gripper box, painted out of the mask like an arm
-
-
-def gripper_capsules(meta: dict) -> list:
-    """Capsules of the test cell's mocap grippers that are in view (the robot knows them)."""
-    out = []
-    for pos in (meta.get("grippers") or {}).values():
-        p = np.asarray(pos, float)
-        if p[2] < 1.0:  # parked ones are above and behind the camera
-            out.append((p, p + [0, 0, 0.06], GRIPPER_RADIUS))
-    return out
-
-
-def feature_table(folder: Path) -> tuple[np.ndarray, np.ndarray, list[dict], list[dict]]:
-    """(grids (N, 3, G, G), scalars (N, S), truths, metas) of a data folder, cached beside it."""
-    from tracer_bt.perception.vlm.vision_data import load_states
-
-    cache = folder / "features.npz"
-    files = [VERSION, *sorted(p.name for p in folder.glob("*-*.npz"))]
-    if cache.exists():
-        z = np.load(cache)
-        if json.loads(str(z["files"])) == files:
-            return z["grids"], z["scalars"], json.loads(str(z["truth"])), json.loads(str(z["meta"]))
-    grids, scalars, truths, metas = [], [], [], []
-    for frame, truth, meta in load_states(folder):
-        f = features(frame, gripper_capsules(meta))
-        grids.append(f.grid)
-        scalars.append(f.scalars)
-        truths.append(truth)
-        metas.append(meta)
-    g, s = np.stack(grids), np.stack(scalars)
-    np.savez_compressed(
-        cache,
-        grids=g,
-        scalars=s,
-        truth=json.dumps(truths),
-        meta=json.dumps(metas),
-        files=json.dumps(files),
-    )
-    return g, s, truths, metas
+__all__ = ["main", "predict", "save_weights", "train"]
 
 
 def _targets(truths: list[dict]) -> dict[str, np.ndarray]:
@@ -187,13 +141,24 @@ def _evaluate(net, grids, scalars, truths) -> dict:
     return score(zip(truths, answers), layers).accuracy()
 
 
-def _tables(folders: Sequence[Path]) -> tuple[np.ndarray, np.ndarray, list, list]:
-    parts = [feature_table(f) for f in folders]
-    return (
-        np.concatenate([p[0] for p in parts]),
-        np.concatenate([p[1] for p in parts]),
-        [t for p in parts for t in p[2]],
-        [m for p in parts for m in p[3]],
+def save_weights(net, path: Path, widths: tuple[int, ...], meta: dict) -> None:
+    """Write ``net`` as ``load_net`` reads it: float16 weights, heads, sizes, feature version."""
+    import torch
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
+    torch.save(
+        {
+            "state": state,
+            "heads": HEADS,
+            "n_scalars": N_SCALARS,
+            "channels": CHANNELS,
+            "widths": list(widths),
+            "grid": GRID,
+            "features": VERSION,
+            "meta": meta,
+        },
+        path,
     )
 
 
@@ -216,10 +181,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--widths", type=int, nargs=4, default=list(WIDTHS), help="conv channels x3, hidden"
     )
     parser.add_argument("--seed", type=int, default=0, help="initialisation and batch order")
+    parser.add_argument(
+        "--unpainted",
+        action="store_true",
+        help="also train on states with a gripper in view left unpainted",
+    )
+    parser.add_argument(
+        "--validate",
+        type=int,
+        default=0,
+        metavar="K",
+        help="leave the training seeds s %% K == K-1 out and score them (choosing settings)",
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
-    grids, scalars, truths, metas = _tables(args.data)
+    table, validation = split(tables(args.data, args.unpainted), args.validate)
+    grids, scalars, truths, metas = table
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
     net = train(
         grids,
@@ -232,8 +210,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         widths=tuple(args.widths),
     )
     report = {"train": _evaluate(net, grids, scalars, truths)}
+    if args.validate:
+        report["validation"] = _evaluate(net, *validation[:3])
     if args.heldout:
-        hg, hs, ht, _ = _tables(args.heldout)
+        hg, hs, ht, _ = tables(args.heldout)
         report["heldout"] = _evaluate(net, hg, hs, ht)
     meta = {
         "states": len(grids),
@@ -242,23 +222,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "steps": args.steps,
         "balance": args.balance,
         "jitter": args.jitter,
+        "unpainted": args.unpainted,
+        "validate": args.validate,
         "report": report,
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
-    torch.save(
-        {
-            "state": state,
-            "heads": HEADS,
-            "n_scalars": N_SCALARS,
-            "channels": CHANNELS,
-            "widths": list(args.widths),
-            "grid": GRID,
-            "features": VERSION,
-            "meta": meta,
-        },
-        args.out,
-    )
+    save_weights(net, args.out, tuple(args.widths), meta)
     print(json.dumps(report, indent=1))
     print(f"saved {args.out} ({args.out.stat().st_size / 1024:.0f} kB)")
     return 0

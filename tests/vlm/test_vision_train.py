@@ -53,3 +53,29 @@ def test_training_learns_a_footprint_rule_and_keeps_its_width():
     p = probabilities(net, grids, scalars)["final_fold"]
     answers = np.where(p[:, HEADS["final_fold"].index("yes")] > 0.5, "yes", "no")
     assert (answers == [t["final_fold"] for t in truths]).mean() >= 0.9
+
+
+def test_validation_is_every_kth_seed_whole():
+    from tracer_bt.perception.vlm.vision_tables import split
+
+    seeds = [100, 100, 104, 104, 105, 109, 300, 304]
+    g = np.arange(len(seeds), dtype=np.float32).reshape(-1, 1, 1, 1)
+    s = np.zeros((len(seeds), 1), np.float32)
+    truths = [{"category": "towel"}] * len(seeds)
+    metas = [{"seed": seed, "step": f"step {i}"} for i, seed in enumerate(seeds)]
+    train_part, val_part = split((g, s, truths, metas), 5)
+    assert [m["seed"] for m in val_part[3]] == [104, 104, 109, 304]  # seed % 5 == 4, every step
+    assert val_part[0].ravel().tolist() == [2, 3, 5, 7]
+    assert [m["seed"] for m in train_part[3]] == [100, 100, 105, 300]
+    assert len(split((g, s, truths, metas), 0)[1][3]) == 0  # 0: no validation
+
+
+def test_only_grippers_in_view_are_painted_out():
+    from tracer_bt.perception.vlm.vision_tables import GRIPPER_RADIUS, gripper_capsules
+
+    meta = {"grippers": {"left": [0.5, 0.1, 0.3], "right": [0.0, -0.6, 1.5]}}  # right parked
+    (capsule,) = gripper_capsules(meta)
+    assert capsule[0].tolist() == [0.5, 0.1, 0.3]
+    assert capsule[1].tolist() == pytest.approx([0.5, 0.1, 0.36])
+    assert capsule[2] == GRIPPER_RADIUS
+    assert gripper_capsules({"grippers": {}}) == [] and gripper_capsules({}) == []
