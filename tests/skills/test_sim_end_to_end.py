@@ -70,7 +70,8 @@ def test_fold_towel_succeeds_and_leaves_an_explainable_run_folder(tmp_path):
 def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
     result, recs = run("fold_hoodie", tmp_path, seed=1, timeout_s=200.0)
     assert result.exit_code == 0, result.summary()
-    # seed 1 passes the goal-aligned final_fold by a small margin (error 0.075, IoU 0.808)
+    # seed 1 passes the goal-aligned final_fold by a small margin (error 0.083, IoU 0.810; with the
+    # free-space arm limits and settle_s 1.1 of a32a6ea: 0.088, IoU 0.7997, failing by 0.0003)
     assert result.measure.detail["error"] < 0.1 and result.measure.detail["iou"] >= 0.8
     done = [e["node"] for e in events(recs, "pick_place_done")]
     assert done == [
@@ -78,6 +79,9 @@ def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
         "grasp_sleeve -> put_hem",
         "grasp_shoulder -> put_hem",
     ]
+    # a flat start: the hoodie's flatten looks once and makes no move
+    (flat,) = events(recs, "flatten_done")
+    assert flat["moves"] == 0 and flat["before"]["raised_fraction"] <= 0.03
     outcomes = {e["node"]: e["outcome"] for e in events(recs, "feedback")}
     assert outcomes == {
         "fold the hood back": "reached",
@@ -94,7 +98,8 @@ def test_a_garment_without_hood_routes_past_the_hood_branch(tmp_path):
     gates = {e["node"]: e["decision"] for e in events(recs, "gate")}
     assert gates["hood"] == "reject" and gates["no accessory (pants, shorts, towel)"] == "reject"
     labels = final_labels(recs)
-    hood_branch = [n for n in labels if n.endswith("structure layer/hood/fold the hood back")]
+    fold_hood = "structure layer/hood/flatten, then the hood/fold the hood back"
+    hood_branch = [n for n in labels if n.endswith(fold_hood)]
     assert len(hood_branch) == 1 and labels[hood_branch[0]] == "dormant"
     assert labels[hood_branch[0] + "/grasp_hat -> place"] == "dormant"
     answers = {e["key"]: e["answer"] for e in events(recs, "vlm_answer")}
