@@ -11,6 +11,7 @@ the empty cell (render, physics without cloth) so the ratios show what the cloth
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import pathlib
 import statistics
 import sys
@@ -124,30 +125,30 @@ TWO_LAYER = ("cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "
 TWO_LAYER += ("pants", "shorts")
 
 
-COARSE = 1.4  # mesh_scale of the coarser two-layer variant also timed (half the vertices)
-
-
 def bench_layers(names: tuple[str, ...], seconds: float) -> dict:
     """Each garment's real-time factor as one sheet and as two layers, CPU time, same run.
 
-    ``{name}_{resting|grasped}_rtf_{1|2|2c}`` (``2c``: two layers meshed ``COARSE`` times
-    coarser) and the ratios ``_ratio`` (two / one) and ``_ratio_c`` (coarse two / one): the
-    cost of the back layer, its vertices and the contacts that hold it under the front.
+    ``{name}_{resting|grasped}_rtf_{1|2|2f}``: one sheet, two layers as shipped (each layer
+    meshed ``WorldOptions.layer_mesh_scale`` coarser), and two layers on the single sheet's
+    mesh (``layer_mesh_scale=1``, the first two-layer garments); ``_ratio`` (two / one),
+    ``_ratio_f`` (fine two / one) and ``_speedup`` (two / fine two): what the coarser layers
+    buy against the cost of the back layer and the contacts that hold it under the front.
     """
     out = {}
     for name in names:
-        for tag, layers, scale in (("1", 1, 1.0), ("2", 2, 1.0), ("2c", 2, COARSE)):
-            options = WorldOptions(
-                fold_probability=0, wrinkle_probability=0, layers=layers, mesh_scale=scale
-            )
+        for tag, layers, scale in (("1", 1, 1.0), ("2", 2, None), ("2f", 2, 1.0)):
+            options = WorldOptions(fold_probability=0, wrinkle_probability=0, layers=layers)
+            if scale is not None:
+                options = dataclasses.replace(options, layer_mesh_scale=scale)
             rtf = _fixture_rtf(name, seconds, options, clock=time.process_time)
             out[f"{name}_vertices_{tag}"] = rtf["vertices"]
             for state in ("resting", "grasped"):
                 out[f"{name}_{state}_rtf_{tag}"] = rtf[f"fixture_{state}_rtf"]
         for state in ("resting", "grasped"):
-            one = out[f"{name}_{state}_rtf_1"]
-            out[f"{name}_{state}_ratio"] = out[f"{name}_{state}_rtf_2"] / one
-            out[f"{name}_{state}_ratio_c"] = out[f"{name}_{state}_rtf_2c"] / one
+            one, two, fine = (out[f"{name}_{state}_rtf_{t}"] for t in ("1", "2", "2f"))
+            out[f"{name}_{state}_ratio"] = two / one
+            out[f"{name}_{state}_ratio_f"] = fine / one
+            out[f"{name}_{state}_speedup"] = two / fine
         print(f"{name}: grasped ratio {out[f'{name}_grasped_ratio']:.3f}", file=sys.stderr)
     return out
 

@@ -11,7 +11,8 @@ cannot
 add equalities after compile).
 
 With ``layers=2`` a garment that has seams (``ObjectDef.seams``) is two sheets in the same flex:
-the single-layer mesh is the front, a copy of its non-seam vertices the back, ``LAYER_GAP``
+the garment's mesh (its interior lattice ``WorldOptions.layer_mesh_scale`` coarser, the outline as
+a single sheet's) is the front, a copy of its non-seam vertices the back, ``LAYER_GAP``
 below it, the seam vertices shared half way (``tracer_bt.robots.world.mesh.weld_layers``). The
 front rests on the back through the flex's self-contacts (about 5 per front triangle, which is
 what the back layer costs); MuJoCo 4.0.1 has no flex ``internal`` attribute to set. The
@@ -40,6 +41,7 @@ __all__ = [
     "LAYER_GAP",
     "PREFIX",
     "add_object",
+    "has_layers",
     "table_xy",
 ]
 
@@ -208,9 +210,14 @@ def _add_rod(
         built.ring_vertices.append(int(i))
 
 
+def has_layers(odef: ObjectDef) -> bool:
+    """Whether ``layers=2`` makes ``odef`` two sheets: a garment with seams lying on the table."""
+    return bool(odef.seams) and odef.mount == "table"
+
+
 def _layered(mesh: Mesh2D, odef: ObjectDef) -> tuple[Mesh2D, np.ndarray | None]:
     """The two-layer mesh of a garment with seams and its flat heights (module doc)."""
-    if not odef.seams or odef.mount != "table":
+    if not has_layers(odef):
         return mesh, None
     mesh = weld_layers(mesh, seam_vertices(mesh.points, odef.rings[0], odef.seams))
     heights = np.where(mesh.back, 0.0, LAYER_GAP)
@@ -224,11 +231,13 @@ def add_object(
     placement: Placement,
     texture: np.ndarray,
     layers: int = 1,
+    interior: float = 1.0,
 ) -> BuiltObject:
     """Add ``odef`` to ``spec`` at ``placement`` with ``texture`` (H, W, 3) uint8 RGB.
 
-    ``layers=2`` makes a garment with seams two sheets sewn together (module doc); an object
-    without seams stays one sheet.
+    ``layers=2`` makes a garment with seams two sheets sewn together (module doc), its mesh's
+    interior lattice ``interior`` times coarser than the outline's samples; an object without
+    seams stays one sheet (``interior`` unused).
     """
     import mujoco
 
@@ -238,11 +247,12 @@ def add_object(
                 f"spec has no body '{arm}_gripper': make_world needs the cell's "
                 "gripper bodies left_gripper and right_gripper (docs/contracts.md)"
             )
-    mesh, heights = triangulate(list(odef.rings), odef.spacing), None
-    if layers == 2:
-        mesh, heights = _layered(mesh, odef)
-    elif layers != 1:
+    if layers not in (1, 2):
         raise ValueError(f"layers must be 1 or 2, got {layers}")
+    mesh, heights = triangulate(list(odef.rings), odef.spacing), None
+    if layers == 2 and has_layers(odef):
+        mesh = triangulate(list(odef.rings), odef.spacing, interior * odef.spacing)
+        mesh, heights = _layered(mesh, odef)
     uv = mesh.points * placement.scale
     rest = _place(odef, uv, placement)
     if heights is not None:

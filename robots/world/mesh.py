@@ -173,12 +173,14 @@ def _distance_to_rings(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarra
     return best
 
 
-def triangulate(rings: list[np.ndarray], spacing: float) -> Mesh2D:
+def triangulate(rings: list[np.ndarray], spacing: float, interior: float | None = None) -> Mesh2D:
     """Mesh the region inside ``rings[0]`` and outside ``rings[1:]`` (holes).
 
     Args:
         rings: closed polygons (n, 2) [m]; the first is the outline, the others are holes.
         spacing: target edge length [m]; about ``area / spacing^2 * 1.15`` vertices result.
+        interior: the interior lattice's step [m] (default ``spacing``): a larger one keeps
+            the outline's samples (narrow sleeves, cuffs) and coarsens the open panels.
 
     Returns:
         The mesh; triangles are kept when their centroid lies inside the region.
@@ -189,15 +191,16 @@ def triangulate(rings: list[np.ndarray], spacing: float) -> Mesh2D:
     boundary = np.concatenate([_resample(r, spacing) for r in rings])
     lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
     # A triangular lattice (rows offset by half a step) gives equilateral interior triangles.
-    dy = spacing * np.sqrt(3) / 2
+    step = spacing if interior is None else interior
+    dy = step * np.sqrt(3) / 2
     grid = [
-        (x + (0.5 * spacing if j % 2 else 0.0), y)
+        (x + (0.5 * step if j % 2 else 0.0), y)
         for j, y in enumerate(np.arange(lo[1] + dy / 2, hi[1], dy))
-        for x in np.arange(lo[0] + spacing / 2, hi[0], spacing)
+        for x in np.arange(lo[0] + step / 2, hi[0], step)
     ]
     grid = np.array(grid).reshape(-1, 2)
     grid = grid[points_in_polygon(grid, rings)]
-    grid = grid[_distance_to_rings(grid, rings) > 0.45 * spacing]
+    grid = grid[_distance_to_rings(grid, rings) > 0.45 * max(spacing, 0.8 * step)]
     points = np.concatenate([boundary, grid])
 
     scale = 1e4  # Subdiv2D works in float32: scale to keep sub-millimetre precision

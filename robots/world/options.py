@@ -34,6 +34,10 @@ class WorldOptions:
         layers: 1 (every object a single sheet) or 2 (tops, dresses, pants, shorts and the
             hoodie are a front and a back layer sewn at the seams; the other objects stay one
             sheet). See docs/world.md, "Two-layer garments".
+        layer_mesh_scale: a two-layer garment's interior lattice is this much coarser than its
+            outline's samples, which stay the single sheet's (single sheets ignore it). 1.4:
+            both layers hold 1.1-1.2x the sheet's vertices, not 1.7-1.8x, and the contacts
+            between them cost 2.5-4x less (docs/world.md, "Two-layer garments").
         rest_sleep_tolerance: a raised MuJoCo sleep tolerance while no gripper holds cloth and
             the last release is ``rest_sleep_delay_s`` old (0: off, the cell's own always).
             Folded cloth then sleeps between handlings (``tracer_bt.robots.world.rest_sleep``).
@@ -50,5 +54,6 @@ class WorldOptions:
     heatmap_tau_px: float = 3.0
     mesh_scale: float = 1.0
     layers: int = 1
+    layer_mesh_scale: float = 1.4
     rest_sleep_tolerance: float = 0.0
     rest_sleep_delay_s: float = 1.0

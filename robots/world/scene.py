@@ -57,12 +57,13 @@ def make_world(
     """
     options = options or WorldOptions()
     odef = object_def(object_name)
-    if options.mesh_scale != 1.0:
-        if not 0.3 <= options.mesh_scale <= 3.0:
-            raise ValueError(f"mesh_scale must be in [0.3, 3], got {options.mesh_scale}")
-        odef = dataclasses.replace(odef, spacing=odef.spacing * options.mesh_scale)
     if options.layers not in (1, 2):
         raise ValueError(f"layers must be 1 or 2, got {options.layers}")
+    for key in ("mesh_scale", "layer_mesh_scale"):
+        if not 0.3 <= getattr(options, key) <= 3.0:
+            raise ValueError(f"{key} must be in [0.3, 3], got {getattr(options, key):g}")
+    if options.mesh_scale != 1.0:
+        odef = dataclasses.replace(odef, spacing=odef.spacing * options.mesh_scale)
     rng = np.random.default_rng(seed)
     kind = texture_kind(texture, rng)
     image = make_texture(kind, rng)
@@ -74,7 +75,9 @@ def make_world(
         wrinkle_probability=options.wrinkle_probability,
     )
     _jitter_scene(spec, options, rng)
-    built = add_object(spec, odef, placement, image, layers=options.layers)
+    built = add_object(
+        spec, odef, placement, image, layers=options.layers, interior=options.layer_mesh_scale
+    )
     return World(
         built,
         seed=seed,

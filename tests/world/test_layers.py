@@ -8,6 +8,7 @@ the goal-aligned measure, scrunched they fail it.
 """
 
 import dataclasses
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 from tracer_bt.robots.world import fixture_spec, make_world
 from tracer_bt.robots.world.build import LAYER_GAP
 from tracer_bt.robots.world.goals import FOLD_STEPS, build_goals
-from tracer_bt.robots.world.mesh import LayeredMesh, seam_vertices
+from tracer_bt.robots.world.mesh import LayeredMesh, seam_vertices, triangulate
 from tracer_bt.robots.world.scripted import fold_step
 
 from .conftest import FLAT, build
@@ -38,12 +39,21 @@ def _edge_use(triangles: np.ndarray) -> dict[tuple[int, int], int]:
     return count
 
 
+@pytest.mark.parametrize("interior", [1.0, TWO.layer_mesh_scale])
 @pytest.mark.parametrize("name", GARMENTS)
-def test_the_two_layers_are_one_mesh_welded_at_the_seams(name):
-    one, two = _built(name, FLAT), _built(name)
+def test_the_two_layers_are_one_mesh_welded_at_the_seams(name, interior):
+    # the front is the garment's single-layer mesh with its interior lattice ``interior``
+    # times coarser (1.0: the single sheet's own mesh)
+    two = _built(name, dataclasses.replace(TWO, layer_mesh_scale=interior))
+    odef = two.odef
+    one = SimpleNamespace(
+        odef=odef, mesh=triangulate(list(odef.rings), odef.spacing, interior * odef.spacing)
+    )
+    if interior == 1.0:
+        np.testing.assert_array_equal(one.mesh.points, _built(name, FLAT).mesh.points)
     mesh = two.mesh
     assert isinstance(mesh, LayeredMesh) and mesh.layers == 2
-    n = len(one.flat_uv)
+    n = len(one.mesh.points)
     seam = seam_vertices(one.mesh.points, one.odef.rings[0], one.odef.seams)
     # the front is the single-layer mesh; the back repeats every vertex but the seams'
     assert mesh.front == n and len(mesh.points) == 2 * n - seam.sum()
@@ -98,9 +108,30 @@ def test_regions_cover_both_layers_and_keypoints_are_on_the_front():
 def test_objects_without_seams_stay_single_sheets_and_layers_is_checked():
     towel = _built("towel")
     assert towel.mesh.layers == 1 and towel.heights is None
-    assert len(towel.flat_uv) == len(_built("towel", FLAT).flat_uv)
+    assert len(towel.flat_uv) == len(_built("towel", FLAT).flat_uv)  # layer_mesh_scale unused
     with pytest.raises(ValueError, match="layers must be 1 or 2, got 3"):
         _built("towel", dataclasses.replace(FLAT, layers=3))
+
+
+def test_layer_mesh_scale_coarsens_the_interior_of_two_layer_garments_only():
+    one, two = _built("cloth_hat", FLAT), _built("cloth_hat")
+    ring = one.odef.rings[0]
+    on_outline = seam_vertices(one.mesh.points, ring, (True,) * len(ring))
+    front = two.mesh.points[: two.mesh.front]
+    # the outline keeps every sample of the single sheet (narrow sleeves, cuffs, the hood's rim)
+    gaps = np.linalg.norm(one.mesh.points[on_outline][:, None] - front[None], axis=-1).min(axis=1)
+    assert gaps.max() < 1e-9
+
+    # the interior lattice 1.4x coarser: 1 / 1.4^2 of its points; both layers then hold about
+    # 1.1x the sheet's vertices (2 layers on the sheet's own mesh: 1.7x)
+    def inner(count: int, mesh) -> int:  # vertices off the outline among the first ``count``
+        return count - seam_vertices(mesh.points[:count], ring, (True,) * len(ring)).sum()
+
+    ratio = inner(two.mesh.front, two.mesh) / inner(len(one.mesh.points), one.mesh)
+    assert ratio == pytest.approx(1 / TWO.layer_mesh_scale**2, rel=0.25)
+    assert 0.95 < len(two.flat_uv) / len(one.flat_uv) < 1.25
+    with pytest.raises(ValueError, match=r"layer_mesh_scale must be in \[0.3, 3\], got 5"):
+        _built("cloth_hat", dataclasses.replace(TWO, layer_mesh_scale=5.0))
 
 
 def test_two_layer_goals_flip_the_folded_part():
@@ -112,7 +143,7 @@ def test_two_layer_goals_flip_the_folded_part():
     own = np.flatnonzero(mesh.twin != np.arange(mesh.front))  # front vertices off the seams
     folded = np.setdiff1d(np.intersect1d(own, final.moved), sleeves.moved)  # folded once
     stayed = np.setdiff1d(own, np.union1d(final.moved, sleeves.moved))
-    assert len(folded) > 40 and len(stayed) > 40
+    assert len(folded) > 25 and len(stayed) > 25
     h = final.uvh[:, 2]
     # flat part: the front one gap above its back; folded part upside down: its back on top
     np.testing.assert_allclose(h[stayed] - h[mesh.twin[stayed]], LAYER_GAP)
