@@ -342,8 +342,11 @@ root:
                                             # each shoulder straight down to the hem line: one is grasped near the neck (its
                                             # outer part lies under the folded sleeve), and one shift across the tilted line
                                             # between the picks carried both 5 cm sideways (seed 18: 1st try 0.097 / IoU 0.796
-                                            # -> 0.085 / 0.821; seed 1: 0.097 / 0.760 -> 0.093 / 0.790)
-                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025, carry: across}}
+                                            # -> 0.085 / 0.821; seed 1: 0.097 / 0.760 -> 0.093 / 0.790). Released 1.25 cm
+                                            # beyond the hem: the folded half lies ~3 cm shorter than the goal's, and 2.5 cm
+                                            # beyond draws the crease down (seed 1 IoU 0.790), 0 leaves the top short (error
+                                            # 0.101); 1.25 cm: seed 1 0.097 / 0.819, seed 2 0.085 / 0.849
+                                            skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.0125, carry: across}}
                                   - gate:
                                       name: tops and dresses
                                       condition: category in ["cloth_hat", "short_T-shirt", "dress"]
