@@ -1,7 +1,8 @@
 r"""Train the vision backend's network on rendered scene states (the documented command).
 
     python -m tracer_bt.perception.vlm.vision_train --data data/vision/train \
-        data/vision/phys_train data/vision/phys_train --heldout data/vision/heldout --steps 4000
+        data/vision/phys_train data/vision/phys_train --heldout data/vision/heldout --steps 4000 \
+        --widths 8 16 32 96 --unpainted --validate 5
 
 trains on the folders of ``--data`` (``vision_data`` output, textures solid, stripes, dots,
 noise; a folder named twice counts twice: the few gripper-carried folds of ``--physics``) and
@@ -9,8 +10,11 @@ reports accuracy on ``--heldout`` (textures plaid and print, other seeds, never 
 training); docs/vlm.md has the commands that make the folders and the figures of the shipped
 weights. Each head learns only from states where its topic applies, each answer weighed by its
 rarity (``--balance``). Augmentation: the scene mirrored left to right (every object and label
-is symmetric), shifted by up to two cells, heights scaled by 1 +- ``--jitter``. The weights go
-to ``perception/weights/vision_vlm.pt`` with what they were trained on.
+is symmetric), shifted by up to two cells, heights scaled by 1 +- ``--jitter``; with
+``--unpainted`` the states with a gripper in view count once more with it left in the mask.
+``--validate K`` trains without the seeds s % K == K - 1 and scores them: settings are chosen
+there, never on ``--heldout``. The weights go to ``perception/weights/vision_vlm.pt`` with what
+they were trained on.
 """
 
 from __future__ import annotations
