@@ -293,6 +293,24 @@ def _print_physics(rows: dict) -> None:
             )
 
 
+def _print_fold(fold: dict) -> None:
+    """Each side's folds seed by seed, then the ratios (baseline / current, medians)."""
+    print(f"{'side':12s} {'seed':>4s} {'cpu s':>6s} {'wall s':>7s} {'sim s':>6s}  passed")
+    for side, rows in fold["runs"].items():
+        for r in rows:
+            print(
+                f"{side:12s} {r['seed']:4d} {r['cpu_s']:6.1f} {r['wall_s']:7.1f}"
+                f" {r['sim_s'] or 0.0:6.2f}  {r['passed']}"
+            )
+    summary = fold["summary"]
+    for side in fold["runs"]:
+        s = summary[side]
+        print(f"{side:12s} cpu/sim {s['cpu_per_sim_s']:.2f}, sim/wall {s['sim_over_wall']:.3f}")
+    for key in ("speedup", "set_speedup"):
+        if f"{key}_cpu" in summary:
+            print(f"{key}: cpu x{summary[f'{key}_cpu']}, wall x{summary[f'{key}_wall']}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("part", choices=("physics", "fold", "all"), nargs="?", default="all")
@@ -319,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
         _print_physics({k: {"folded rest": v} for k, v in results["folded_rest"].items()})
     if args.part in ("fold", "all"):
         results["fold"] = bench_fold(args)
-        print(json.dumps(results["fold"]["summary"], indent=1))
+        _print_fold(results["fold"])
     print(json.dumps(results))
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
