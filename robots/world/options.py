@@ -37,7 +37,7 @@ class WorldOptions:
         layer_mesh_scale: a two-layer garment's interior lattice is this much coarser than its
             outline's samples, which stay the single sheet's (single sheets ignore it). 1.4:
             both layers hold 1.1-1.2x the sheet's vertices, not 1.7-1.8x, and the contacts
-            between them cost 2.5-4x less (docs/world.md, "Two-layer garments").
+            between them cost about 2x less (docs/world.md, "Two-layer garments").
         rest_sleep_tolerance: a raised MuJoCo sleep tolerance while no gripper holds cloth and
             the last release is ``rest_sleep_delay_s`` old (0: off, the cell's own always).
             Folded cloth then sleeps between handlings (``tracer_bt.robots.world.rest_sleep``).
