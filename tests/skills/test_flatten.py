@@ -189,16 +189,10 @@ def _lay_back(world, camera, data, grasp_height=None):
     return view.flatness
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    ("name", "seed"), [("towel", 22), ("pants", 22), ("shorts", 22), ("towel", 32)]
-)
-def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
-    pytest.importorskip("mujoco")
+def _one_move_on_a_fold(name, seed):
+    """(flat error, coverage, flatness) before and after one planned move; a fold for certain."""
     from tracer_bt.robots.world import WorldOptions, render_frame
 
-    # a fold drawn for certain: a corner 25-40 % folded over (towel 32: closing 2 cm above the
-    # flap took a point of the layer below too, and the move left 30 % raised)
     world, camera, data = _fixture(name, seed, WorldOptions(fold_probability=1.0))
     try:
         error0, cover0 = _flat_error(world)
@@ -207,6 +201,19 @@ def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
         after = cloth_view(render_frame(camera, data)).flatness
     finally:
         camera.close()
+    return (error0, cover0, before), (error1, cover1, after)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("name", "seed"), [("towel", 22), ("pants", 22), ("shorts", 22), ("towel", 32)]
+)
+def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
+    pytest.importorskip("mujoco")
+
+    # a fold drawn for certain: a corner 25-40 % folded over (towel 32: closing 2 cm above the
+    # flap took a point of the layer below too, and the move left 30 % raised)
+    (error0, cover0, before), (error1, cover1, after) = _one_move_on_a_fold(name, seed)
     # measured: error 0.020-0.024 -> 0.004-0.005, coverage 0.93 -> 0.99-1.0, raised 5-7 % -> <2 %
     assert error0 > 0.015 and cover0 < 0.95 and before.raised_fraction > 0.04
     assert error1 < 0.4 * error0 and error1 < 0.008
@@ -217,18 +224,10 @@ def test_a_corner_folded_garment_lies_flat_after_one_move(name, seed):
 @pytest.mark.parametrize("seed", [2, 5])
 def test_a_hoodie_cuff_folded_back_along_its_sleeve_lies_flat_after_one_move(seed):
     pytest.importorskip("mujoco")
-    from tracer_bt.robots.world import WorldOptions, render_frame
 
     # seed 2: the left cuff's end folded back onto its sleeve, 5: the right one's (with a corner
     # of the hem); the crease once fitted along the sleeve's sides left them at 0.020 / 0.022
-    world, camera, data = _fixture("cloth_hat", seed, WorldOptions(fold_probability=1.0))
-    try:
-        error0, _ = _flat_error(world)
-        before = _lay_back(world, camera, data)
-        error1, _ = _flat_error(world)
-        after = cloth_view(render_frame(camera, data)).flatness
-    finally:
-        camera.close()
+    (error0, _, before), (error1, _, after) = _one_move_on_a_fold("cloth_hat", seed)
     # measured: error 0.026 / 0.036 -> 0.007 / 0.006, raised 5.3 / 6.5 % -> 2.7 / 2.4 %
     assert error0 > 0.02 and before.raised_fraction > 0.04
     assert error1 < 0.35 * error0 and error1 < 0.01
