@@ -445,9 +445,11 @@ def egm_rows(seconds):
     r["load_average_1min_after"] = os.getloadavg()[0]
 
     def egm(tag, label, floor):
-        k = f"{tag}_left_"
+        # the worse of the two arms' channels: the bar holds only if both are under it
+        arm = max(("left", "right"), key=lambda a: r.get(f"{tag}_{a}_p99_jitter_ms", 0))
+        k = f"{tag}_{arm}_"
         return (
-            label,
+            f"{label} ({arm}, the worse arm)",
             f"{r.get(k + 'p99_jitter_ms', 0):.3f} ms",
             "< 1 ms",
             f"{r.get(k + 'p99_jitter_ms', 0) / max(r[floor + '_p99_jitter_ms'], 1e-9):.2f}x its link; p50 {r.get(k + 'p50_jitter_ms', 0):.3f}, max gap {r.get(k + 'max_interval_ms', 0):.1f} ms; "
