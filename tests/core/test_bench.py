@@ -231,11 +231,12 @@ def test_sigterm_halts_the_running_episode_and_writes_what_finished(tmp_path):
     import sys
     import time
 
-    slow = tmp_path / "slow.yaml"  # 3 rad at 0.01 rad/s: 300 s of tree time, thousands of ticks
+    slow = tmp_path / "slow.yaml"  # 3 rad at 0.001 rad/s: 3000 s of tree time (at 0.01 an idle
+    # machine finished the 300 s in the 1 s the test waits, exit 0)
     slow.write_text((DATA / "slow_task.yaml").read_text().replace("tree: slow_task", "tree: slow"))
     out = tmp_path / "b"
     args = [sys.executable, "-m", "tracer_bt", "bench", REACH, str(slow), *FAKE, "--episodes",
-            "1", "--set", "fake_speed=0.01", "--timeout", "100000", "--out", str(out)]  # fmt: skip
+            "1", "--set", "fake_speed=0.001", "--timeout", "100000", "--out", str(out)]  # fmt: skip
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lines = []
     for line in proc.stdout:  # wait for the first episode (the reach) to finish
