@@ -21,7 +21,8 @@ __all__ = ["OracleVLM"]
 class OracleVLM:
     """Answer each query by topic from ``session.world.fact``; ``factory(session)`` of the seam."""
 
-    SETTINGS: ClassVar[dict[str, type]] = {}  # reads no --set (tracer_bt.run_settings)
+    #: ``--set vlm_record=DIR`` keeps every frame asked about, with its truths (recorder.py)
+    SETTINGS: ClassVar[dict[str, type]] = {"vlm_record": str}
 
     def __init__(self, session: object):
         world = getattr(session, "world", None)
@@ -31,6 +32,13 @@ class OracleVLM:
                 "this session has none (use --backend mujoco, or another --vlm)"
             )
         self.world = world
+        extra = getattr(getattr(session, "options", None), "extra", None) or {}
+        self.recorder = None
+        if extra.get("vlm_record"):
+            from tracer_bt.perception.vlm.recorder import AskRecorder
+
+            self.recorder = AskRecorder(extra["vlm_record"], session)
+            self.needs_depth = True  # the ask node then sends the RGB-D frame
 
     def ask(self, query: VLMQuery) -> VLMAnswer:
         """The world's fact for ``query.topic``; it must be one of ``query.answers``.
@@ -53,6 +61,8 @@ class OracleVLM:
                 f"oracle VLM: the world says {query.topic} = {answer!r}, which is not among the "
                 f"question's answers {list(query.answers)}"
             )
+        if self.recorder is not None:
+            self.recorder.record(query)
         return VLMAnswer(answer=answer, confidence=1.0, raw=f"oracle: {query.topic} = {answer}")
 
     def _topics(self) -> tuple[str, ...]:

@@ -26,7 +26,7 @@ import numpy as np
 
 from tracer_bt.protocols import CameraFrame
 
-__all__ = ["PLANS", "SceneState", "TOPICS", "scene_states"]
+__all__ = ["PLANS", "SceneState", "TOPICS", "scene_states", "truths"]
 
 #: Every topic the universal tree asks, in the tree's order.
 TOPICS = (
@@ -59,6 +59,7 @@ class SceneState:
     frame: CameraFrame
     truth: dict[str, str | None]
     grippers: dict[str, list[float]]  # arm -> mocap gripper position [m] (what the robot knows)
+    capsules: tuple = ()  # the robot's arms in view as (p0, p1, radius) [m]: painted out too
 
 
 def _c(world, region: str) -> np.ndarray:
@@ -166,7 +167,7 @@ PLANS: dict[str, tuple[tuple[str, Callable | None], ...]] = {
 }
 
 
-def _truth(world) -> dict[str, str | None]:
+def truths(world) -> dict[str, str | None]:
     """Each topic's truth: the object's facts, its measures (yes / no); None elsewhere."""
     facts, measures = world.built.odef.facts, world.measures()
     return {t: world.fact(t) if t in facts or t in measures else None for t in TOPICS}
@@ -229,7 +230,7 @@ def _shot(world, model, data, camera, seed: int, step: str) -> SceneState:
     from tracer_bt.robots.world import render_frame
 
     frame = dataclasses.replace(render_frame(camera, data), segmentation=None)
-    truth, grippers = _truth(world), _grippers(model, data)
+    truth, grippers = truths(world), _grippers(model, data)
     return SceneState(world.object_name, seed, world.texture, step, frame, truth, grippers)
 
 

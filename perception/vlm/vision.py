@@ -18,7 +18,7 @@ import os
 import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -26,7 +26,20 @@ from tracer_bt.errors import VLMError, did_you_mean
 from tracer_bt.protocols import VLMAnswer, VLMQuery
 from tracer_bt.tacot.asking import observation_digest
 
-__all__ = ["VisionVLM"]
+__all__ = ["VisionVLM", "robot_capsules"]
+
+
+def robot_capsules(robot: Any) -> list:
+    """The arms' capsules from the robot's joint state, so the mask leaves them out."""
+    if robot is None or not hasattr(robot, "state"):
+        return []
+    try:
+        from tracer_bt.perception.mask import arm_capsules_world
+
+        arms = robot.state().arms
+        return arm_capsules_world({a: s.q for a, s in arms.items()})
+    except Exception:  # noqa: BLE001 - a backend without link models: no arms to remove
+        return []
 
 
 class VisionVLM:
@@ -34,6 +47,7 @@ class VisionVLM:
 
     needs_depth = True  # the ask node sends the RGB-D frame (never segmentation)
     cache_answers = True
+    SETTINGS: ClassVar[dict[str, type]] = {"vision_weights": str}  # --set vision_weights=FILE
 
     #: Imported before a backend opens (tracer_bt.launch): torch's import would stall a live
     #: EGM link for seconds.
@@ -60,19 +74,6 @@ class VisionVLM:
         """What the network was trained on (for the journal)."""
         return {"vlm": "vision", **{k: v for k, v in self.meta.items() if k != "report"}}
 
-    def _capsules(self) -> list:
-        """The arms' capsules from the robot's joint state, so the mask leaves them out."""
-        robot = self.robot
-        if robot is None or not hasattr(robot, "state"):
-            return []
-        try:
-            from tracer_bt.perception.mask import arm_capsules_world
-
-            arms = robot.state().arms
-            return arm_capsules_world({a: s.q for a, s in arms.items()})
-        except Exception:  # noqa: BLE001 - a backend without link models: no arms to remove
-            return []
-
     def probabilities(self, query: VLMQuery) -> dict[str, np.ndarray]:
         """Topic -> class probabilities for the query's frame (one pass per observation)."""
         from tracer_bt.perception.vlm.vision_features import features
@@ -89,7 +90,7 @@ class VisionVLM:
             if self._last is not None and self._last[0] == digest:
                 return self._last[1]
             try:
-                f = features(frame, self._capsules())
+                f = features(frame, robot_capsules(self.robot))
             except ValueError as exc:
                 raise VLMError(f"vlm 'vision': {exc}") from None
             batch = probabilities(self.net, f.grid[None], f.scalars[None])

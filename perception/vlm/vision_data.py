@@ -39,9 +39,19 @@ def _half(frame: CameraFrame) -> CameraFrame:
     )
 
 
-def save_states(states: Sequence, path: Path) -> None:
-    """Save scene states (one object and seed) to ``path`` (.npz)."""
-    frames = [_half(s.frame) for s in states]
+def _lists(capsules: Sequence) -> list:
+    """Capsules (p0, p1, radius) as JSON lists."""
+    return [
+        [np.asarray(p0, float).tolist(), np.asarray(p1, float).tolist(), float(r)]
+        for p0, p1, r in capsules
+    ]
+
+
+def save_states(states: Sequence, path: Path, halve: bool = True) -> None:
+    """Save scene states (one object and seed) to ``path`` (.npz), their frames at half size
+    (``halve``; else as they are: frames already at the working size).
+    """
+    frames = [_half(s.frame) if halve else s.frame for s in states]
     k = frames[0].intrinsics
     np.savez_compressed(
         path,
@@ -57,6 +67,7 @@ def save_states(states: Sequence, path: Path) -> None:
                     "texture": s.texture,
                     "step": s.step,
                     "grippers": s.grippers,
+                    **({"capsules": _lists(s.capsules)} if getattr(s, "capsules", ()) else {}),
                 }
                 for s in states
             ]

@@ -35,7 +35,8 @@ def feature_table(
     """(grids (N, 3, G, G), scalars (N, S), truths, metas) of a data folder, cached beside it.
 
     ``paint_grippers`` False leaves the mocap grippers in the mask, as an ask without a robot
-    (``eval-cot``, a backend that knows no arm) sees them.
+    (``eval-cot``, a backend that knows no arm) sees them. The robot's arms of states recorded
+    in a run (``capsules``) are always painted out, as the run painted them.
     """
     from tracer_bt.perception.vlm.vision_data import load_states
 
@@ -47,7 +48,8 @@ def feature_table(
             return z["grids"], z["scalars"], json.loads(str(z["truth"])), json.loads(str(z["meta"]))
     grids, scalars, truths, metas = [], [], [], []
     for frame, truth, meta in load_states(folder):
-        f = features(frame, gripper_capsules(meta) if paint_grippers else ())
+        arms = [(np.asarray(a), np.asarray(b), r) for a, b, r in meta.get("capsules", ())]
+        f = features(frame, (gripper_capsules(meta) if paint_grippers else []) + arms)
         grids.append(f.grid)
         scalars.append(f.scalars)
         truths.append(truth)

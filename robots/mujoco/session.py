@@ -48,6 +48,7 @@ class SimSession:
     settle_s: float
     realtime: bool = False
     recorders: list[Recorder] = field(default_factory=list)
+    options: Any = None  # the run's options: providers read their --set settings from it
 
     def describe(self) -> dict[str, Any]:
         """Seed, texture, object and scene details: enough to repeat the run."""
@@ -152,7 +153,8 @@ def open_sim(task: Any, options: Any) -> SimSession:
     robot = MujocoRobot(model, hooks=[world])  # pacing, if any, is the runner's job
     settle_s = float(extra.get("settle_s", DEFAULT_SETTLE_S))
     session = SimSession(
-        robot, world, int(seed), world.texture, object_name, settle_s, bool(options.realtime)
+        robot, world, int(seed), world.texture, object_name, settle_s, bool(options.realtime),
+        options=options,
     )
     if options.video and options.run_dir is not None:
         session.recorders.append(robot.record(Path(options.run_dir) / "video.mp4"))
