@@ -2,8 +2,8 @@
 
 SCBR: L = L_sup + lambda_con(t) L_con + lambda_grad(t) L_grad with
 - L_sup = BCE(P_img, G) + BCE(P_sem, G) (both streams supervised by the soft GT);
-- L_con = (KL(P_img || P_sem) + KL(P_sem || P_img)) / 2 over each map as a spatial
-  distribution (sum-normalised);
+- L_con = (KL(P_img || P_sem) + KL(P_sem || P_img)) / 2, each pixel a Bernoulli, averaged over
+  the map (``symmetric_kl``; ``form="spatial"``: each map as one sum-normalised distribution);
 - L_grad = E over the map's pixels of (|Sobel_x P| M)^2 + (|Sobel_y P| M)^2, M the GT boundary
   band, P the probabilities of each stream. The expectation is over every pixel (M zero off the
   band), as the equation and the public code's ``torch.mean`` have it: averaging over the band's
@@ -14,7 +14,8 @@ SCBR: L = L_sup + lambda_con(t) L_con + lambda_grad(t) L_grad with
   small while supervision dominates, growing as it is learned.
 
 ICRF: x_t = (1 - t) x0 + t x1, v_tau = (1 - tau) v0 + tau (x1 - x0), a = (x1 - x0) - v0, with
-x0 the stage-1 logits, x1 the GT as logits clamped to [-5, 5], v0 ~ 0.1 N(0, 1).
+x0 the stage-1 map and x1 the GT in the same space (logits, the GT's clamped to +-10; or
+probabilities), v0 ~ 0.1 N(0, 1).
 """
 
 from __future__ import annotations
@@ -104,6 +105,7 @@ def flow_sample(
     space: str = "logit",
     noise: float = 0.1,
     clamp: float = 10.0,
+    tau_max: float = 1.0,
 ) -> tuple[torch.Tensor, ...]:
     """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 the detached stage-1 map.
 
@@ -112,6 +114,7 @@ def flow_sample(
     scale of v0 ~ N(0, 1). The clamp must sit below stage 1's own floor: at the public code's 5,
     sigmoid(-5) = 0.0067 on every background pixel made the target itself hold about a fifth of
     its heat outside the GT (ICRF learnt to raise the background to it); at 10 that is 0.2 %.
+    ``tau_max``: tau is drawn from U[0, tau_max] (t from U[0, 1]).
     """
     if space == "prob":
         x1 = gt
@@ -121,7 +124,7 @@ def flow_sample(
         raise ValueError(f"flow_sample: space must be 'prob' or 'logit', got {space!r}")
     b = x0.shape[0]
     t = torch.rand(b, generator=generator)
-    tau = torch.rand(b, generator=generator)
+    tau = tau_max * torch.rand(b, generator=generator)
     v0 = noise * torch.randn(x0.shape, generator=generator)
     tt, tt_tau = t[:, None, None, None], tau[:, None, None, None]
     x_t = (1 - tt) * x0 + tt * x1

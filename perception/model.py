@@ -89,10 +89,26 @@ class Refiner(nn.Module):
     a = (x1 - x0) - v0 holds -v0, per-pixel noise that a field computed at half resolution cannot
     reproduce, so without it the integration leaves most of v0 in the map (what broke the
     thresholded maps into regions); one 1 x 1 convolution (3 weights) can cancel it exactly.
+
+    ``form``: ``accel``, the network's output is a_theta; ``exact``, it is the guided velocity
+    u_theta (an estimate of x1 - x0) and a_theta = (u_theta - v_tau) / (1 - tau). That is the
+    field the target itself has: v_tau = (1 - tau) v0 + tau (x1 - x0) gives
+    (x1 - x0) - v0 = ((x1 - x0) - v_tau) / (1 - tau) identically, so the MSE-optimal a_theta
+    has this form and only x1 - x0 is left to learn. The inner Euler loop then lands on
+    v_{tau=1} = u_theta at its last step for any M and any v0: no trace of v0 stays in the map,
+    which a fixed-weight skip cannot give (v0's share of v_tau changes with tau). Trained with
+    tau below 1 (``TAU_MAX``) so that 1 / (1 - tau) stays bounded.
     """
 
-    def __init__(self, feature_channels: int = 16, width: int = 24, skip: bool = True):
+    TAU_MAX = 0.75  # exact form: the largest tau an M <= 4 inner loop evaluates, (M - 1) / M
+
+    def __init__(
+        self, feature_channels: int = 16, width: int = 24, skip: bool = True, form: str = "accel"
+    ):
         super().__init__()
+        if form not in ("accel", "exact"):
+            raise ValueError(f"Refiner: form must be 'accel' or 'exact', got {form!r}")
+        self.form = form
         self.skip = nn.Conv2d(2, 1, 1) if skip else None
         self.net = nn.Sequential(
             nn.Conv2d(4 + feature_channels, width, 3, padding=1),
@@ -124,7 +140,10 @@ class Refiner(nn.Module):
         ]
         a = self.net(torch.cat(planes, 1))
         a = F.interpolate(a, size, mode="bilinear", align_corners=False)
-        return a if self.skip is None else a + self.skip(torch.cat([v, x], 1))
+        a = a if self.skip is None else a + self.skip(torch.cat([v, x], 1))
+        if self.form == "exact":  # a is u_theta, the estimate of x1 - x0
+            return (a - v) / (1.0 - tau)[:, None, None, None]
+        return a
 
 
 @torch.no_grad()

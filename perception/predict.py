@@ -53,7 +53,8 @@ class Predictor:
         net.load_state_dict(
             {k: v.float() if v.is_floating_point() else v for k, v in ck["net"].items()}
         )
-        refiner = Refiner(widths[0], skip="skip.weight" in ck["refiner"])
+        form = ck["config"].get("flow_form", "accel")
+        refiner = Refiner(widths[0], skip="skip.weight" in ck["refiner"], form=form)
         refiner.load_state_dict({k: v.float() for k, v in ck["refiner"].items()})
         return cls(net, refiner, ck)
 

@@ -43,6 +43,7 @@ class TrainConfig:
     flow_space: str = "logit"  # ICRF's x0 / x1: logits ("logit") or probabilities ("prob")
     flow_noise: float = 0.1  # the scale of ICRF's v0 ~ N(0, 1)
     flow_clamp: float = 10.0  # x1 = logit(GT) clamped to +-this (logit space)
+    flow_form: str = "accel"  # the refiner's output: a_theta ("accel") or u_theta ("exact")
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -54,7 +55,7 @@ def build_models(config: TrainConfig) -> tuple[AffordanceNet, Refiner]:
     """Fresh stage-1 net and refiner for ``config``."""
     torch.manual_seed(config.seed)
     net = AffordanceNet(len(AFFORDANCES), len(OBJECT_NAMES), tuple(config.widths))
-    return net, Refiner(config.widths[0])
+    return net, Refiner(config.widths[0], form=config.flow_form)
 
 
 def save_model(path: Path, net: AffordanceNet, refiner: Refiner, config: TrainConfig, **info):
@@ -120,6 +121,7 @@ def train(
         rng.bit_generator.state = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
     log = []
+    tau_max = Refiner.TAU_MAX if config.flow_form == "exact" else 1.0
     for s in (1, 2):
         if s < stage:
             continue
@@ -147,7 +149,7 @@ def train(
                 x0 = flow_state(0.5 * (p_img + p_sem), config.flow_space)
                 v, tau, x_t, t, target = flow_sample(
                     x0, gt, space=config.flow_space, noise=config.flow_noise,
-                    clamp=config.flow_clamp,
+                    clamp=config.flow_clamp, tau_max=tau_max,
                 )  # fmt: skip
                 loss = torch.mean((refiner(v, tau, x_t, t, feats) - target) ** 2)
                 parts = {"mse": float(loss.detach())}

@@ -42,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ICRF's v0 scale (v0 = noise N(0, 1))")  # fmt: skip
     parser.add_argument("--flow-clamp", type=float, default=d.flow_clamp,
                         help="ICRF's x1 = logit(GT) clamped to +-this")  # fmt: skip
+    parser.add_argument(
+        "--flow-form", choices=("accel", "exact"), default=d.flow_form,
+        help="ICRF refiner output: a_theta, or u_theta (a = (u - v) / (1 - tau))",
+    )  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
     parser.add_argument("--batch", type=int, default=d.batch, help="samples per step")
@@ -77,6 +81,7 @@ def main(args: argparse.Namespace) -> int:
         scbr=args.loss == "scbr", con_weight=args.con_weight, grad_weight=args.grad_weight,
         seed=args.seed, size=args.size, threads=args.threads, kl_form=args.kl_form,
         flow_space=args.flow_space, flow_noise=args.flow_noise, flow_clamp=args.flow_clamp,
+        flow_form=args.flow_form,
     )  # fmt: skip
     try:
         if args.render:

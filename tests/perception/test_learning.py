@@ -242,3 +242,38 @@ def test_refiner_can_cancel_per_pixel_noise():
     a = ref(v, torch.zeros(2), torch.randn(2, 1, 16, 16), torch.zeros(2), torch.zeros(2, 4, 16, 16))
     assert torch.allclose(a, -v)
     assert Refiner(4, skip=False).skip is None
+
+
+def test_flow_target_is_the_exact_fields_form():
+    """a = (x1 - x0) - v0 equals ((x1 - x0) - v_tau) / (1 - tau): the refiner's ``exact`` form."""
+    gen = torch.Generator().manual_seed(3)
+    x0, gt = torch.randn(4, 1, 8, 8), torch.rand(4, 1, 8, 8)
+    v, tau, x_t, t, a = flow_sample(x0, gt, gen, tau_max=0.75)
+    assert tau.max().item() <= 0.75
+    x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-10, 10)
+    assert torch.allclose(a, ((x1 - x0) - v) / (1 - tau)[:, None, None, None], atol=1e-4)
+
+
+def _constant_refiner(form, value):
+    """A refiner whose network part outputs ``value`` everywhere (last layer and skip zeroed)."""
+    ref = Refiner(4, form=form)
+    with torch.no_grad():
+        ref.net[-1].weight.zero_()
+        ref.net[-1].bias.fill_(value)
+        ref.skip.weight.zero_()
+        ref.skip.bias.zero_()
+    return ref
+
+
+@pytest.mark.parametrize("n, m", [(1, 1), (2, 2), (4, 3)])
+def test_exact_form_leaves_no_trace_of_v0(n, m):
+    """u_theta = 2 everywhere: the state moves by exactly 2 from x0 whatever v0 and N x M are;
+    the same output read as an acceleration keeps v0's noise in the map."""
+    x0, feats = torch.zeros(1, 1, 8, 8), torch.zeros(1, 4, 8, 8)
+    for noise in (0.0, 0.1, 1.0):
+        out = icrf_integrate(_constant_refiner("exact", 2.0), x0, feats, n, m, noise=noise)
+        assert torch.allclose(out, torch.full_like(x0, 2.0), atol=1e-5)
+    accel = icrf_integrate(_constant_refiner("accel", 2.0), x0, feats, n, m, noise=1.0)
+    assert accel.std().item() > 0.5  # v0 = randn passed straight into x
+    with pytest.raises(ValueError, match="'accel' or 'exact'"):
+        Refiner(4, form="velocity")
