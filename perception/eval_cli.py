@@ -53,13 +53,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _table(results: dict) -> str:
     lines = [
-        f"{'variant':<20} {'KLD':>7} {'SIM':>7} {'NSS':>7} {'overflow':>9} {'frag':>6} {'n':>5}"
+        f"{'variant':<20} {'KLD':>7} {'SIM':>7} {'NSS':>7} {'overflow':>9} {'frag':>6} "
+        f"{'extra':>6} {'n':>5}"
     ]
     for name, r in results.items():
         m = r["mean"]
         lines.append(
             f"{name:<20} {m['kld']:7.3f} {m['sim']:7.3f} {m['nss']:7.3f} "
-            f"{m['overflow']:9.3f} {m['fragmentation']:6.2f} {m['n']:5d}"
+            f"{m['overflow']:9.3f} {m['fragmentation']:6.2f} {m.get('extra_regions', 0):6.2f} "
+            f"{m['n']:5d}"
         )
     return "\n".join(lines)
 
@@ -110,7 +112,9 @@ def main(args: argparse.Namespace) -> int:
                     runs[f"{name} {stream} stream"] = model_variant(p, None, stream=stream)
         results = evaluate(samples, runs)
         out[label] = results
-        print(f"== {label}: {len(samples)} samples")
+        gt_frag = next(iter(results.values()))["gt_fragmentation"]
+        print(f"== {label}: {len(samples)} samples (the GT's own fragmentation {gt_frag:.2f}; "
+              "extra: regions beyond the GT's)")  # fmt: skip
         print(_table(results))
         main_name = f"scbr+icrf {args.icrf[0]}x{args.icrf[1]}"
         for group in ("object", "affordance", "family"):

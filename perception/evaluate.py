@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 from tracer_bt.perception.baselines import apply_orb_prior, distance_peak, orb_prior
-from tracer_bt.perception.metrics import metrics
+from tracer_bt.perception.metrics import fragmentation, metrics
 from tracer_bt.perception.postprocess import postprocess
 from tracer_bt.perception.predict import Predictor
 from tracer_bt.perception.trainset import Samples
@@ -29,7 +29,7 @@ from tracer_bt.vocabulary import AFFORDANCES, OBJECT_NAMES
 __all__ = ["Variant", "evaluate", "model_variant", "overlays", "variants"]
 
 Variant = Callable[[Samples, np.ndarray], np.ndarray]
-KEYS = ("kld", "sim", "nss", "overflow", "fragmentation")
+KEYS = ("kld", "sim", "nss", "overflow", "fragmentation", "extra_regions")
 
 
 def model_variant(
@@ -90,7 +90,13 @@ def _mean(rows: list[dict]) -> dict:
 
 
 def evaluate(samples: Samples, runs: Mapping[str, Variant], batch: int = 32, progress=None) -> dict:
-    """Per variant: overall means, per object / affordance / texture family, ms per sample."""
+    """Per variant: overall means, per object / affordance / texture family, ms per sample.
+
+    Beside the five metrics, ``extra_regions``: the regions a map has beyond its GT's own
+    (max(0, fragmentation(pred) - fragmentation(GT)), the same cut), since the GT of a paired
+    affordance (two corners, two sleeves) has two; ``gt_fragmentation``: the GT's own mean.
+    """
+    gt_regions = [float(fragmentation(g)) for g in samples.gt224]
     result = {}
     for name, run in runs.items():
         rows, keys = [], []
@@ -99,6 +105,7 @@ def evaluate(samples: Samples, runs: Mapping[str, Variant], batch: int = 32, pro
             idx = np.arange(lo, min(lo + batch, len(samples)))
             for i, pred in zip(idx, run(samples, idx)):
                 m = metrics(pred, samples.gt224[i], samples.gt_mask[samples.frame[i]])
+                m["extra_regions"] = max(0.0, m["fragmentation"] - gt_regions[i])
                 rows.append(m)
                 meta = samples.meta[samples.frame[i]]
                 keys.append((OBJECT_NAMES[samples.obj[i]], AFFORDANCES[samples.affordance[i]],
@@ -112,7 +119,10 @@ def evaluate(samples: Samples, runs: Mapping[str, Variant], batch: int = 32, pro
             for r, k in zip(rows, keys):
                 by[k[g]].append(r)
             groups[label] = {k: _mean(v) for k, v in sorted(by.items())}
-        result[name] = {"mean": _mean(rows), "ms_per_sample_with_metrics": round(ms, 2), **groups}
+        result[name] = {
+            "mean": _mean(rows), "ms_per_sample_with_metrics": round(ms, 2),
+            "gt_fragmentation": round(float(np.mean(gt_regions)), 4), **groups,
+        }  # fmt: skip
     return result
 
 
