@@ -106,6 +106,7 @@ def flow_sample(
     noise: float = 0.1,
     clamp: float = 10.0,
     tau_max: float = 1.0,
+    keep: tuple[float, float] | None = None,
 ) -> tuple[torch.Tensor, ...]:
     """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 the detached stage-1 map.
 
@@ -115,9 +116,21 @@ def flow_sample(
     sigmoid(-5) = 0.0067 on every background pixel made the target itself hold about a fifth of
     its heat outside the GT (ICRF learnt to raise the background to it); at 10 that is 0.2 %.
     ``tau_max``: tau is drawn from U[0, tau_max] (t from U[0, 1]).
+
+    ``keep`` (logit space; ``(lo, hi)``, e.g. (-7, 4)): x1 = logit(GT) clamped per pixel to
+    [min(x0, lo), max(x0, hi)] instead of +-clamp: a pixel whose stage-1 logit is already below
+    lo where the GT is 0 (sigmoid(-7) = 0.0009), or above hi where it is 1 (0.982), is its own
+    target (x1 - x0 = 0); the others go to lo / hi. The GT's logits are +-inf at 0 and 1, so any
+    x1 clamps them; a fixed clamp at 10 made pushing the invisible background from stage 1's
+    -7 to -10 (and saturated cores to +10) about 9 of the target's mean square ~10, the error
+    the refiner spent itself on; at 5 it raised the background (above).
     """
     if space == "prob":
         x1 = gt
+    elif space == "logit" and keep is not None:
+        z = torch.logit(gt.clamp(1e-6, 1 - 1e-6))
+        lo, hi = keep
+        x1 = torch.maximum(torch.minimum(z, x0.clamp(min=hi)), x0.clamp(max=lo))
     elif space == "logit":
         x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-clamp, clamp)
     else:

@@ -44,6 +44,7 @@ class TrainConfig:
     flow_noise: float = 0.1  # the scale of ICRF's v0 ~ N(0, 1)
     flow_clamp: float = 10.0  # x1 = logit(GT) clamped to +-this (logit space)
     flow_form: str = "accel"  # the refiner's output: a_theta ("accel") or u_theta ("exact")
+    flow_keep: tuple[float, float] | None = None  # x1 per-pixel clamp [min(x0, lo), max(x0, hi)]
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -150,6 +151,7 @@ def train(
                 v, tau, x_t, t, target = flow_sample(
                     x0, gt, space=config.flow_space, noise=config.flow_noise,
                     clamp=config.flow_clamp, tau_max=tau_max,
+                    keep=tuple(config.flow_keep) if config.flow_keep else None,
                 )  # fmt: skip
                 loss = torch.mean((refiner(v, tau, x_t, t, feats) - target) ** 2)
                 parts = {"mse": float(loss.detach())}

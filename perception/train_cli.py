@@ -46,6 +46,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--flow-form", choices=("accel", "exact"), default=d.flow_form,
         help="ICRF refiner output: a_theta, or u_theta (a = (u - v) / (1 - tau))",
     )  # fmt: skip
+    parser.add_argument(
+        "--flow-keep", nargs=2, type=float, default=d.flow_keep, metavar=("LO", "HI"),
+        help="ICRF's x1 = logit(GT) clamped per pixel to [min(x0, LO), max(x0, HI)]",
+    )  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
     parser.add_argument("--batch", type=int, default=d.batch, help="samples per step")
@@ -81,7 +85,7 @@ def main(args: argparse.Namespace) -> int:
         scbr=args.loss == "scbr", con_weight=args.con_weight, grad_weight=args.grad_weight,
         seed=args.seed, size=args.size, threads=args.threads, kl_form=args.kl_form,
         flow_space=args.flow_space, flow_noise=args.flow_noise, flow_clamp=args.flow_clamp,
-        flow_form=args.flow_form,
+        flow_form=args.flow_form, flow_keep=tuple(args.flow_keep) if args.flow_keep else None,
     )  # fmt: skip
     try:
         if args.render:

@@ -277,3 +277,15 @@ def test_exact_form_leaves_no_trace_of_v0(n, m):
     assert accel.std().item() > 0.5  # v0 = randn passed straight into x
     with pytest.raises(ValueError, match="'accel' or 'exact'"):
         Refiner(4, form="velocity")
+
+
+def test_flow_keep_leaves_pixels_that_already_agree_with_the_gt():
+    """x1 clamped per pixel to [min(x0, -7), max(x0, 4)]: by hand on six pixels."""
+    x0 = torch.tensor([-12.0, -3.0, 0.0, 6.0, 2.0, -9.0]).view(1, 1, 1, 6)
+    gt = torch.tensor([0.0, 0.0, 0.5, 1.0, 1.0, 0.9]).view(1, 1, 1, 6)
+    *_, a = flow_sample(x0, gt, torch.Generator().manual_seed(0), noise=0.0, keep=(-7.0, 4.0))
+    # a = x1 - x0 with v0 = 0: background already below -7 stays, one at -3 goes to -7; the
+    # half-way pixel goes to logit(0.5) = 0; a core at 6 stays, one at 2 goes to 4; GT 0.9
+    # goes to logit(0.9) = 2.197
+    expected = torch.tensor([0.0, -4.0, 0.0, 0.0, 2.0, 2.1972 + 9.0])
+    assert torch.allclose(a.flatten(), expected, atol=1e-3)
