@@ -12,9 +12,10 @@ weights. Each head learns only from states where its topic applies, each answer 
 rarity (``--balance``). Augmentation: the scene mirrored left to right (every object and label
 is symmetric), shifted by up to two cells, heights scaled by 1 +- ``--jitter``; with
 ``--unpainted`` the states with a gripper in view count once more with it left in the mask.
-``--validate K`` trains without the seeds s % K == K - 1 and scores them: settings are chosen
-there, never on ``--heldout``. The weights go to ``perception/weights/vision_vlm.pt`` with what
-they were trained on.
+``--validate K`` trains without the seeds s % K == K - 1 and scores them (all folders, then each
+alone): settings are chosen there, never on ``--heldout``; ``--evaluate WEIGHTS`` scores given
+weights on the same states and trains nothing (the comparison with the shipped weights). The
+weights go to ``perception/weights/vision_vlm.pt`` with what they were trained on.
 """
 
 from __future__ import annotations
@@ -135,14 +136,46 @@ def predict(net, grids: np.ndarray, scalars: np.ndarray) -> list[dict[str, dict[
     ]
 
 
-def _evaluate(net, grids, scalars, truths) -> dict:
+def _evaluate(net, grids, scalars, truths, metas=None) -> dict:
+    """The path scores of ``cot_eval``; for states a run recorded at an ask (step ``ask TOPIC
+    k``), also ``asked``: the accuracy of the question the tree asked there, per topic.
+    """
     from tracer_bt.perception.vlm.cot_eval import score, tree_questions
 
     layers = {t: q.layer for t, q in tree_questions().items()}
     answers = []
     for p in predict(net, grids, scalars):
         answers.append({t: max(d, key=d.get) for t, d in p.items()})
-    return score(zip(truths, answers), layers).accuracy()
+    out = score(zip(truths, answers), layers).accuracy()
+    asked: dict[str, list[int]] = {}
+    for truth, got, meta in zip(truths, answers, metas or ()):
+        step = meta.get("step", "").split()
+        if len(step) == 3 and step[0] == "ask" and truth.get(step[1]) is not None:
+            counts = asked.setdefault(step[1], [0, 0])
+            counts[0] += got[step[1]] == truth[step[1]]
+            counts[1] += 1
+    if asked:
+        out["asked"] = {t: c[0] / c[1] for t, c in asked.items()}
+        out["asked_all"] = sum(c[0] for c in asked.values()) / sum(c[1] for c in asked.values())
+        out["counts"]["asked"] = {t: c[1] for t, c in asked.items()}
+    return out
+
+
+def _reports(net, args: argparse.Namespace) -> dict:
+    """Validation (every folder, then each alone) and held-out accuracy of ``net``: each state
+    once, grippers painted out as a run paints its arms.
+    """
+    report: dict = {}
+    folders = list(dict.fromkeys(args.data))  # each once, in order
+    if args.validate:
+        report["validation"] = _evaluate(net, *split(tables(folders), args.validate)[1])
+        for folder in folders:
+            part = split(tables([folder]), args.validate)[1]
+            if len(part[0]):
+                report[f"validation {folder}"] = _evaluate(net, *part)
+    for folder in args.heldout:
+        report[f"heldout {folder}"] = _evaluate(net, *tables([folder]))
+    return report
 
 
 def save_weights(net, path: Path, widths: tuple[int, ...], meta: dict) -> None:
@@ -197,11 +230,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="K",
         help="leave the training seeds s %% K == K-1 out and score them (choosing settings)",
     )
+    parser.add_argument(
+        "--evaluate",
+        type=Path,
+        metavar="WEIGHTS",
+        help="train nothing: score these weights on the same validation and held-out states",
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
-    table, validation = split(tables(args.data, args.unpainted), args.validate)
-    grids, scalars, truths, metas = table
+    grids, scalars, truths, metas = split(tables(args.data, args.unpainted), args.validate)[0]
+    if args.evaluate is not None:
+        from tracer_bt.perception.vlm.vision_model import load_net
+
+        net = load_net(args.evaluate)[0]
+        print(json.dumps(_reports(net, args), indent=1))
+        return 0
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
     net = train(
         grids,
@@ -213,12 +257,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         jitter=args.jitter,
         widths=tuple(args.widths),
     )
-    report = {"train": _evaluate(net, grids, scalars, truths)}
-    if args.validate:
-        report["validation"] = _evaluate(net, *validation[:3])
-    if args.heldout:
-        hg, hs, ht, _ = tables(args.heldout)
-        report["heldout"] = _evaluate(net, hg, hs, ht)
+    report = {"train": _evaluate(net, grids, scalars, truths, metas), **_reports(net, args)}
     meta = {
         "states": len(grids),
         "textures": sorted({m["texture"] for m in metas}),

@@ -79,3 +79,23 @@ def test_only_grippers_in_view_are_painted_out():
     assert capsule[1].tolist() == pytest.approx([0.5, 0.1, 0.36])
     assert capsule[2] == GRIPPER_RADIUS
     assert gripper_capsules({"grippers": {}}) == [] and gripper_capsules({}) == []
+
+
+def test_states_a_run_recorded_are_also_scored_on_the_question_asked(monkeypatch):
+    import tracer_bt.perception.vlm.vision_train as vt
+
+    def predict(net, grids, scalars):  # every head sure of its first class, cuffs as given
+        out = []
+        for cuffs in ("yes", "no", "yes"):
+            p = {t: {c: float(i == 0) for i, c in enumerate(cl)} for t, cl in HEADS.items()}
+            p["cuffs_at_hem"] = {"yes": float(cuffs == "yes"), "no": float(cuffs == "no")}
+            out.append(p)
+        return out
+
+    monkeypatch.setattr(vt, "predict", predict)
+    truths = [{"category": "cloth_hat", "cuffs_at_hem": "yes"}] * 3
+    metas = [{"step": "ask cuffs_at_hem 4"}, {"step": "ask cuffs_at_hem 5"}, {"step": "fold 0.8"}]
+    acc = vt._evaluate(None, None, None, truths, metas)
+    assert acc["asked"] == {"cuffs_at_hem": 0.5} and acc["counts"]["asked"] == {"cuffs_at_hem": 2}
+    assert acc["asked_all"] == 0.5
+    assert "asked" not in vt._evaluate(None, None, None, truths, [{"step": "initial"}] * 3)
