@@ -20,9 +20,16 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from tracer_bt.perception.samples import STATES, SceneSpec, render_scene
+from tracer_bt.perception.samples import STATES, SceneSpec, render_scene, write_frame
 
-__all__ = ["HELD_OUT_FAMILIES", "build", "load_manifest", "load_frame", "plan"]
+__all__ = [
+    "HELD_OUT_FAMILIES",
+    "build",
+    "load_manifest",
+    "load_frame",
+    "plan",
+    "write_manifest",
+]
 
 HELD_OUT_FAMILIES = ("plaid", "print")
 
@@ -85,19 +92,11 @@ def _render_to(args: tuple[SceneSpec, str]) -> list[dict]:
     done = Path(out) / f"{spec.object_name}_{spec.seed}.json"
     if done.is_file():  # rendered by an earlier, interrupted run: resume
         return json.loads(done.read_text(encoding="utf-8"))
-    metas = []
     try:
         records = render_scene(spec)
     except Exception as e:  # one broken scene does not stop a long render; it is listed
         return [{"error": f"{type(e).__name__}: {e}", **{"object_name": spec.object_name}}]
-    for rec in records:
-        meta = rec["meta"]
-        name = f"{spec.object_name}_{spec.seed}_{meta['frame']}.npz"
-        heat = {f"heat_{a}": h for a, h in rec["heat"].items()}
-        np.savez_compressed(
-            Path(out) / name, rgb=rec["rgb"], cmask=rec["cmask"], gt_mask=rec["gt_mask"], **heat
-        )
-        metas.append({**meta, "file": name, "affordances": sorted(rec["heat"])})
+    metas = [write_frame(out, spec, rec) for rec in records]
     done.write_text(json.dumps(metas), encoding="utf-8")
     return metas
 
@@ -150,6 +149,28 @@ def _collect(metas: list[dict], frames: list, errors: list, bar) -> None:
         (errors if "error" in m else frames).append(m)
     if bar is not None:
         bar.update(frames=len(frames))
+
+
+def write_manifest(out: str | Path, seconds: float) -> dict:
+    """``out/manifest.json`` over every scene ``.json`` in ``out`` (frames and failed scenes)."""
+    out = Path(out)
+    frames, errors = [], []
+    for path in sorted(out.glob("*_*.json")):
+        _collect(json.loads(path.read_text(encoding="utf-8")), frames, errors, None)
+    frames.sort(key=lambda m: m["file"])
+    manifest = {
+        "scenes": len(list(out.glob("*_*.json"))),
+        "frames": len(frames),
+        "samples": sum(len(m["affordances"]) for m in frames),
+        "seconds": round(seconds, 1),
+        "splits": {
+            s: sum(1 for m in frames if m["split"] == s) for s in {m["split"] for m in frames}
+        },
+        "errors": errors,
+        "frames_list": frames,
+    }
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=1), encoding="utf-8")
+    return manifest
 
 
 def load_manifest(root: str | Path) -> dict:

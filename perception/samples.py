@@ -23,7 +23,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["IMAGE_SIZE", "GT_SIZE", "SceneSpec", "crop_box", "crop", "render_scene"]
+__all__ = [
+    "IMAGE_SIZE",
+    "GT_SIZE",
+    "SceneSpec",
+    "crop_box",
+    "crop",
+    "frame_record",
+    "render_scene",
+    "write_frame",
+]
 
 IMAGE_SIZE = 128
 GT_SIZE = 224
@@ -87,7 +96,8 @@ def _task_fold(odef, state: str, rng: np.random.Generator):
     return Deformation(fold=(tuple(map(float, point)), normal), wrinkle=None)
 
 
-def _frame_record(world, robot, frame, spec: SceneSpec, index: int) -> dict:
+def frame_record(world, robot, frame, spec: SceneSpec, index: int) -> dict:
+    """One dataset frame of ``world`` as ``frame`` shows it: crops, GT per affordance, meta."""
     import mujoco
     from tracer_bt.perception.mask import arm_capsules_world, mask_iou, object_mask
     from tracer_bt.robots.mujoco.camera import camera_in_world
@@ -118,6 +128,19 @@ def _frame_record(world, robot, frame, spec: SceneSpec, index: int) -> dict:
     }
 
 
+def write_frame(out, spec: SceneSpec, rec: dict) -> dict:
+    """Write ``rec`` (a :func:`frame_record`) as ``out/<object>_<seed>_<frame>.npz``; its meta."""
+    from pathlib import Path
+
+    meta = rec["meta"]
+    name = f"{spec.object_name}_{spec.seed}_{meta['frame']}.npz"
+    heat = {f"heat_{a}": h for a, h in rec["heat"].items()}
+    np.savez_compressed(
+        Path(out) / name, rgb=rec["rgb"], cmask=rec["cmask"], gt_mask=rec["gt_mask"], **heat
+    )
+    return {**meta, "file": name, "affordances": sorted(rec["heat"])}
+
+
 def render_scene(spec: SceneSpec, settle: float = 0.3) -> list[dict]:
     """Render ``spec``'s frames; each a dict of rgb, cmask, gt_mask, heat {aff: uint8}, meta."""
     from tracer_bt.robots.kinematics import top_down_pose
@@ -143,7 +166,7 @@ def render_scene(spec: SceneSpec, settle: float = 0.3) -> list[dict]:
     robot = MujocoRobot(spec_m.compile(), hooks=[world])
     try:
         world.settle(robot, settle)
-        records = [_frame_record(world, robot, robot.camera(), spec, 0)]
+        records = [frame_record(world, robot, robot.camera(), spec, 0)]
         if spec.arms_in_view:
             pos = world.positions()
             target = pos[rng.integers(len(pos))] + [0.0, 0.0, rng.uniform(0.06, 0.2)]
@@ -157,9 +180,9 @@ def render_scene(spec: SceneSpec, settle: float = 0.3) -> list[dict]:
                     break
                 robot.spin(0.05)
                 if k == 8:  # on its way: the arm elsewhere in view, for one render more
-                    records.append(_frame_record(world, robot, robot.camera(), spec, 2))
+                    records.append(frame_record(world, robot, robot.camera(), spec, 2))
             if handle.done and not handle.error:
-                records.append(_frame_record(world, robot, robot.camera(), spec, 1))
+                records.append(frame_record(world, robot, robot.camera(), spec, 1))
         return records
     finally:
         robot.close()

@@ -9,7 +9,7 @@ channels and a brightness / contrast jitter (colours are the texture's, not the 
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,18 +74,23 @@ class Samples:
         )
 
 
-def load_samples(root: str | Path, splits: Iterable[str], size: int = 128) -> Samples:
-    """The samples of ``splits`` (train, test_seed, test_texture) of the dataset at ``root``."""
+def load_samples(
+    root: str | Path | Sequence[str | Path], splits: Iterable[str], size: int = 128
+) -> Samples:
+    """The samples of ``splits`` (train, test_seed, test_texture) of the dataset at ``root``
+    (or of several datasets, e.g. the random scenes and the snapshots of task runs).
+    """
     import cv2
 
-    manifest = load_manifest(root)
+    roots = [root] if isinstance(root, (str, Path)) else list(root)
     splits = set(splits)
-    metas = [m for m in manifest["frames_list"] if m["split"] in splits]
-    if not metas:
-        raise ValueError(f"{root}: no frames in splits {sorted(splits)}")
+    pairs = [(r, m) for r in roots for m in load_manifest(r)["frames_list"] if m["split"] in splits]
+    if not pairs:
+        raise ValueError(f"{', '.join(map(str, roots))}: no frames in splits {sorted(splits)}")
+    metas = [m for _, m in pairs]
     rgb, cmask, gt_mask, frame, aff, obj, gt, gt224 = [], [], [], [], [], [], [], []
-    for i, meta in enumerate(metas):
-        arrays = load_frame(root, meta)
+    for i, (where, meta) in enumerate(pairs):
+        arrays = load_frame(where, meta)
         rgb.append(cv2.resize(arrays["rgb"], (size, size), interpolation=cv2.INTER_AREA))
         cmask.append(cv2.resize(arrays["cmask"], (size, size), interpolation=cv2.INTER_NEAREST))
         gt_mask.append(arrays["gt_mask"])
