@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 from tracer_bt.robots.models import cell_spec  # noqa: E402
 from tracer_bt.robots.mujoco import MujocoCamera, MujocoRobot  # noqa: E402
 from tracer_bt.robots.world import WorldOptions, fixture_spec, make_world, render_frame  # noqa: E402
+from tracer_bt.robots.world.build import RADIUS  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from _report import report  # noqa: E402  (one way to report, one timing helper)
@@ -128,27 +129,31 @@ TWO_LAYER += ("pants", "shorts")
 def bench_layers(names: tuple[str, ...], seconds: float) -> dict:
     """Each garment's real-time factor as one sheet and as two layers, CPU time, same run.
 
-    ``{name}_{resting|grasped}_rtf_{1|2|2f}``: one sheet, two layers as shipped (each layer
-    meshed ``WorldOptions.layer_mesh_scale`` coarser), and two layers on the single sheet's
-    mesh (``layer_mesh_scale=1``, the first two-layer garments); ``_ratio`` (two / one),
-    ``_ratio_f`` (fine two / one) and ``_speedup`` (two / fine two): what the coarser layers
-    buy against the cost of the back layer and the contacts that hold it under the front.
+    ``{name}_{resting|grasped}_rtf_{1|2|2f|2t}``: one sheet, two layers as shipped (each layer
+    meshed ``WorldOptions.layer_mesh_scale`` coarser, ``layer_radius`` thin), two layers on the
+    single sheet's mesh (``layer_mesh_scale=1``, the first two-layer garments) and two layers
+    as thick as the sheet (``layer_radius`` 3 mm, before the thin layers); ``_ratio`` (two /
+    one), ``_ratio_f`` (fine two / one), ``_speedup`` (two / fine two) and ``_thin`` (two /
+    thick two): what the coarser layers buy against the cost of the back layer and the
+    contacts that hold it under the front, and what the thin layers cost.
     """
     out = {}
+    variants = (("1", 1, {}), ("2", 2, {}), ("2f", 2, {"layer_mesh_scale": 1.0}))
+    variants += (("2t", 2, {"layer_radius": RADIUS}),)
     for name in names:
-        for tag, layers, scale in (("1", 1, 1.0), ("2", 2, None), ("2f", 2, 1.0)):
+        for tag, layers, changes in variants:
             options = WorldOptions(fold_probability=0, wrinkle_probability=0, layers=layers)
-            if scale is not None:
-                options = dataclasses.replace(options, layer_mesh_scale=scale)
+            options = dataclasses.replace(options, **changes)
             rtf = _fixture_rtf(name, seconds, options, clock=time.process_time)
             out[f"{name}_vertices_{tag}"] = rtf["vertices"]
             for state in ("resting", "grasped"):
                 out[f"{name}_{state}_rtf_{tag}"] = rtf[f"fixture_{state}_rtf"]
         for state in ("resting", "grasped"):
-            one, two, fine = (out[f"{name}_{state}_rtf_{t}"] for t in ("1", "2", "2f"))
+            one, two, fine, thick = (out[f"{name}_{state}_rtf_{t}"] for t in ("1", "2", "2f", "2t"))
             out[f"{name}_{state}_ratio"] = two / one
             out[f"{name}_{state}_ratio_f"] = fine / one
             out[f"{name}_{state}_speedup"] = two / fine
+            out[f"{name}_{state}_thin"] = two / thick
         print(f"{name}: grasped ratio {out[f'{name}_grasped_ratio']:.3f}", file=sys.stderr)
     return out
 

@@ -12,8 +12,11 @@ add equalities after compile).
 
 With ``layers=2`` a garment that has seams (``ObjectDef.seams``) is two sheets in the same flex:
 the garment's mesh (its interior lattice ``WorldOptions.layer_mesh_scale`` coarser, the outline as
-a single sheet's) is the front, a copy of its non-seam vertices the back, ``LAYER_GAP``
-below it, the seam vertices shared half way (``tracer_bt.robots.world.mesh.weld_layers``). The
+a single sheet's) is the front, a copy of its non-seam vertices the back, two vertex radii
+below it, the seam vertices shared half way (``tracer_bt.robots.world.mesh.weld_layers``). Its
+vertex radius is ``WorldOptions.layer_radius`` (1 mm, a third of the sheet's): each layer is a
+third as thick, so a crease asks the outer layer for a third of the extra length (pi x the gap)
+that its seams, tied to the inner layer, cannot give. The
 front rests on the back through the flex's self-contacts (about 5 per front triangle, which is
 what the back layer costs); MuJoCo 4.0.1 has no flex ``internal`` attribute to set. The
 regions' predicates pick both layers' vertices (same flat coordinates); keypoints are front
@@ -38,7 +41,7 @@ __all__ = [
     "BuiltObject",
     "FLEX_NAME",
     "GRASP_SLOTS",
-    "LAYER_GAP",
+    "LAYER_RADIUS",
     "PREFIX",
     "add_object",
     "has_layers",
@@ -56,9 +59,14 @@ RADIUS = 0.003  # [m] flex vertex radius: the cloth's half thickness for contact
 # about three per triangle, which made grasped cloth 1.6x slower) nor the fingers (a grasp is an
 # equality; fingers pressing the cloth into the table dragged and crumpled it).
 CLOTH_BIT = 4
-# [m] between a two-layer garment's front and back vertices, flat: the distance at which their
-# contacts (vertex radius plus element radius) hold them, so they start touching, not pressed.
-LAYER_GAP = 2 * RADIUS  # a larger rest gap sags to this anyway (tried: 8 and 10 mm)
+# [m] a two-layer garment's vertex radius (WorldOptions.layer_radius's default). Its front lies two
+# radii over its back, flat: the distance at which their contacts (vertex radius plus element
+# radius) hold them, so they start touching, not pressed (a larger rest gap sags to it anyway:
+# tried 8 and 10 mm at the sheet's radius). At the sheet's 3 mm (a 6 mm gap) a folded hood puffed
+# up into a pillow and folded sleeves stood on edge: at a crease the outer layer needs pi x gap
+# more length than the inner one and the seams, shared by both, do not give it
+# (docs/world.md, "Two-layer garments"); 1.5 mm still left sleeves standing and bulky final folds.
+LAYER_RADIUS = 0.001
 
 
 @dataclass
@@ -77,6 +85,7 @@ class BuiltObject:
     ring_vertices: list[int] = field(default_factory=list)  # the cloth vertex each ring holds
     flex_name: str = PREFIX + FLEX_NAME
     heights: np.ndarray | None = None  # (n,) [m] over the back layer, flat (two layers only)
+    radius: float = RADIUS  # [m] the flex's vertex radius: a layer's half thickness
 
     @property
     def flat_heights(self) -> np.ndarray:
@@ -84,7 +93,7 @@ class BuiltObject:
         return np.zeros(len(self.flat_uv)) if self.heights is None else self.heights
 
 
-def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement) -> np.ndarray:
+def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement, radius: float) -> np.ndarray:
     """World rest positions (n, 3) of scaled flat points for the object's mount."""
     n = len(uv)
     if odef.mount == "box":
@@ -96,7 +105,7 @@ def _place(odef: ObjectDef, uv: np.ndarray, placement: Placement) -> np.ndarray:
         return np.stack(
             [np.full(n, CURTAIN_ROD["x"]), y0 + uv[:, 0], top - (uv[:, 1].max() - uv[:, 1])], axis=1
         )
-    return np.column_stack([table_xy(uv, placement), np.full(n, RADIUS + 0.001)])
+    return np.column_stack([table_xy(uv, placement), np.full(n, radius + 0.001)])
 
 
 def table_xy(uv: np.ndarray, placement: Placement) -> np.ndarray:
@@ -107,10 +116,12 @@ def table_xy(uv: np.ndarray, placement: Placement) -> np.ndarray:
     return np.stack([x, y], axis=1)
 
 
-def _flex_xml(points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, mass: float) -> str:
+def _flex_xml(
+    points: np.ndarray, triangles: np.ndarray, texcoord: np.ndarray, mass: float, radius: float
+) -> str:
     fmt = " ".join
     return f"""<mujoco><worldbody>
-  <flexcomp name="{FLEX_NAME}" type="direct" dim="2" radius="{RADIUS}" mass="{mass}"
+  <flexcomp name="{FLEX_NAME}" type="direct" dim="2" radius="{radius}" mass="{mass}"
       point="{fmt(f"{p:.5f}" for p in points.ravel())}"
       element="{fmt(str(i) for i in triangles.ravel())}"
       texcoord="{fmt(f"{t:.4f}" for t in texcoord.ravel())}" rgba="1 1 1 1">
@@ -215,13 +226,11 @@ def has_layers(odef: ObjectDef) -> bool:
     return bool(odef.seams) and odef.mount == "table"
 
 
-def _layered(mesh: Mesh2D, odef: ObjectDef) -> tuple[Mesh2D, np.ndarray | None]:
-    """The two-layer mesh of a garment with seams and its flat heights (module doc)."""
-    if not has_layers(odef):
-        return mesh, None
+def _layered(mesh: Mesh2D, odef: ObjectDef, gap: float) -> tuple[Mesh2D, np.ndarray]:
+    """The two-layer mesh of a garment with seams and its flat heights, front ``gap`` up."""
     mesh = weld_layers(mesh, seam_vertices(mesh.points, odef.rings[0], odef.seams))
-    heights = np.where(mesh.back, 0.0, LAYER_GAP)
-    heights[mesh.seam] = LAYER_GAP / 2
+    heights = np.where(mesh.back, 0.0, gap)
+    heights[mesh.seam] = gap / 2
     return mesh, heights
 
 
@@ -232,12 +241,13 @@ def add_object(
     texture: np.ndarray,
     layers: int = 1,
     interior: float = 1.0,
+    layer_radius: float = LAYER_RADIUS,
 ) -> BuiltObject:
     """Add ``odef`` to ``spec`` at ``placement`` with ``texture`` (H, W, 3) uint8 RGB.
 
     ``layers=2`` makes a garment with seams two sheets sewn together (module doc), its mesh's
-    interior lattice ``interior`` times coarser than the outline's samples; an object without
-    seams stays one sheet (``interior`` unused).
+    interior lattice ``interior`` times coarser than the outline's samples, its vertex radius
+    ``layer_radius`` [m]; an object without seams stays one sheet (both unused).
     """
     import mujoco
 
@@ -249,17 +259,18 @@ def add_object(
             )
     if layers not in (1, 2):
         raise ValueError(f"layers must be 1 or 2, got {layers}")
-    mesh, heights = triangulate(list(odef.rings), odef.spacing), None
+    mesh, heights, radius = triangulate(list(odef.rings), odef.spacing), None, RADIUS
     if layers == 2 and has_layers(odef):
         mesh = triangulate(list(odef.rings), odef.spacing, interior * odef.spacing)
-        mesh, heights = _layered(mesh, odef)
+        radius = layer_radius
+        mesh, heights = _layered(mesh, odef, 2 * radius)
     uv = mesh.points * placement.scale
-    rest = _place(odef, uv, placement)
+    rest = _place(odef, uv, placement, radius)
     if heights is not None:
         rest[:, 2] += heights
     lo, span = uv.min(axis=0), np.ptp(uv, axis=0)
     texcoord = (uv - lo) / span.max()
-    child = mujoco.MjSpec.from_string(_flex_xml(rest, mesh.triangles, texcoord, odef.mass))
+    child = mujoco.MjSpec.from_string(_flex_xml(rest, mesh.triangles, texcoord, odef.mass, radius))
     spec.attach(child, frame=spec.worldbody.add_frame(), prefix=PREFIX)
     spec.worldbody.add_geom(
         name=PREFIX + "floor",
@@ -310,6 +321,7 @@ def add_object(
         keypoints=keypoints,
         grasp_equalities=grasp,
         heights=heights,
+        radius=radius,
     )
     if odef.mount == "box":
         _add_tissue_box(spec, placement.centre)

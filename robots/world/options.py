@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from tracer_bt.robots.world.build import LAYER_RADIUS
 from tracer_bt.robots.world.grasp import GraspOptions
 
 __all__ = ["WorldOptions"]
@@ -38,6 +39,10 @@ class WorldOptions:
             outline's samples, which stay the single sheet's (single sheets ignore it). 1.4:
             both layers hold 1.1-1.2x the sheet's vertices, not 1.7-1.8x, and the contacts
             between them cost about 2x less (docs/world.md, "Two-layer garments").
+        layer_radius: a two-layer garment's flex vertex radius [m], each layer's half
+            thickness (the front lies two radii over the back). 1 mm, a third of a single
+            sheet's, so folded hoods and sleeves lie down (at the sheet's 3 mm a folded hood
+            puffed up and folded sleeves stood on edge).
         rest_sleep_tolerance: a raised MuJoCo sleep tolerance while no gripper holds cloth and
             the last release is ``rest_sleep_delay_s`` old (0: off, the cell's own always).
             Folded cloth then sleeps between handlings (``tracer_bt.robots.world.rest_sleep``).
@@ -55,5 +60,6 @@ class WorldOptions:
     mesh_scale: float = 1.0
     layers: int = 1
     layer_mesh_scale: float = 1.4
+    layer_radius: float = LAYER_RADIUS
     rest_sleep_tolerance: float = 0.0
     rest_sleep_delay_s: float = 1.0

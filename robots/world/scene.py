@@ -62,6 +62,8 @@ def make_world(
     for key in ("mesh_scale", "layer_mesh_scale"):
         if not 0.3 <= getattr(options, key) <= 3.0:
             raise ValueError(f"{key} must be in [0.3, 3], got {getattr(options, key):g}")
+    if not 0.0005 <= options.layer_radius <= 0.005:
+        raise ValueError(f"layer_radius must be in [0.0005, 0.005] m, got {options.layer_radius:g}")
     if options.mesh_scale != 1.0:
         odef = dataclasses.replace(odef, spacing=odef.spacing * options.mesh_scale)
     rng = np.random.default_rng(seed)
@@ -76,7 +78,13 @@ def make_world(
     )
     _jitter_scene(spec, options, rng)
     built = add_object(
-        spec, odef, placement, image, layers=options.layers, interior=options.layer_mesh_scale
+        spec,
+        odef,
+        placement,
+        image,
+        layers=options.layers,
+        interior=options.layer_mesh_scale,
+        layer_radius=options.layer_radius,
     )
     return World(
         built,

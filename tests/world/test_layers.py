@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 import pytest
 from tracer_bt.robots.world import fixture_spec, make_world
-from tracer_bt.robots.world.build import LAYER_GAP
+from tracer_bt.robots.world.build import LAYER_RADIUS, RADIUS
 from tracer_bt.robots.world.goals import FOLD_STEPS, build_goals
 from tracer_bt.robots.world.mesh import LayeredMesh, seam_vertices, triangulate
 from tracer_bt.robots.world.scripted import fold_step
@@ -25,6 +25,7 @@ from .test_measures import drag
 TWO = dataclasses.replace(FLAT, layers=2)
 GARMENTS = ("cloth_hat", "long_T-shirt", "short_T-shirt", "cloth_sleeveless", "dress")
 GARMENTS += ("pants", "shorts")
+LAYER_GAP = 2 * LAYER_RADIUS  # [m] the front over the back, flat: two vertex radii
 
 
 def _built(name: str, options=TWO):
@@ -134,6 +135,19 @@ def test_layer_mesh_scale_coarsens_the_interior_of_two_layer_garments_only():
         _built("cloth_hat", dataclasses.replace(TWO, layer_mesh_scale=5.0))
 
 
+def test_two_layer_garments_are_half_as_thick_per_layer_and_layer_radius_is_checked():
+    world, model, _ = build("cloth_hat", options=TWO)
+    assert world.built.radius == LAYER_RADIUS == RADIUS / 3 == model.flex_radius[0]
+    # flat: the back one radius (plus 1 mm) over the table, the front two radii above it
+    z = world.built.rest[:, 2]
+    np.testing.assert_allclose([z.min(), z.max()], [0.002, 0.004], atol=1e-9)
+    assert _built("towel").radius == RADIUS  # single sheets keep theirs
+    thick = _built("cloth_hat", dataclasses.replace(TWO, layer_radius=RADIUS))
+    assert np.ptp(thick.rest[:, 2]) == pytest.approx(2 * RADIUS)
+    with pytest.raises(ValueError, match=r"layer_radius must be in \[0.0005, 0.005\] m, got 0.01"):
+        _built("cloth_hat", dataclasses.replace(TWO, layer_radius=0.01))
+
+
 def test_two_layer_goals_flip_the_folded_part():
     built = _built("short_T-shirt")
     sleeves, final = build_goals(
@@ -157,11 +171,11 @@ def test_layers_stay_apart_when_the_garment_settles_flat():
     p, mesh = world.positions(), world.built.mesh
     front = np.flatnonzero(mesh.twin != np.arange(mesh.front))
     gap = p[front, 2] - p[mesh.twin[front], 2]
-    # contact holds the front one contact distance (2 x 3 mm radius) above the back
+    # contact holds the front one contact distance (2 x 1 mm radius) above the back
     assert gap.min() > 0.8 * LAYER_GAP and np.median(gap) == pytest.approx(LAYER_GAP, abs=5e-4)
     assert gap.max() < 1.5 * LAYER_GAP
     assert np.linalg.norm(p[front, :2] - p[mesh.twin[front], :2], axis=1).max() < 0.004
-    assert p[:, 2].min() > 0.0015  # the back rests on the floor plane, not through it
+    assert p[:, 2].min() > 0.8 * LAYER_RADIUS  # the back rests on the floor plane, not through it
 
 
 @pytest.mark.slow
@@ -172,6 +186,26 @@ def test_a_neat_fold_of_the_two_layer_tshirt_passes_each_step():
         fold_step(world, measure, lay=True)
         got = world.measure(measure)
         assert got.passed, got
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("radius", [LAYER_RADIUS, RADIUS])
+def test_a_folded_two_layer_hood_lies_down_at_the_thin_layer_radius(radius):
+    # at a crease the outer layer needs pi x gap more length than the inner one, and the hood's
+    # seams tie both: with the sheet's 3 mm radius (6 mm gap) the folded hood stood up as a
+    # tent (90th-percentile height 35 mm on this fixture, a single sheet 6 mm); at 1 mm it lies
+    # as a single sheet does
+    options = dataclasses.replace(TWO, layer_radius=radius)
+    world, model, _ = build("cloth_hat", options=options)
+    model.opt.timestep, model.opt.integrator = 0.004, mujoco.mjtIntegrator.mjINT_EULER  # the cell's
+    world.settle(None, 0.3)
+    fold_step(world, "hood_folded", lay=True)
+    assert world.measure("hood_folded").passed
+    height = np.percentile(world.positions()[:, 2] - radius, 90)
+    if radius == LAYER_RADIUS:
+        assert height < 0.012
+    else:
+        assert height > 0.02  # the tent: what the thin layers fix (a test that can fail)
 
 
 @pytest.mark.slow
