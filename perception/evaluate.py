@@ -52,7 +52,9 @@ def model_variant(
         if orb:
             out = np.stack([apply_orb_prior(p, orb_prior(s.rgb[j])) for p, j in zip(out, f)])
         if post:
-            out = np.stack([postprocess(p, s.cmask[j]) for p, j in zip(out, f)])
+            want = predictor.expected(s.affordance[idx], s.obj[idx])
+            out = np.stack([postprocess(p, s.cmask[j], expected=w)
+                            for p, j, w in zip(out, f, want)])  # fmt: skip
         return out
 
     return run

@@ -32,6 +32,8 @@ class Predictor:
         self.affordances: list[str] = list(ck["affordances"])
         self.objects: list[str] = list(ck["objects"])
         self.info = ck.get("info", {})
+        #: "object/affordance" -> regions of the training GT (postprocess.region_counts)
+        self.regions: dict[str, int] = dict(self.info.get("regions", {}))
         self.has_refiner = int(ck["config"].get("stage2_steps", 0)) > 0
         # checkpoints from before these keys flowed in logit space with v0 ~ 0.1 N(0, 1)
         self.flow_space: str = ck["config"].get("flow_space", "logit")
@@ -57,6 +59,11 @@ class Predictor:
         refiner = Refiner(widths[0], skip="skip.weight" in ck["refiner"], form=form)
         refiner.load_state_dict({k: v.float() for k, v in ck["refiner"].items()})
         return cls(net, refiner, ck)
+
+    def expected(self, affordances: np.ndarray, objects: np.ndarray) -> list[int | None]:
+        """Per sample, the training GT's region count of its (object, affordance), if known."""
+        return [self.regions.get(f"{self.objects[int(o)]}/{self.affordances[int(a)]}")
+                for a, o in zip(np.asarray(affordances), np.asarray(objects))]  # fmt: skip
 
     @torch.no_grad()
     def heatmaps(
@@ -90,5 +97,7 @@ class Predictor:
         else:
             heat = torch.sigmoid(logits)[:, 0].numpy()
         if post:
-            heat = np.stack([postprocess(h, m) for h, m in zip(heat, np.asarray(cmask))])
+            want = self.expected(affordances, objects)
+            heat = np.stack([postprocess(h, m, expected=w)
+                             for h, m, w in zip(heat, np.asarray(cmask), want)])  # fmt: skip
         return heat

@@ -96,18 +96,20 @@ def _scene_seed(run_seed: int, family: str) -> int:
     return 9_000_000 + 100 * run_seed + (families.index(family) if family in families else 99)
 
 
-def run_once(out: Path, tree: str, seed: int, family: str, answer: str = "oracle",
+def run_once(out: Path, tree: str, seed: int, family: str | None, answer: str = "oracle",
              sheets: Path | None = None, split: str = "train") -> dict:  # fmt: skip
-    """One run of ``tree``; its frames' metas and the run's outcome (``passed``, ``error``)."""
+    """One run of ``tree``: its frames' metas, ``passed`` (tree and measure) and the measure."""
     from tracer_bt.perception.samples import SceneSpec
 
     from tracer_bt.launch import run_task
     from tracer_bt.providers import PERCEPTION, RunOptions
+    from tracer_bt.result import measure_line
 
     made: list[SnapshotProvider] = []
 
     def factory(session):
-        spec = SceneSpec(session.object_name, _scene_seed(seed, family), family, family,
+        look = family or session.texture  # None: the seed's own texture
+        spec = SceneSpec(session.object_name, _scene_seed(seed, look), look, look,
                          f"task:{tree}", split, False)  # fmt: skip
         made.append(SnapshotProvider(session, out, spec, answer, sheets))
         return made[-1]
@@ -124,7 +126,9 @@ def run_once(out: Path, tree: str, seed: int, family: str, answer: str = "oracle
         PERCEPTION.unregister(NAME)
         shutil.rmtree(tmp, ignore_errors=True)
     metas = made[0].metas if made else []
-    return {"metas": metas, "passed": bool(getattr(result, "passed", False))}
+    measure = result.measure
+    return {"metas": metas, "passed": result.exit_code == 0,
+            "measure": measure_line(measure) if measure is not None else None}  # fmt: skip
 
 
 def start_frame(out: Path, tree: str, seed: int, family: str, split: str = "train") -> dict:

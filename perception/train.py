@@ -24,7 +24,7 @@ from tracer_bt.perception.trainset import Samples, load_samples
 
 from tracer_bt.vocabulary import AFFORDANCES, OBJECT_NAMES
 
-__all__ = ["TrainConfig", "build_models", "save_model", "train"]
+__all__ = ["TrainConfig", "build_models", "samples_regions", "save_model", "train"]
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,14 @@ def save_model(path: Path, net: AffordanceNet, refiner: Refiner, config: TrainCo
     )
 
 
+def samples_regions(samples: Samples) -> dict[str, int]:
+    """The GT's region count per "object/affordance" of ``samples`` (the post-steps use it)."""
+    from tracer_bt.perception.postprocess import region_counts
+
+    return region_counts([OBJECT_NAMES[o] for o in samples.obj],
+                         [AFFORDANCES[a] for a in samples.affordance], samples.gt224)  # fmt: skip
+
+
 def _lr(step: int, total: int, base: float) -> float:
     warm = max(1, total // 20)
     if step < warm:
@@ -98,10 +106,12 @@ def _state(net, refiner, opt, step, stage, rng, config, seconds) -> dict:
 
 
 def train(
-    data: str | Path, out: str | Path, config: TrainConfig, *, resume: bool = False,
+    data: str | Path | list, out: str | Path, config: TrainConfig, *, resume: bool = False,
     quiet: bool = False, samples: Samples | None = None,
 ) -> dict:  # fmt: skip
-    """Train both stages on the ``train`` split of ``data``; a summary dict (also summary.json)."""
+    """Train both stages on the ``train`` split of ``data`` (one dataset folder or several); a
+    summary dict (also summary.json).
+    """
     torch.set_num_threads(config.threads)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -173,6 +183,7 @@ def train(
         "config": dataclasses.asdict(config),
         "log": log,
     }
-    save_model(out / "model.pt", net, refiner, config, seconds=summary["seconds"])
+    save_model(out / "model.pt", net, refiner, config, seconds=summary["seconds"],
+               regions=samples_regions(samples))  # fmt: skip
     (out / "summary.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
     return summary

@@ -27,7 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from tracer_bt.perception.train import TrainConfig
 
     d = TrainConfig()
-    parser.add_argument("--data", required=True, help="dataset folder (tracer-bt dataset --out)")
+    parser.add_argument(
+        "--data", required=True, nargs="+",
+        help="dataset folder(s) (tracer-bt dataset --out); --render renders into the first",
+    )  # fmt: skip
     parser.add_argument("--out", default="runs/affordance", help="run folder (runs/affordance)")
     parser.add_argument("--loss", choices=("scbr", "bce"), default="scbr", help="stage-1 loss")
     parser.add_argument("--con-weight", type=float, default=d.con_weight,
@@ -91,7 +94,7 @@ def main(args: argparse.Namespace) -> int:
         if args.render:
             from tracer_bt.perception.dataset import build
 
-            build(args.data, args.render, workers=args.workers, quiet=args.quiet)
+            build(args.data[0], args.render, workers=args.workers, quiet=args.quiet)
         summary = train(args.data, args.out, config, resume=args.resume, quiet=args.quiet)
     except (FileNotFoundError, ValueError) as e:
         print(f"tracer-bt train-affordance: {e}")

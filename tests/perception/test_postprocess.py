@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from tracer_bt.perception.metrics import fragmentation, overflow
-from tracer_bt.perception.postprocess import gate, main_regions, postprocess
+from tracer_bt.perception.postprocess import gate, main_regions, postprocess, region_counts
 
 
 def test_gate_keeps_the_dilated_mask():
@@ -73,3 +73,37 @@ def test_postprocess_removes_heat_off_the_mask():
     out = postprocess(heat, mask)
     assert overflow(out, mask) < 0.02  # not 0: the metric's resize to 224 blurs the mask's edge
     assert fragmentation(out) == 1
+
+
+def _two_corners(second_peak: float) -> np.ndarray:
+    """A 64 x 64 map: a 6 x 6 corner at 1.0, a second at ``second_peak``, background 0.05."""
+    heat = np.full((64, 64), 0.05, np.float32)
+    heat[4:10, 4:10] = 1.0
+    heat[4:10, 54:60] = second_peak
+    heat[6:8, 56:58] = second_peak + 0.02  # its own peak, inside it
+    return heat
+
+
+def test_a_faint_second_member_of_a_pair_is_lifted_to_the_cut():
+    heat = _two_corners(0.35)  # one region at the half-way level (0.525)
+    assert fragmentation(heat) == 1
+    out = main_regions(heat, expected=2)
+    assert fragmentation(out) == 2
+    # affine from the minimum: its peak to the map's, the rest of it in proportion
+    assert out[7, 57] == pytest.approx(1.0, abs=1e-6)
+    assert out[4, 54] == pytest.approx(0.05 + 0.30 * 0.95 / 0.32, abs=1e-5)
+    assert np.array_equal(out[:, :40], heat[:, :40])  # the first corner and the rest untouched
+
+
+def test_the_lift_needs_a_pair_and_a_second_region_above_a_quarter():
+    heat = _two_corners(0.35)
+    assert np.array_equal(main_regions(heat), heat)  # unknown count: as before
+    assert np.array_equal(main_regions(heat, expected=1), heat)
+    faint = _two_corners(0.2)  # below 0.05 + 0.25 x 0.95 = 0.2875: noise, not a corner
+    assert np.array_equal(main_regions(faint, expected=2), faint)
+
+
+def test_region_counts_take_the_median_per_object_and_affordance():
+    pair, one = _two_corners(1.0), _two_corners(0.05)
+    counts = region_counts(["towel"] * 3 + ["tie"], ["pick"] * 3 + ["pick"], [pair, pair, one, one])
+    assert counts == {"tie/pick": 1, "towel/pick": 2}
