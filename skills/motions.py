@@ -121,13 +121,18 @@ class Wait:
     """A pause measured on the robot's own clock (simulated time in simulation).
 
     Lets cloth settle after a release without blocking a tick: done once
-    ``robot.state().time`` has advanced by ``seconds`` since the handle was made.
+    ``robot.state().time`` has advanced by ``seconds`` since the handle was made, or sooner
+    once a robot that can tell (``cloth_at_rest()``: the simulator, ``robots.mujoco.rest``)
+    says the cloth lies still (``until_rest=False`` waits the full time). A real robot cannot
+    see the cloth's speed and always waits ``seconds``.
     """
 
-    def __init__(self, robot: Robot, seconds: float):
+    def __init__(self, robot: Robot, seconds: float, *, until_rest: bool = True):
         self.robot = robot
         self.seconds = float(seconds)
         self.start = robot.state().time
+        self._at_rest = getattr(robot, "cloth_at_rest", None) if until_rest else None
+        self._rested = False
         self._cancelled = False
 
     def _elapsed(self) -> float:
@@ -135,11 +140,17 @@ class Wait:
 
     @property
     def done(self) -> bool:
-        return self._cancelled or self._elapsed() >= self.seconds
+        if self._cancelled:
+            return True
+        if not self._rested and self._at_rest is not None:
+            self._rested = bool(self._at_rest())
+        return self._rested or self._elapsed() >= self.seconds
 
     @property
     def progress(self) -> float:
-        return 1.0 if self.seconds <= 0 else min(1.0, self._elapsed() / self.seconds)
+        if self.seconds <= 0 or self._rested:
+            return 1.0
+        return min(1.0, self._elapsed() / self.seconds)
 
     @property
     def error(self) -> str | None:

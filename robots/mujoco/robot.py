@@ -37,6 +37,7 @@ from tracer_bt.robots.models import (
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
 from tracer_bt.robots.mujoco.hooks import StepHook
+from tracer_bt.robots.mujoco.rest import SLEEP_TOLERANCE, ClothRest
 
 from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
@@ -57,6 +58,17 @@ _INSTABILITY = {
     "mjWARN_BADQPOS": "bad qpos",
     "mjWARN_BADQVEL": "bad qvel",
 }
+
+
+def _flex_vertex_dofs(model) -> np.ndarray:
+    """(n, 3) dof addresses of the flex vertices that move on their own 3 slide joints."""
+    rows = []
+    for flex in range(model.nflex):
+        adr, n = model.flex_vertadr[flex], model.flex_vertnum[flex]
+        for body in model.flex_vertbodyid[adr : adr + n]:
+            if model.body_dofnum[body] == 3:
+                rows.append(model.body_dofadr[body] + np.arange(3))
+    return np.array(rows, dtype=int).reshape(-1, 3)
 
 
 @dataclass
@@ -83,6 +95,8 @@ class MujocoRobot:
         keyframe: keyframe to start from (``home``), or None to keep the model's qpos0.
         check_collisions: refuse motions in which the arms' capsules touch each other or go
             below the table top (robots.collision).
+        sleep_at_rest: let cloth at rest sleep until the next grasp or contact
+            (``robots.mujoco.rest``); False keeps the cell's sleep tolerance throughout.
     """
 
     arms: tuple[str, ...] = ARMS
@@ -97,6 +111,7 @@ class MujocoRobot:
         hand_eye: Path | str | None = HAND_EYE_YAML,
         keyframe: str | None = "home",
         check_collisions: bool = True,
+        sleep_at_rest: bool = True,
     ):
         import mujoco
 
@@ -122,6 +137,9 @@ class MujocoRobot:
         }
         self._act = {a: model.actuator(gripper_actuator(a)).id for a in ARMS}
         self._site = {a: model.site(tcp_site(a)).id for a in ARMS}
+        self._rest = ClothRest(
+            model, self.data, _flex_vertex_dofs(model), SLEEP_TOLERANCE if sleep_at_rest else None
+        )
         hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
         self.motion = MotionStreamer(
             hold,
@@ -171,6 +189,19 @@ class MujocoRobot:
     def gripper_opening(self, arm: str) -> float:
         """Distance between the fingers [m]."""
         return float(self.data.qpos[self._fadr[arm]].sum())
+
+    def cloth_speeds(self) -> np.ndarray:
+        """Speed [m/s] of every cloth (flex) vertex now, shape (n,); empty without cloth.
+
+        A sleeping vertex reads 0.
+        """
+        return self._rest.speeds()
+
+    def cloth_at_rest(self) -> bool:
+        """Whether the cloth has lain still with every gripper open (``robots.mujoco.rest``);
+        ``skills.motions.Wait`` ends a settle on it.
+        """
+        return self._rest.resting
 
     def faults(self) -> tuple[str, ...]:
         return tuple(self._faults)
@@ -253,6 +284,7 @@ class MujocoRobot:
         self._check_physics()
         for h in self._hooks:
             h.after_step()
+        self._rest.update(any(self._gripper_closing(a) for a in ARMS))
 
     def _advance_grippers(self) -> None:
         for arm, cmd in list(self._grippers.items()):

@@ -9,9 +9,11 @@ A run is repeatable from what ``describe()`` prints:
 the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the
-task's), ``settle_s`` (initial settle time, simulated seconds) and ``world.*`` fields of
-``tracer_bt.robots.world.WorldOptions``, ``world.grasp.*`` those of ``GraspOptions``
-(``--set world.grasp.slip_probability=0.3`` makes grasps slip, to exercise the retries).
+task's), ``settle_s`` (initial settle time, simulated seconds), ``sleep_at_rest`` (``false``:
+resting cloth keeps the cell's sleep tolerance, ``tracer_bt.robots.mujoco.rest``) and
+``world.*`` fields of ``tracer_bt.robots.world.WorldOptions``, ``world.grasp.*`` those of
+``GraspOptions`` (``--set world.grasp.slip_probability=0.3`` makes grasps slip, to exercise
+the retries).
 """
 
 from __future__ import annotations
@@ -150,10 +152,17 @@ def open_sim(task: Any, options: Any) -> SimSession:
         options=_world_options(extra.get("world")),
     )
     model = spec.compile()
-    robot = MujocoRobot(model, hooks=[world])  # pacing, if any, is the runner's job
+    # pacing, if any, is the runner's job
+    robot = MujocoRobot(model, hooks=[world], sleep_at_rest=bool(extra.get("sleep_at_rest", True)))
     settle_s = float(extra.get("settle_s", DEFAULT_SETTLE_S))
     session = SimSession(
-        robot, world, int(seed), world.texture, object_name, settle_s, bool(options.realtime),
+        robot,
+        world,
+        int(seed),
+        world.texture,
+        object_name,
+        settle_s,
+        bool(options.realtime),
         options=options,
     )
     if options.video and options.run_dir is not None:
@@ -164,4 +173,4 @@ def open_sim(task: Any, options: Any) -> SimSession:
 
 
 #: What ``--set`` may give this backend (checked by tracer_bt.run_settings before it opens).
-open_sim.SETTINGS = {"object": str, "world": dict, "settle_s": float}  # type: ignore[attr-defined]
+open_sim.SETTINGS = {"object": str, "world": dict, "settle_s": float, "sleep_at_rest": bool}  # type: ignore[attr-defined]

@@ -306,3 +306,25 @@ def test_motions_and_grips_leave_no_mujoco_warnings(model):
     run(robot, robot.set_gripper("right", True))
     assert all(w.number == 0 for w in robot.data.warning)
     assert robot.faults() == ()
+
+
+def test_cloth_speeds_are_each_vertex_displacement_per_step():
+    from tracer_bt.robots.world import make_world
+
+    spec = cell_spec()
+    world = make_world(spec, "towel", seed=1, texture="plaid")
+    robot = MujocoRobot(spec.compile(), hooks=[world])
+    try:
+        assert robot.cloth_speeds().shape == (len(world.positions()),)
+        before = world.positions().copy()
+        robot.step()  # the towel drops onto the table: it moves
+        moved = np.linalg.norm(world.positions() - before, axis=1) / robot.dt
+        assert moved.max() > 1e-3
+        np.testing.assert_allclose(robot.cloth_speeds(), moved, rtol=1e-6, atol=1e-9)
+        robot.spin(0.5)  # at rest it falls asleep: speed 0
+        assert robot.cloth_speeds().max() == 0.0
+    finally:
+        robot.close()
+    bare = MujocoRobot(cell_spec().compile())  # no cloth in the cell
+    assert bare.cloth_speeds().shape == (0,)
+    bare.close()

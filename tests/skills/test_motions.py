@@ -99,3 +99,49 @@ def test_wait_counts_robot_time_not_wall_time(fake_robot):
     assert not wait.done and 0.7 < wait.progress < 0.9
     robot.spin(0.02)
     assert wait.done
+
+
+class _RestingRobot:
+    """A fake robot that says whether its cloth rests (``resting``, set by the test)."""
+
+    def __init__(self, fake_robot):
+        self.inner = fake_robot()
+        self.resting = False
+
+    def state(self):
+        return self.inner.state()
+
+    def spin(self, dt):
+        self.inner.spin(dt)
+
+    def cloth_at_rest(self):
+        return self.resting
+
+
+def test_wait_ends_once_the_robot_says_the_cloth_rests(fake_robot):
+    from tracer_bt.skills.motions import Wait
+
+    robot = _RestingRobot(fake_robot)
+    wait = Wait(robot, 1.0)
+    for _ in range(10):
+        robot.spin(0.02)
+        assert not wait.done and wait.progress < 0.25
+    robot.resting = True
+    assert wait.done and wait.progress == 1.0
+    robot.resting = False  # done stays done: the next step has begun
+    assert wait.done
+
+
+def test_wait_without_cloth_at_rest_or_until_rest_waits_the_full_time(fake_robot):
+    from tracer_bt.skills.motions import Wait
+
+    robot = _RestingRobot(fake_robot)
+    robot.resting = True
+    plain = Wait(fake_robot(), 0.1)  # a robot that cannot see its cloth (the real one)
+    held = Wait(robot, 0.1, until_rest=False)
+    for wait, r in ((plain, plain.robot), (held, robot)):
+        for _ in range(4):
+            r.spin(0.02)
+            assert not wait.done
+        r.spin(0.02)
+        assert wait.done
