@@ -58,7 +58,8 @@ class PipelineParams:
             [s]. The arms go home at the free-space limits (``tracer_bt.robots.limits``), and
             1.1 s after it gives the cloth about the 2.5 s from the release to the next look
             that it had when they moved at the handling limits (0.4 s after a slower home):
-            looked at sooner, a folded layer still sinks and the next grasp lands higher.
+            looked at sooner, a folded layer still sinks and the next grasp lands higher. In
+            simulation it is a cap: the settle ends once the cloth rests (``motions.Wait``).
     """
 
     threshold: float = 0.5
