@@ -25,7 +25,7 @@ EXAMPLES = """examples:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of the ``eval-affordance`` verb."""
-    parser.add_argument("--data", help="dataset folder (tracer-bt dataset --out)")
+    parser.add_argument("--data", nargs="+", help="dataset folder(s) (tracer-bt dataset --out)")
     parser.add_argument("--checkpoint", help="SCBR + ICRF model (default: the shipped one)")
     parser.add_argument("--bce-checkpoint", help="a BCE-only model for the ablation rows")
     parser.add_argument(
