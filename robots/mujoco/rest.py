@@ -14,7 +14,8 @@ follow from knowing that the cloth is at rest:
 10 mm/s; layers at rest jitter at 1-2 mm/s, with a few vertices popping faster (hence a
 percentile, not the maximum). Cloth that creeps is never put to sleep, unlike a tolerance
 raised at a fixed time after a release (``WorldOptions.rest_sleep_tolerance``, which froze
-creeping cloth where it stopped).
+creeping cloth where it stopped). With that world option set, the world writes the tolerance
+after every step and governs it; this class then only tracks the rest.
 """
 
 from __future__ import annotations
