@@ -131,8 +131,8 @@ def bench_layers(names: tuple[str, ...], seconds: float) -> dict:
 
     ``{name}_{resting|grasped}_rtf_{1|2|2f|2t}``: one sheet, two layers as shipped (each layer
     meshed ``WorldOptions.layer_mesh_scale`` coarser, ``layer_radius`` thin), two layers on the
-    single sheet's mesh (``layer_mesh_scale=1``, the first two-layer garments) and two layers
-    as thick as the sheet (``layer_radius`` 3 mm, before the thin layers); ``_ratio`` (two /
+    single sheet's mesh (``layer_mesh_scale=1``) and two layers as thick as the sheet
+    (``layer_radius`` 3 mm, before the thin layers); ``_ratio`` (two /
     one), ``_ratio_f`` (fine two / one), ``_speedup`` (two / fine two) and ``_thin`` (two /
     thick two): what the coarser layers buy against the cost of the back layer and the
     contacts that hold it under the front, and what the thin layers cost.
