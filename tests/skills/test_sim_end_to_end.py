@@ -69,9 +69,9 @@ def test_fold_towel_succeeds_and_leaves_an_explainable_run_folder(tmp_path):
 @pytest.mark.slow
 def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
     # A regression test of the whole pipeline on one seed, not a success rate (docs/skills.md has
-    # those: 15 of 20 untuned seeds). Seed 1, a tuning seed, now misses the final fold's IoU by
+    # those: 18 of 20 untuned seeds). Seed 1, a tuning seed, then missed the final fold's IoU by
     # 0.0003 (0.088 / 0.7997, since the free-space arm limits); seed 106 folds at the first try of
-    # every step with some margin (error 0.088, IoU 0.828).
+    # every step with some margin (error 0.084, IoU 0.819 since cloth at rest sleeps).
     result, recs = run("fold_hoodie", tmp_path, seed=106, timeout_s=200.0)
     assert result.exit_code == 0, result.summary()
     assert result.measure.detail["error"] < 0.1 and result.measure.detail["iou"] >= 0.8

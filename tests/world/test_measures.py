@@ -103,7 +103,9 @@ def test_short_sleeves_laid_in_pass_sleeves_at_center():
 
 # The hoodie's scripted final fold lands at error 0.058 but silhouette IoU 0.798 (bound 0.8)
 # against the one-fold-line goal, and 0.085 / 0.791 released 2.5 cm beyond it as the tree does:
-# its outline ends about 1 cm inside the goal's all round (docs/world.md). Known, not hidden: the
+# its outline ends about 1 cm inside the goal's all round (docs/world.md): the crease stands as a
+# loop about 4 cm tall, and the folded half covers 0.68 of its area from above where the goal's
+# sharp reflection covers 0.95 (docs/skills.md, "The hoodie's final fold"). Known, not hidden: the
 # case must fail, and starts failing the suite (strict) the day it passes.
 _HOODIE_SHORT = pytest.mark.xfail(
     strict=True, reason="hoodie's neat scripted final fold: IoU 0.798 < 0.8 (docs/world.md)"
