@@ -54,8 +54,11 @@ def main_regions(
 
     ``expected``: how many regions this (object, affordance) has in the training GT
     (:func:`region_counts`); 2, with a single region above the level, lifts the heaviest
-    separate region above ``low`` x the range to the peak (:func:`lift_second`). (A band split
-    in two, a hem, keeps its two pieces as before: one per arm.)
+    separate region above ``low`` x the range to the peak (:func:`lift_second`), and with two or
+    more above the level keeps the two heaviest whatever their share (a second corner holding
+    under half the first's heat was lowered, and the two-arm fold went one-armed: towel tuning
+    seeds 1-10 7/10 -> 10/10). (A band split in two, a hem, keeps its two pieces as before: one
+    per arm.)
     """
     import cv2
 
@@ -72,6 +75,7 @@ def main_regions(
     mass = np.bincount(labels.ravel(), weights=heat.ravel(), minlength=n)
     mass[0] = -1.0
     order = np.argsort(mass)[::-1][:count]
+    share = 0.0 if expected == 2 else share  # a known pair keeps its two heaviest
     chosen = [int(order[0])] + [int(i) for i in order[1:] if mass[i] >= share * mass[order[0]]]
     kept = np.isin(labels, chosen)
     cap = np.float32(lo + margin * threshold * (float(heat[kept].max()) - lo))

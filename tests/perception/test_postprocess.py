@@ -107,3 +107,11 @@ def test_region_counts_take_the_median_per_object_and_affordance():
     pair, one = _two_corners(1.0), _two_corners(0.05)
     counts = region_counts(["towel"] * 3 + ["tie"], ["pick"] * 3 + ["pick"], [pair, pair, one, one])
     assert counts == {"tie/pick": 1, "towel/pick": 2}
+
+
+def test_a_known_pair_keeps_its_second_member_whatever_its_share():
+    heat = _two_corners(0.6)  # both above the cut (0.525); the second holds less than half
+    heat[4:10, 54:57] = 0.05  # (a narrower corner: 6 x 3 px against 6 x 6)
+    assert fragmentation(main_regions(heat)) == 1  # the share rule lowers it
+    out = main_regions(heat, expected=2)
+    assert fragmentation(out) == 2 and np.array_equal(out, heat)
