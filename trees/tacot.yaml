@@ -12,7 +12,8 @@ description: >-
 params:
   arms: {type: str, default: both, enum: [left, right, both]}
   # [m] the garment's thickness lying flat, for flatten's raised-cloth check: one cloth layer;
-  # a two-layer garment (--set world.layers=2) is 0.012 (front over back), docs/world.md
+  # two-layer garments (--set world.layers=2) read flat with it at their 1 mm layers; 0.012 only
+  # with --set world.layer_radius=0.003 (docs/world.md)
   cloth_layer: {type: float, default: 0.006}
 blackboard:
   category:
