@@ -149,7 +149,14 @@ def bench_ruckig(n):
 
 
 def bench_egm(
-    seconds, rt_priority=None, planning=False, process=False, cpu=None, spin_us=0.0, tag=None
+    seconds,
+    rt_priority=None,
+    planning=False,
+    process=False,
+    cpu=None,
+    spin_us=0.0,
+    tag=None,
+    rendering=False,
 ):
     """The driver in this process, the stub in its own (as two controllers would be).
 
@@ -159,6 +166,8 @@ def bench_egm(
     ``cpu``: the EGM loop and the stub's loop on this CPU, the EGM loop one real-time priority
     above the stub (it runs the moment a message is sent), this process (planner, feeder) on
     the others. ``spin_us``: the stub sleeps until that long before each send, then spins.
+    ``rendering``: a second thread renders the cell offscreen (224 x 224, software EGL) back to
+    back meanwhile, as the camera of a run does; the frames rendered per second are reported.
     Besides the receive jitter (the driver's intake intervals, the figure of every earlier run)
     each row gives the sender's own jitter (the stub's stamps), delivery and reply times
     (robots.abb.cycle_log).
@@ -172,6 +181,32 @@ def bench_egm(
     from tracer_bt.robots.cartesian import plan_linear
     from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
 
+    busy = threading.Event()
+    frames = [0]
+    ready = threading.Event()
+
+    def render_frames():
+        # Built before the EGM link starts: compiling the cell and making the GL context hold
+        # the GIL for 0.3-0.5 s, a stall the feeder cannot hide (the setup of a run, not its
+        # steady state).
+        import mujoco
+        from tracer_bt.robots.models import cell_spec
+
+        model = cell_spec().compile()
+        model.vis.quality.shadowsize = 0
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        renderer = mujoco.Renderer(model, height=224, width=224)
+        ready.set()
+        try:
+            busy.wait()
+            while busy.is_set():
+                renderer.update_scene(data)
+                renderer.render()
+                frames[0] += 1
+        finally:
+            renderer.close()
+
     socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
     for s in socks:
         s.bind(("127.0.0.1", 0))
@@ -181,6 +216,9 @@ def bench_egm(
     affinity = os.sched_getaffinity(0)
     if cpu is not None:
         os.sched_setaffinity(0, (affinity - {cpu}) or affinity)  # inherited by our threads
+    if rendering:
+        threading.Thread(target=render_frames, daemon=True).start()
+        ready.wait(60)
     stub_opts = ["--rt-priority", str(rt_priority)] if rt_priority else []
     stub_opts += ["--cpu", str(cpu)] if cpu is not None else []
     stub_opts += ["--spin-us", str(spin_us)] if spin_us else []
@@ -197,7 +235,6 @@ def bench_egm(
         process=process,
         egm_cpu=cpu,
     )
-    busy = threading.Event()
 
     def plan_lines():
         q = robot.state().arms["left"].q
@@ -207,13 +244,14 @@ def bench_egm(
             plan_linear({"left": q}, {"left": down}, 0.004)
 
     if planning:
-        busy.set()
         threading.Thread(target=plan_lines, daemon=True).start()
+    busy.set()
     try:
         home = {a: s.q for a, s in robot.state().arms.items()}
         step = np.array([0.4, 0.2, -0.3, 0.4, -0.3, 0.5])
         t_end = time.monotonic() + seconds
         t_cpu = _cpu_seconds(stub.pid)
+        frames0 = frames[0]
         sign = 1.0
         while time.monotonic() < t_end:
             h = robot.move_joints(
@@ -234,6 +272,8 @@ def bench_egm(
         stats[f"{tag}_faults"] = len(robot.faults())
         stats[f"{tag}_driver_scheduling"] = robot.driver.scheduling
         stats[f"{tag}_stub_cpu_fraction"] = stub_cpu
+        if rendering:
+            stats[f"{tag}_frames_per_s"] = (frames[0] - frames0) / seconds
         return stats
     finally:
         busy.clear()
@@ -435,6 +475,7 @@ def egm_rows(seconds):
         "floor_pin": lambda: bench_udp_floor(seconds, cpu=pin, tag="udp_floor_pin"),
         "floor_pin_spin": lambda: bench_udp_floor(seconds, cpu=pin, spin_us=500, tag="udp_floor_pin_spin"),
         "egm": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True),
+        "egm_render": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, rendering=True, tag="egm_render"),
         "egm_pin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, tag="egm_pin"),
         "egm_pin_spin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, spin_us=500, tag="egm_pin_spin"),
     }  # fmt: skip
@@ -453,7 +494,12 @@ def egm_rows(seconds):
             f"{r.get(k + 'p99_jitter_ms', 0):.3f} ms",
             "< 1 ms",
             f"{r.get(k + 'p99_jitter_ms', 0) / max(r[floor + '_p99_jitter_ms'], 1e-9):.2f}x its link; p50 {r.get(k + 'p50_jitter_ms', 0):.3f}, max gap {r.get(k + 'max_interval_ms', 0):.1f} ms; "
-            f"stub's own p99 {r.get(k + 'sender_p99_jitter_ms', 0):.3f}, delivery p99 {r.get(k + 'delivery_p99_ms', 0):.3f}, reply p99 {r.get(k + 'reply_p99_ms', 0):.3f} ms; stub CPU {r.get(tag + '_stub_cpu_fraction', 0):.0%}",
+            f"stub's own p99 {r.get(k + 'sender_p99_jitter_ms', 0):.3f}, delivery p99 {r.get(k + 'delivery_p99_ms', 0):.3f}, reply p99 {r.get(k + 'reply_p99_ms', 0):.3f} ms; stub CPU {r.get(tag + '_stub_cpu_fraction', 0):.0%}"
+            + (
+                f"; {r[tag + '_frames_per_s']:.0f} frames/s rendered"
+                if tag + "_frames_per_s" in r
+                else ""
+            ),
         )
 
     def floor(tag, label):
@@ -466,6 +512,7 @@ def egm_rows(seconds):
 
     rows = [
         egm("egm_plan_rt_proc", "EGM p99 jitter, lines planned, own process, SCHED_FIFO", "udp_floor"),
+        egm("egm_render", "  the same, frames rendered meanwhile too (the bar's plans and renders)", "udp_floor"),
         egm("egm_pin", f"  the same, EGM loop + stub on CPU {pin}, planner off it", "udp_floor_pin"),
         egm("egm_pin_spin", "  the same, the stub spins its last 0.5 ms", "udp_floor_pin_spin"),
         ("  send to reply, driver side (what a controller sees)", f"{r.get('egm_pin_spin_left_response_p99_ms', 0):.3f} ms", "", f"p99, pinned + spin; as placed by the OS {r.get('egm_plan_rt_proc_left_response_p99_ms', 0):.3f} ms; max {r.get('egm_pin_spin_left_response_max_ms', 0):.2f} ms"),

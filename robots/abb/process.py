@@ -57,6 +57,7 @@ from tracer_bt.robots.abb.egm_shared import (
     views,
     write_block,
 )
+from tracer_bt.robots.abb.stub import try_realtime
 from tracer_bt.robots.models import ARMS
 
 from tracer_bt.errors import RobotError
@@ -128,6 +129,12 @@ class EgmProcess:
         self._stats_ready = threading.Event()
         self.ports: dict[str, int] = {}
         self.channels: dict[str, _Link] = {}
+        # The feeder runs one real-time priority below the EGM loop: under a loaded host its
+        # normal-priority wake-ups came 12 ms apart at the median (8 ms asked) and up to 70 ms;
+        # at SCHED_FIFO 8 ms and the buffer stays fresh. It needs the GIL all the same: a
+        # C call holding it longer than PLAN_AHEAD_S still makes the next buffer jump.
+        self._feeder_priority = rt_priority - 1 if rt_priority and rt_priority > 1 else None
+        self.feeder_scheduling = "not started"
         self._feeder = threading.Thread(target=self._feed, name="egm-feeder", daemon=True)
 
     def now(self) -> float:
@@ -222,6 +229,7 @@ class EgmProcess:
         return self._proc
 
     def _feed(self) -> None:
+        self.feeder_scheduling = try_realtime(self._feeder_priority)
         while not self._stop.is_set():
             began = time.perf_counter()
             if self._child.poll() is not None:  # keep advancing the handles: they end braked

@@ -68,3 +68,35 @@ def test_a_stalled_main_process_makes_the_egm_process_brake(cell):
         assert time.perf_counter() - stalled < 1.5, "the EGM process did not brake"
     # braked (0.4 s to notice, then the brake) short of the goal, not run to the plan's end
     assert np.abs(stub.arms["left"].q - far).max() > 0.05
+
+
+def test_the_feeder_runs_one_real_time_priority_below_the_egm_loop():
+    import os
+
+    from tracer_bt.robots.abb.robot import AbbRobot
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
+
+    from tests.robots.test_egm_link import free_ports
+
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except OSError:
+        pytest.skip("real-time scheduling is not permitted here")
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=HOME)).start()
+    robot = AbbRobot(ports, controller=stub.addresses, process=True, rt_priority=10,
+                     connect_timeout_s=15)  # fmt: skip
+    try:
+        feeder = robot.driver._feeder
+        deadline = time.perf_counter() + 2.0
+        while robot.driver.feeder_scheduling == "not started":
+            assert time.perf_counter() < deadline
+            time.sleep(0.01)
+        assert robot.driver.feeder_scheduling == "SCHED_FIFO 9"
+        assert os.sched_getscheduler(feeder.native_id) == os.SCHED_FIFO
+        assert os.sched_getparam(feeder.native_id).sched_priority == 9
+        assert os.sched_getscheduler(0) == os.SCHED_OTHER  # the feeder only, not its caller
+    finally:
+        robot.close()
+        stub.close()
