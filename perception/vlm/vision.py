@@ -8,8 +8,9 @@ read, so a texture the network never saw cannot mislead it.
 
 The frame's features and the network's answers are kept for the last observation: the
 questions a tree asks about one frame cost one pass. The answer is the most probable of the
-*query's* answers (a head's other classes are ignored), its confidence that class's share of
-their probability.
+*query's* answers (a head's other classes are ignored; a yes / no topic the weights give a
+threshold says "yes" only from that P(yes), :func:`~.vision_model.choose`), its confidence
+that answer's share of their probability.
 """
 
 from __future__ import annotations
@@ -66,6 +67,8 @@ class VisionVLM:
             self.net, self.heads, self.meta = load_net(weights)
         except FileNotFoundError as exc:
             raise VLMError(str(exc)) from None
+        #: topic -> the P(yes) a "yes" needs (the weights' choice; others: the likelier answer)
+        self.yes_thresholds: dict[str, float] = dict(self.meta.get("yes_thresholds") or {})
         self.robot = getattr(session, "robot", None)
         self._last: tuple[str, dict[str, np.ndarray]] | None = None
         self._lock = threading.Lock()
@@ -118,11 +121,12 @@ class VisionVLM:
                 f"vlm 'vision': none of the answers {list(query.answers)} is one it knows for "
                 f"{query.topic!r} ({', '.join(classes)})"
             )
-        p = self.probabilities(query)[query.topic]
-        share = np.array([p[classes.index(a)] for a in allowed])
-        best = int(np.argmax(share))
-        confidence = float(share[best] / max(share.sum(), 1e-12))
-        ranked = ", ".join(f"{a} {p[classes.index(a)]:.2f}" for a in allowed)
-        return VLMAnswer(
-            allowed[best], confidence, f"vision: {ranked}", time.perf_counter() - start
-        )
+        from tracer_bt.perception.vlm.vision_model import choose
+
+        p = dict(zip(classes, map(float, self.probabilities(query)[query.topic])))
+        answer = choose(query.topic, p, allowed, self.yes_thresholds)
+        confidence = p[answer] / max(sum(p[a] for a in allowed), 1e-12)
+        ranked = ", ".join(f"{a} {p[a]:.2f}" for a in allowed)
+        if query.topic in self.yes_thresholds and set(allowed) == {"yes", "no"}:
+            ranked += f" (yes from {self.yes_thresholds[query.topic]:.2f})"
+        return VLMAnswer(answer, confidence, f"vision: {ranked}", time.perf_counter() - start)

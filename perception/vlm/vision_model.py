@@ -12,12 +12,12 @@ cost ten times the training time.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from tracer_bt.perception.vlm.vision_features import GRID, VERSION
 
-__all__ = ["HEADS", "WEIGHTS", "build_net", "load_net", "probabilities"]
+__all__ = ["HEADS", "WEIGHTS", "build_net", "choose", "load_net", "probabilities"]
 
 _OBJECTS = (
     "bag",
@@ -153,3 +153,24 @@ def probabilities(net, grids, scalars) -> dict:
         both = net(torch.cat([grids, torch.flip(grids, dims=[3])]), torch.cat([scalars, scalars]))
     n = len(grids)
     return {t: torch.softmax(v, dim=1).reshape(2, n, -1).mean(0).numpy() for t, v in both.items()}
+
+
+def choose(
+    topic: str,
+    probs: Mapping[str, float],
+    allowed: Sequence[str],
+    yes_thresholds: Mapping[str, float] | None = None,
+) -> str:
+    """The answer among ``allowed``: the most probable one, except that a yes / no topic with a
+    threshold in ``yes_thresholds`` (the weights' ``meta["yes_thresholds"]``) answers "yes" only
+    when P(yes) of the two reaches it.
+
+    Why a threshold: the two errors do not cost the same. A false "yes" on ``final_fold`` ends
+    the task on a fold the measure then rejects; a false "no" costs one more fold, which the
+    tree's feedback loop allows (docs/vlm.md has the figures the thresholds were chosen on).
+    """
+    threshold = (yes_thresholds or {}).get(topic)
+    if threshold is not None and set(allowed) == {"yes", "no"}:
+        p_yes = probs["yes"] / max(probs["yes"] + probs["no"], 1e-12)
+        return "yes" if p_yes >= threshold else "no"
+    return max(allowed, key=lambda a: probs[a])

@@ -28,16 +28,11 @@ from pathlib import Path
 
 import numpy as np
 from tracer_bt.perception.vlm.vision_features import CHANNELS, GRID, N_SCALARS, VERSION
-from tracer_bt.perception.vlm.vision_model import (
-    HEADS,
-    WEIGHTS,
-    WIDTHS,
-    build_net,
-    probabilities,
-)
+from tracer_bt.perception.vlm.vision_model import HEADS, WEIGHTS, WIDTHS, build_net
+from tracer_bt.perception.vlm.vision_scores import evaluate, reports, yes_thresholds
 from tracer_bt.perception.vlm.vision_tables import split, tables
 
-__all__ = ["main", "predict", "save_weights", "train"]
+__all__ = ["main", "save_weights", "train"]
 
 
 def _targets(truths: list[dict]) -> dict[str, np.ndarray]:
@@ -128,56 +123,6 @@ def _loss(target, classes: int, balance: float):
     )
 
 
-def predict(net, grids: np.ndarray, scalars: np.ndarray) -> list[dict[str, dict[str, float]]]:
-    """Per state: topic -> {answer: probability}."""
-    probs = probabilities(net, grids, scalars)
-    return [
-        {t: dict(zip(HEADS[t], map(float, probs[t][i]))) for t in HEADS} for i in range(len(grids))
-    ]
-
-
-def _evaluate(net, grids, scalars, truths, metas=None) -> dict:
-    """The path scores of ``cot_eval``; for states a run recorded at an ask (step ``ask TOPIC
-    k``), also ``asked``: the accuracy of the question the tree asked there, per topic.
-    """
-    from tracer_bt.perception.vlm.cot_eval import score, tree_questions
-
-    layers = {t: q.layer for t, q in tree_questions().items()}
-    answers = []
-    for p in predict(net, grids, scalars):
-        answers.append({t: max(d, key=d.get) for t, d in p.items()})
-    out = score(zip(truths, answers), layers).accuracy()
-    asked: dict[str, list[int]] = {}
-    for truth, got, meta in zip(truths, answers, metas or ()):
-        step = meta.get("step", "").split()
-        if len(step) == 3 and step[0] == "ask" and truth.get(step[1]) is not None:
-            counts = asked.setdefault(step[1], [0, 0])
-            counts[0] += got[step[1]] == truth[step[1]]
-            counts[1] += 1
-    if asked:
-        out["asked"] = {t: c[0] / c[1] for t, c in asked.items()}
-        out["asked_all"] = sum(c[0] for c in asked.values()) / sum(c[1] for c in asked.values())
-        out["counts"]["asked"] = {t: c[1] for t, c in asked.items()}
-    return out
-
-
-def _reports(net, args: argparse.Namespace) -> dict:
-    """Validation (every folder, then each alone) and held-out accuracy of ``net``: each state
-    once, grippers painted out as a run paints its arms.
-    """
-    report: dict = {}
-    folders = list(dict.fromkeys(args.data))  # each once, in order
-    if args.validate:
-        report["validation"] = _evaluate(net, *split(tables(folders), args.validate)[1])
-        for folder in folders:
-            part = split(tables([folder]), args.validate)[1]
-            if len(part[0]):
-                report[f"validation {folder}"] = _evaluate(net, *part)
-    for folder in args.heldout:
-        report[f"heldout {folder}"] = _evaluate(net, *tables([folder]))
-    return report
-
-
 def save_weights(net, path: Path, widths: tuple[int, ...], meta: dict) -> None:
     """Write ``net`` as ``load_net`` reads it: float16 weights, heads, sizes, feature version."""
     import torch
@@ -236,15 +181,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="WEIGHTS",
         help="train nothing: score these weights on the same validation and held-out states",
     )
+    parser.add_argument(
+        "--yes-threshold",
+        nargs="*",
+        default=[],
+        metavar="TOPIC=P",
+        help='a yes / no topic answers "yes" only from P(yes) >= P (saved with the weights)',
+    )
     args = parser.parse_args(argv)
+    try:
+        thresholds = yes_thresholds(args.yes_threshold)
+    except ValueError as exc:
+        parser.error(str(exc))
     torch.set_num_threads(1)  # a tiny network: more threads only wait on each other
     start = time.perf_counter()
     grids, scalars, truths, metas = split(tables(args.data, args.unpainted), args.validate)[0]
     if args.evaluate is not None:
         from tracer_bt.perception.vlm.vision_model import load_net
 
-        net = load_net(args.evaluate)[0]
-        print(json.dumps(_reports(net, args), indent=1))
+        net, _, saved = load_net(args.evaluate)
+        given = thresholds if args.yes_threshold else saved.get("yes_thresholds") or {}
+        print(json.dumps(reports(net, args, given), indent=1))
         return 0
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
     net = train(
@@ -257,7 +214,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         jitter=args.jitter,
         widths=tuple(args.widths),
     )
-    report = {"train": _evaluate(net, grids, scalars, truths, metas), **_reports(net, args)}
+    report = {
+        "train": evaluate(net, grids, scalars, truths, metas, thresholds),
+        **reports(net, args, thresholds),
+    }
     meta = {
         "states": len(grids),
         "textures": sorted({m["texture"] for m in metas}),
@@ -267,6 +227,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "jitter": args.jitter,
         "unpainted": args.unpainted,
         "validate": args.validate,
+        "yes_thresholds": thresholds,
         "report": report,
     }
     save_weights(net, args.out, tuple(args.widths), meta)

@@ -82,20 +82,55 @@ def test_only_grippers_in_view_are_painted_out():
 
 
 def test_states_a_run_recorded_are_also_scored_on_the_question_asked(monkeypatch):
-    import tracer_bt.perception.vlm.vision_train as vt
+    import tracer_bt.perception.vlm.vision_scores as vs
 
     def predict(net, grids, scalars):  # every head sure of its first class, cuffs as given
         out = []
-        for cuffs in ("yes", "no", "yes"):
+        for cuffs in (0.9, 0.1, 0.6):  # P(yes)
             p = {t: {c: float(i == 0) for i, c in enumerate(cl)} for t, cl in HEADS.items()}
-            p["cuffs_at_hem"] = {"yes": float(cuffs == "yes"), "no": float(cuffs == "no")}
+            p["cuffs_at_hem"] = {"yes": cuffs, "no": 1 - cuffs}
             out.append(p)
         return out
 
-    monkeypatch.setattr(vt, "predict", predict)
-    truths = [{"category": "cloth_hat", "cuffs_at_hem": "yes"}] * 3
-    metas = [{"step": "ask cuffs_at_hem 4"}, {"step": "ask cuffs_at_hem 5"}, {"step": "fold 0.8"}]
-    acc = vt._evaluate(None, None, None, truths, metas)
-    assert acc["asked"] == {"cuffs_at_hem": 0.5} and acc["counts"]["asked"] == {"cuffs_at_hem": 2}
-    assert acc["asked_all"] == 0.5
-    assert "asked" not in vt._evaluate(None, None, None, truths, [{"step": "initial"}] * 3)
+    monkeypatch.setattr(vs, "predict", predict)
+    truths = [{"category": "cloth_hat", "cuffs_at_hem": "yes"}] * 2 + [
+        {"category": "cloth_hat", "cuffs_at_hem": "no"}
+    ]
+    metas = [{"step": f"ask cuffs_at_hem {k}"} for k in (4, 5, 6)]
+    acc = vs.evaluate(None, None, None, truths, metas)
+    assert acc["asked"] == {"cuffs_at_hem": pytest.approx(1 / 3)}
+    assert acc["counts"]["asked"] == {"cuffs_at_hem": 3} and acc["asked_all"] == 1 / 3
+    assert acc["asked_errors"] == {"cuffs_at_hem": {"false_yes": 1, "false_no": 1}}
+    # "yes" only from 0.7: the 0.6 reads "no" (right), the 0.9 stays "yes"
+    acc = vs.evaluate(None, None, None, truths, metas, {"cuffs_at_hem": 0.7})
+    assert acc["asked_errors"] == {"cuffs_at_hem": {"false_yes": 0, "false_no": 1}}
+    assert acc["asked"] == {"cuffs_at_hem": pytest.approx(2 / 3)}
+    unasked = vs.evaluate(None, None, None, truths, [{"step": "initial"}] * 3)
+    assert "asked" not in unasked and "asked_errors" not in unasked
+
+
+def test_a_threshold_moves_only_the_yes_no_choice_it_names():
+    from tracer_bt.perception.vlm.vision_model import choose
+
+    p = {"yes": 0.6, "no": 0.2}  # P(yes) of the two: 0.75
+    assert choose("final_fold", p, ("yes", "no")) == "yes"
+    assert choose("final_fold", p, ("yes", "no"), {"final_fold": 0.74}) == "yes"
+    assert choose("final_fold", p, ("yes", "no"), {"final_fold": 0.76}) == "no"
+    assert choose("hood", p, ("yes", "no"), {"final_fold": 0.9}) == "yes"
+    assert choose("final_fold", p, ("no",), {"final_fold": 0.1}) == "no"  # one allowed answer
+
+
+def test_yes_thresholds_are_checked():
+    from tracer_bt.perception.vlm.vision_scores import yes_thresholds
+
+    assert yes_thresholds(["final_fold=0.7", "cuffs_at_hem=0.4"]) == {
+        "final_fold": 0.7,
+        "cuffs_at_hem": 0.4,
+    }
+    with pytest.raises(ValueError, match=r"'final_folds' is not a yes / no topic; did you mean"):
+        yes_thresholds(["final_folds=0.7"])
+    with pytest.raises(ValueError, match="'sleeve' is not a yes / no topic"):
+        yes_thresholds(["sleeve=0.7"])
+    for bad in ("final_fold", "final_fold=1.2", "final_fold=x"):
+        with pytest.raises(ValueError, match="expected TOPIC=P with 0 < P < 1"):
+            yes_thresholds([bad])

@@ -39,6 +39,19 @@ def test_answer_is_the_most_probable_allowed_answer(vlm):
     assert got.raw.startswith("vision: ") and got.latency_s >= 0
 
 
+def test_a_yes_threshold_of_the_weights_decides_yes_no(vlm, monkeypatch):
+    query = VLMQuery("?", ("yes", "no"), "final_fold", FRAME.rgb, {}, FRAME)
+    p_yes = float(vlm.probabilities(query)["final_fold"][0])
+    above, below = min(p_yes * 1.5, 0.999), p_yes / 2
+    monkeypatch.setattr(vlm, "yes_thresholds", {"final_fold": above})
+    got = ask(vlm, "final_fold", ("yes", "no"))
+    assert got.answer == "no" and got.confidence == pytest.approx(1 - p_yes, abs=1e-5)
+    assert got.raw.endswith(f"(yes from {above:.2f})")
+    monkeypatch.setattr(vlm, "yes_thresholds", {"final_fold": below})
+    got = ask(vlm, "final_fold", ("yes", "no"))
+    assert got.answer == "yes" and got.confidence == pytest.approx(p_yes, abs=1e-5)
+
+
 def test_one_pass_per_observation(vlm, monkeypatch):
     import tracer_bt.perception.vlm.vision_features as vf
 
