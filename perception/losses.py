@@ -15,7 +15,8 @@ SCBR: L = L_sup + lambda_con(t) L_con + lambda_grad(t) L_grad with
 
 ICRF: x_t = (1 - t) x0 + t x1, v_tau = (1 - tau) v0 + tau (x1 - x0), a = (x1 - x0) - v0, with
 x0 the stage-1 map and x1 the GT in the same space (logits, the GT's clamped to +-10; or
-probabilities), v0 ~ 0.1 N(0, 1).
+probabilities; or x0 plus one Fisher-scoring step towards the GT), v0 ~ 0.1 N(0, 1).
+``map_kl``: KL(GT || P) over each map, an optional loss on ICRF's integrated output.
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ from __future__ import annotations
 import torch
 from torch.nn import functional as F
 
-__all__ = ["boundary_band", "flow_sample", "gradient_penalty", "scbr_loss", "symmetric_kl"]
+__all__ = [
+    "boundary_band",
+    "flow_sample",
+    "gradient_penalty",
+    "map_kl",
+    "scbr_loss",
+    "symmetric_kl",
+]
 
 _SOBEL_X = torch.tensor([[-1.0, 0.0, 1.0], [-2.0, 0.0, 2.0], [-1.0, 0.0, 1.0]])[None, None] / 8
 
@@ -69,6 +77,19 @@ def symmetric_kl(
     return (0.5 * (kl_pq + kl_qp)).mean()
 
 
+def map_kl(gt: torch.Tensor, prob: torch.Tensor, eps: float = 1e-8) -> torch.Tensor:
+    """KL(GT || P) of each (B, 1, H, W) map sum-normalised into one distribution, batch mean.
+
+    The KLD metric's own form (without its min-max step) and the usual training loss of
+    affordance grounding; zero exactly when P is the GT up to scale.
+    """
+    g = gt.flatten(1)
+    p = prob.flatten(1)
+    g = g / (g.sum(1, keepdim=True) + eps)
+    p = p / (p.sum(1, keepdim=True) + eps)
+    return (g * ((g + eps) / (p + eps)).log()).sum(1).mean()
+
+
 def scbr_loss(
     p_img: torch.Tensor,
     p_sem: torch.Tensor,
@@ -107,6 +128,7 @@ def flow_sample(
     clamp: float = 10.0,
     tau_max: float = 1.0,
     keep: tuple[float, float] | None = None,
+    newton_max: float = 4.0,
 ) -> tuple[torch.Tensor, ...]:
     """(v_tau, tau, x_t, t, target a) of one ICRF training draw; x0 the detached stage-1 map.
 
@@ -116,6 +138,13 @@ def flow_sample(
     sigmoid(-5) = 0.0067 on every background pixel made the target itself hold about a fifth of
     its heat outside the GT (ICRF learnt to raise the background to it); at 10 that is 0.2 %.
     ``tau_max``: tau is drawn from U[0, tau_max] (t from U[0, 1]).
+
+    ``newton`` (logit states): x1 = x0 + (G - p0) / (p0 (1 - p0)), p0 = sigmoid(x0), the step
+    clamped to +-``newton_max``: one Fisher-scoring step of the BCE from x0. Linear in G, so the
+    MSE-optimal field moves x0 by that step on the GT's conditional mean, zero exactly where p0
+    is it (BCE's calibrated optimum), whereas the mean of logit(GT) lies below the logit of the
+    mean (what narrowed the refined maps). ``keep`` then leaves pixels past lo / hi on the GT's
+    side where they are.
 
     ``keep`` (logit space; ``(lo, hi)``, e.g. (-7, 4)): x1 = logit(GT) clamped per pixel to
     [min(x0, lo), max(x0, hi)] instead of +-clamp: a pixel whose stage-1 logit is already below
@@ -127,6 +156,17 @@ def flow_sample(
     """
     if space == "prob":
         x1 = gt
+    elif space == "newton":
+        p0 = torch.sigmoid(x0)
+        step = (gt - p0) / (p0 * (1 - p0)).clamp(min=1e-6)
+        step = step.clamp(-newton_max, newton_max)
+        if keep is not None:  # already far enough on the GT's side: its own target
+            lo, hi = keep
+            done = ((x0 <= lo) & (gt <= torch.sigmoid(torch.tensor(lo)))) | (
+                (x0 >= hi) & (gt >= torch.sigmoid(torch.tensor(hi)))
+            )
+            step = torch.where(done, torch.zeros_like(step), step)
+        x1 = x0 + step
     elif space == "logit" and keep is not None:
         z = torch.logit(gt.clamp(1e-6, 1 - 1e-6))
         lo, hi = keep
@@ -134,7 +174,7 @@ def flow_sample(
     elif space == "logit":
         x1 = torch.logit(gt.clamp(1e-6, 1 - 1e-6)).clamp(-clamp, clamp)
     else:
-        raise ValueError(f"flow_sample: space must be 'prob' or 'logit', got {space!r}")
+        raise ValueError(f"flow_sample: space must be 'prob', 'logit' or 'newton', got {space!r}")
     b = x0.shape[0]
     t = torch.rand(b, generator=generator)
     tau = tau_max * torch.rand(b, generator=generator)

@@ -19,7 +19,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-__all__ = ["AffordanceNet", "Refiner", "flow_heat", "flow_state", "icrf_integrate"]
+__all__ = ["AffordanceNet", "Refiner", "flow_heat", "flow_state", "icrf_integrate", "icrf_unroll"]
 
 
 def _block(cin: int, cout: int) -> nn.Sequential:
@@ -146,6 +146,28 @@ class Refiner(nn.Module):
         return a
 
 
+def icrf_unroll(
+    refiner: Refiner, x0: torch.Tensor, features: torch.Tensor, v0: torch.Tensor,
+    outer: int = 2, inner: int = 2,
+) -> torch.Tensor:  # fmt: skip
+    """The nested Euler integration of ICRF (``outer`` N x ``inner`` M) from ``v0``, with grad.
+
+    Per outer step i (t = i / N) the inner loop integrates dv/dtau = a_theta from v0 over M
+    Euler steps (tau = j / M; the intention correction), then x += v_{tau=1} / N (the state
+    update). Stage 2 with an output loss backpropagates through it; inference runs it in
+    ``icrf_integrate`` without grad.
+    """
+    x = x0
+    b = x0.shape[0]
+    for i in range(outer):
+        t = torch.full((b,), i / outer)
+        v = v0
+        for j in range(inner):
+            v = v + refiner(v, torch.full((b,), j / inner), x, t, features) / inner
+        x = x + v / outer
+    return x
+
+
 @torch.no_grad()
 def icrf_integrate(
     refiner: Refiner,
@@ -156,23 +178,11 @@ def icrf_integrate(
     seed: int = 0,
     noise: float = 0.1,
 ) -> torch.Tensor:
-    """Refined logits: the nested Euler integration of ICRF (``outer`` N x ``inner`` M).
-
-    The inner loop integrates dv/dtau = a_theta from v_0 (``noise`` randn: 0.1 as in training
-    and the public code) to v_{tau=1} at the current state; the outer loop moves the state
-    x += v_{tau=1} / N.
+    """Refined logits: ``icrf_unroll`` from v_0 = ``noise`` randn (0.1 as in training and the
+    public code; ``seed`` fixes it), without grad.
     """
-    gen = torch.Generator().manual_seed(seed)
-    v0 = noise * torch.randn(x0.shape, generator=gen)
-    x = x0.clone()
-    b = x0.shape[0]
-    for i in range(outer):
-        t = torch.full((b,), i / outer)
-        v = v0.clone()
-        for j in range(inner):
-            v = v + refiner(v, torch.full((b,), j / inner), x, t, features) / inner
-        x = x + v / outer
-    return x
+    v0 = noise * torch.randn(x0.shape, generator=torch.Generator().manual_seed(seed))
+    return icrf_unroll(refiner, x0.clone(), features, v0, outer, inner)
 
 
 def flow_state(logits: torch.Tensor, space: str) -> torch.Tensor:

@@ -3,8 +3,11 @@
 ``train(data, out, config)`` writes ``out/last.pt`` every ``checkpoint_every`` steps and at each
 stage's end (``resume=True`` continues from it: same steps, same data order, as the generator
 state is saved too) and ``out/model.pt`` at the end: what the ``model`` provider loads.
-Stage 2 freezes the stage-1 net and trains only the refiner on its detached logits; the GT
-enters only the loss and the flow interpolants, never a module's input during stage 1.
+Stage 2 trains the refiner on the stage-1 net's detached logits with the flow MSE; by default
+the stage-1 net is frozen. ``stage2_joint`` trains it too, its stage-1 loss kept (the paper's
+W_stage2: stage 2 loads W_stage1 and optimises with ICRF integrated); ``out_weight`` adds a
+loss on ICRF's output itself, the BCE of the N x M integration (unrolled, with grad) against the
+GT. The GT enters only the losses and the flow interpolants, never a module's input.
 """
 
 from __future__ import annotations
@@ -17,14 +20,15 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tracer_bt.perception.losses import flow_sample, scbr_loss
-from tracer_bt.perception.model import AffordanceNet, Refiner, flow_state
+from torch.nn import functional as F
+from tracer_bt.perception.losses import flow_sample, map_kl, scbr_loss
+from tracer_bt.perception.model import AffordanceNet, Refiner, flow_state, icrf_unroll
 from tracer_bt.perception.progress import Progress
 from tracer_bt.perception.trainset import Samples, load_samples
 
 from tracer_bt.vocabulary import AFFORDANCES, OBJECT_NAMES
 
-__all__ = ["TrainConfig", "build_models", "samples_regions", "save_model", "train"]
+__all__ = ["TrainConfig", "build_models", "samples_regions", "save_model", "stage2_loss", "train"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,13 @@ class TrainConfig:
     flow_clamp: float = 10.0  # x1 = logit(GT) clamped to +-this (logit space)
     flow_form: str = "accel"  # the refiner's output: a_theta ("accel") or u_theta ("exact")
     flow_keep: tuple[float, float] | None = None  # x1 per-pixel clamp [min(x0, lo), max(x0, hi)]
+    stage2_joint: bool = False  # stage 2 also trains the stage-1 net, its stage-1 loss kept
+    lr2_net: float = 5e-4  # the stage-1 net's learning rate in a joint stage 2
+    flow_weight: float = 1.0  # the flow MSE's weight in stage 2
+    out_weight: float = 0.0  # BCE(ICRF's N x M output, GT), backpropagated through the unroll
+    out_kl: float = 0.0  # KL(GT || output) of the sum-normalised maps, beside that BCE
+    out_icrf: tuple[int, int] = (2, 2)  # the N x M of that output (inference's default)
+    x0_noise: float = 0.0  # stage 2: x0 plus a smooth random field of this std (logits)
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -82,6 +93,63 @@ def samples_regions(samples: Samples) -> dict[str, int]:
 
     return region_counts([OBJECT_NAMES[o] for o in samples.obj],
                          [AFFORDANCES[a] for a in samples.affordance], samples.gt224)  # fmt: skip
+
+
+def stage2_loss(
+    net: AffordanceNet, refiner: Refiner, batch: tuple[torch.Tensor, ...], config: TrainConfig
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """Stage 2's loss on one batch: the flow MSE, plus with ``stage2_joint`` the stage-1 loss on
+    both streams, plus ``out_weight`` times the BCE of the integrated output.
+
+    The MSE trains the refiner alone (x0 and the features detached): its target's mean square
+    is ~1-20 against the BCE's ~0.1, and through the features it drove the stage-1 loss from
+    0.11 to 0.3 within 100 joint steps. The output loss reaches the net through x0 and features.
+    """
+    image, mask, aff, obj, gt = batch
+    with torch.set_grad_enabled(config.stage2_joint):
+        p_img, p_sem, feats = net.streams(image, mask, aff, obj)
+    fused = 0.5 * (p_img + p_sem)
+    if config.x0_noise > 0:  # stage-1 maps of training images are cleaner than unseen ones
+        fused = fused + config.x0_noise * smooth_noise(fused.shape)
+    x0 = flow_state(fused, config.flow_space)
+    v, tau, x_t, t, target = flow_sample(
+        x0.detach(), gt, space=config.flow_space, noise=config.flow_noise,
+        clamp=config.flow_clamp, tau_max=Refiner.TAU_MAX if config.flow_form == "exact" else 1.0,
+        keep=tuple(config.flow_keep) if config.flow_keep else None,
+    )  # fmt: skip
+    mse = torch.mean((refiner(v, tau, x_t, t, feats.detach()) - target) ** 2)
+    loss, parts = config.flow_weight * mse, {"mse": float(mse.detach())}
+    if config.stage2_joint:
+        sup, sup_parts = scbr_loss(
+            p_img, p_sem, gt, scbr=config.scbr, c_con=config.con_weight,
+            c_grad=config.grad_weight, kl_form=config.kl_form,
+        )  # fmt: skip
+        loss, parts["sup"] = loss + sup, sup_parts["sup"]
+    if config.out_weight > 0 or config.out_kl > 0:
+        if config.flow_space == "prob":
+            raise ValueError("an output loss needs flow_space 'logit' (it scores the logits)")
+        v0 = config.flow_noise * torch.randn(x0.shape)
+        out = icrf_unroll(refiner, x0, feats, v0, *config.out_icrf)
+        bce = F.binary_cross_entropy_with_logits(out, gt)
+        loss, parts["out"] = loss + config.out_weight * bce, float(bce.detach())
+        if config.out_kl > 0:
+            kl = map_kl(gt, torch.sigmoid(out))
+            loss, parts["out_kl"] = loss + config.out_kl * kl, float(kl.detach())
+    return loss, parts
+
+
+def smooth_noise(shape: tuple[int, ...], scale: int = 8) -> torch.Tensor:
+    """Unit-std random field varying over ~``scale`` px: N(0, 1) on a coarse grid, upsampled."""
+    coarse = torch.randn(shape[0], shape[1], shape[2] // scale + 1, shape[3] // scale + 1)
+    field = F.interpolate(coarse, shape[2:], mode="bicubic", align_corners=False)
+    return field / field.flatten(1).std(1).clamp(min=1e-6)[:, None, None, None]
+
+
+def _stage2_optimizer(net: AffordanceNet, refiner: Refiner, config: TrainConfig):
+    groups = [{"params": refiner.parameters(), "lr": config.lr2, "base": config.lr2}]
+    if config.stage2_joint:
+        groups.append({"params": net.parameters(), "lr": config.lr2_net, "base": config.lr2_net})
+    return torch.optim.Adam(groups)
 
 
 def _lr(step: int, total: int, base: float) -> float:
@@ -127,44 +195,35 @@ def train(
         refiner.load_state_dict(ck["refiner"])
         stage, step, seconds = ck["stage"], ck["step"], ck["seconds"]
         if stage == 2:
-            opt = torch.optim.Adam(refiner.parameters(), lr=config.lr2)
+            opt = _stage2_optimizer(net, refiner, config)
         opt.load_state_dict(ck["opt"])
         rng.bit_generator.state = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
     log = []
-    tau_max = Refiner.TAU_MAX if config.flow_form == "exact" else 1.0
     for s in (1, 2):
         if s < stage:
             continue
         total = config.stage1_steps if s == 1 else config.stage2_steps
         if s == 2 and stage == 1:  # entering stage 2
-            step, opt = 0, torch.optim.Adam(refiner.parameters(), lr=config.lr2)
+            step, opt = 0, _stage2_optimizer(net, refiner, config)
         stage = s
         bar = None if quiet else Progress(total, f"stage {s}", done=step)
-        net.train(s == 1)
+        net.train(s == 1 or config.stage2_joint)
         start = time.monotonic() - seconds[f"stage{s}"]
         while step < total:
             for group in opt.param_groups:
-                group["lr"] = _lr(step, total, config.lr1 if s == 1 else config.lr2)
+                group["lr"] = _lr(step, total, group.get("base", config.lr1))
             idx = rng.integers(len(samples), size=config.batch)
-            image, mask, aff, obj, gt = samples.batch(idx, rng)
+            batch = samples.batch(idx, rng)
             if s == 1:
+                image, mask, aff, obj, gt = batch
                 p_img, p_sem, _ = net.streams(image, mask, aff, obj)
                 loss, parts = scbr_loss(
                     p_img, p_sem, gt, scbr=config.scbr, c_con=config.con_weight,
                     c_grad=config.grad_weight, kl_form=config.kl_form,
                 )  # fmt: skip
             else:
-                with torch.no_grad():
-                    p_img, p_sem, feats = net.streams(image, mask, aff, obj)
-                x0 = flow_state(0.5 * (p_img + p_sem), config.flow_space)
-                v, tau, x_t, t, target = flow_sample(
-                    x0, gt, space=config.flow_space, noise=config.flow_noise,
-                    clamp=config.flow_clamp, tau_max=tau_max,
-                    keep=tuple(config.flow_keep) if config.flow_keep else None,
-                )  # fmt: skip
-                loss = torch.mean((refiner(v, tau, x_t, t, feats) - target) ** 2)
-                parts = {"mse": float(loss.detach())}
+                loss, parts = stage2_loss(net, refiner, batch, config)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -173,7 +232,7 @@ def train(
             if step % 20 == 0:
                 log.append({"stage": s, "step": step, **parts})
             if bar:
-                bar.update(**{k: v for k, v in parts.items() if k in ("sup", "mse")})
+                bar.update(**{k: v for k, v in parts.items() if k in ("sup", "mse", "out")})
             if step % config.checkpoint_every == 0 or step == total:
                 torch.save(_state(net, refiner, opt, step, s, rng, config, seconds), last)
     summary = {

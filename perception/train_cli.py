@@ -39,8 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="SCBR c_grad: lambda_grad = c_grad / (L_sup + eps)")  # fmt: skip
     parser.add_argument("--kl-form", choices=("pixel", "spatial"), default=d.kl_form,
                         help="SCBR L_con: per-pixel Bernoulli KL or KL over the map")  # fmt: skip
-    parser.add_argument("--flow-space", choices=("prob", "logit"), default=d.flow_space,
-                        help="ICRF's x0 and x1: probabilities or logits")  # fmt: skip
+    parser.add_argument("--flow-space", choices=("prob", "logit", "newton"), default=d.flow_space,
+                        help="ICRF x0, x1: probabilities, logits, logit + Fisher step")  # fmt: skip
     parser.add_argument("--flow-noise", type=float, default=d.flow_noise,
                         help="ICRF's v0 scale (v0 = noise N(0, 1))")  # fmt: skip
     parser.add_argument("--flow-clamp", type=float, default=d.flow_clamp,
@@ -53,6 +53,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--flow-keep", nargs=2, type=float, default=d.flow_keep, metavar=("LO", "HI"),
         help="ICRF's x1 = logit(GT) clamped per pixel to [min(x0, LO), max(x0, HI)]",
     )  # fmt: skip
+    parser.add_argument("--stage2-joint", action="store_true",
+                        help="stage 2 also trains the stage-1 net (its loss kept)")  # fmt: skip
+    for flag, key, text in (
+        ("--lr2-net", "lr2_net", "the stage-1 net's learning rate in a joint stage 2"),
+        ("--flow-weight", "flow_weight", "weight of ICRF's flow MSE in stage 2"),
+        ("--out-weight", "out_weight", "weight of BCE(ICRF's N x M output, GT), unrolled"),
+        ("--out-kl", "out_kl", "weight of KL(GT || ICRF's output), maps sum-normalised"),
+        ("--x0-noise", "x0_noise", "stage 2: x0 plus a smooth random field of this std"),
+    ):
+        parser.add_argument(flag, type=float, default=getattr(d, key), help=text)
+    parser.add_argument("--out-icrf", nargs=2, type=int, default=d.out_icrf, metavar=("N", "M"),
+                        help="N x M of the integrated output the output losses score")  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
     parser.add_argument("--stage2-steps", type=int, default=d.stage2_steps, help="0: no ICRF")
     parser.add_argument("--batch", type=int, default=d.batch, help="samples per step")
@@ -89,6 +101,9 @@ def main(args: argparse.Namespace) -> int:
         seed=args.seed, size=args.size, threads=args.threads, kl_form=args.kl_form,
         flow_space=args.flow_space, flow_noise=args.flow_noise, flow_clamp=args.flow_clamp,
         flow_form=args.flow_form, flow_keep=tuple(args.flow_keep) if args.flow_keep else None,
+        stage2_joint=args.stage2_joint, lr2_net=args.lr2_net, flow_weight=args.flow_weight,
+        out_weight=args.out_weight, out_kl=args.out_kl, x0_noise=args.x0_noise,
+        out_icrf=tuple(args.out_icrf),
     )  # fmt: skip
     try:
         if args.render:

@@ -8,6 +8,7 @@ from tracer_bt.perception.losses import (
     boundary_band,
     flow_sample,
     gradient_penalty,
+    map_kl,
     scbr_loss,
     symmetric_kl,
 )
@@ -289,3 +290,36 @@ def test_flow_keep_leaves_pixels_that_already_agree_with_the_gt():
     # goes to logit(0.9) = 2.197
     expected = torch.tensor([0.0, -4.0, 0.0, 0.0, 2.0, 2.1972 + 9.0])
     assert torch.allclose(a.flatten(), expected, atol=1e-3)
+
+
+def test_map_kl_by_hand_and_the_gt_its_own_optimum():
+    """KL(G || P) of sum-normalised maps: two pixels by hand; zero for any multiple of the GT."""
+    gt = torch.tensor([3.0, 1.0]).view(1, 1, 1, 2)  # normalised (0.75, 0.25)
+    prob = torch.tensor([0.5, 0.5]).view(1, 1, 1, 2)
+    expected = 0.75 * np.log(0.75 / 0.5) + 0.25 * np.log(0.25 / 0.5)
+    assert map_kl(gt, prob).item() == pytest.approx(expected, rel=1e-4)
+    blob = torch.rand(2, 1, 8, 8)
+    assert map_kl(blob, 0.3 * blob).item() == pytest.approx(0.0, abs=1e-5)
+    assert map_kl(blob, blob.flip(-1)).item() > 0.01
+
+
+def test_newton_target_is_one_fisher_step_and_its_mean_is_the_calibrated_map():
+    """x1 = x0 + (G - p0) / (p0 (1 - p0)) clamped to +-4: by hand; averaged over GT draws the
+    target step is zero exactly where sigmoid(x0) is the GT's mean (BCE's optimum), where the
+    logit target's mean lies below it."""
+    x0 = torch.tensor([-12.0, -3.0, 0.0, 6.0, 2.0, -9.0]).view(1, 1, 1, 6)
+    gt = torch.tensor([0.0, 0.0, 0.5, 1.0, 1.0, 0.9]).view(1, 1, 1, 6)
+    gen = torch.Generator().manual_seed(0)
+    *_, a = flow_sample(x0, gt, gen, space="newton", noise=0.0, keep=(-7.0, 4.0))
+    p = torch.sigmoid(torch.tensor([-3.0, 2.0]))
+    by_hand = [0.0, (-p[0] / (p[0] * (1 - p[0]))).item(), 0.0, 0.0,
+               ((1 - p[1]) / (p[1] * (1 - p[1]))).item(), 4.0]  # fmt: skip
+    assert torch.allclose(a.flatten(), torch.tensor(by_hand), atol=1e-4)
+    # a pixel whose GT is 1 in 30 % of the images and 0 otherwise, stage 1 calibrated at 0.3
+    x0 = torch.full((10, 1, 1, 1), float(np.log(0.3 / 0.7)))
+    gt = torch.tensor([1.0] * 3 + [0.0] * 7).view(10, 1, 1, 1)
+    *_, a = flow_sample(x0, gt, gen, space="newton", noise=0.0)
+    assert a.mean().item() == pytest.approx(0.0, abs=1e-5)
+    *_, a = flow_sample(x0, gt, gen, space="logit", noise=0.0)
+    # the logit target's mean: 0.3 x 10 + 0.7 x (-10) = -4, sigmoid 0.018 against 0.3
+    assert (x0 + a).mean().item() == pytest.approx(-4.0, abs=1e-4)
