@@ -123,14 +123,16 @@ class Wait:
     Lets cloth settle after a release without blocking a tick: done once
     ``robot.state().time`` has advanced by ``seconds`` since the handle was made, or sooner
     once a robot that can tell (``cloth_at_rest()``: the simulator, ``robots.mujoco.rest``)
-    says the cloth lies still (``until_rest=False`` waits the full time). A real robot cannot
-    see the cloth's speed and always waits ``seconds``.
+    says the cloth lies still (``until_rest=False``, or a robot whose ``settle_at_rest`` is
+    False, waits the full time). A real robot cannot see the cloth's speed and always waits
+    ``seconds``.
     """
 
     def __init__(self, robot: Robot, seconds: float, *, until_rest: bool = True):
         self.robot = robot
         self.seconds = float(seconds)
         self.start = robot.state().time
+        until_rest = until_rest and getattr(robot, "settle_at_rest", True)
         self._at_rest = getattr(robot, "cloth_at_rest", None) if until_rest else None
         self._rested = False
         self._cancelled = False

@@ -97,6 +97,8 @@ class MujocoRobot:
             below the table top (robots.collision).
         sleep_at_rest: let cloth at rest sleep until the next grasp or contact
             (``robots.mujoco.rest``); False keeps the cell's sleep tolerance throughout.
+        settle_at_rest: let a settle (``skills.motions.Wait``) end once the cloth rests; False
+            makes every settle wait its full time.
     """
 
     arms: tuple[str, ...] = ARMS
@@ -112,6 +114,7 @@ class MujocoRobot:
         keyframe: str | None = "home",
         check_collisions: bool = True,
         sleep_at_rest: bool = True,
+        settle_at_rest: bool = True,
     ):
         import mujoco
 
@@ -140,6 +143,7 @@ class MujocoRobot:
         self._rest = ClothRest(
             model, self.data, _flex_vertex_dofs(model), SLEEP_TOLERANCE if sleep_at_rest else None
         )
+        self.settle_at_rest = settle_at_rest
         hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
         self.motion = MotionStreamer(
             hold,

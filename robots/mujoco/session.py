@@ -10,7 +10,9 @@ the seed and the texture (both drawn when not given).
 
 ``options.extra`` (``--set key=value``) may name ``object`` (another AGDDO15 object than the
 task's), ``settle_s`` (initial settle time, simulated seconds), ``sleep_at_rest`` (``false``:
-resting cloth keeps the cell's sleep tolerance, ``tracer_bt.robots.mujoco.rest``) and
+resting cloth keeps the cell's sleep tolerance, ``tracer_bt.robots.mujoco.rest``),
+``settle_at_rest`` (``false``: a skill's settle waits its full ``settle_s`` even once the cloth
+rests) and
 ``world.*`` fields of ``tracer_bt.robots.world.WorldOptions``, ``world.grasp.*`` those of
 ``GraspOptions`` (``--set world.grasp.slip_probability=0.3`` makes grasps slip, to exercise
 the retries).
@@ -153,7 +155,12 @@ def open_sim(task: Any, options: Any) -> SimSession:
     )
     model = spec.compile()
     # pacing, if any, is the runner's job
-    robot = MujocoRobot(model, hooks=[world], sleep_at_rest=bool(extra.get("sleep_at_rest", True)))
+    robot = MujocoRobot(
+        model,
+        hooks=[world],
+        sleep_at_rest=bool(extra.get("sleep_at_rest", True)),
+        settle_at_rest=bool(extra.get("settle_at_rest", True)),
+    )
     settle_s = float(extra.get("settle_s", DEFAULT_SETTLE_S))
     session = SimSession(
         robot,
@@ -173,4 +180,10 @@ def open_sim(task: Any, options: Any) -> SimSession:
 
 
 #: What ``--set`` may give this backend (checked by tracer_bt.run_settings before it opens).
-open_sim.SETTINGS = {"object": str, "world": dict, "settle_s": float, "sleep_at_rest": bool}  # type: ignore[attr-defined]
+open_sim.SETTINGS = {  # type: ignore[attr-defined]
+    "object": str,
+    "world": dict,
+    "settle_s": float,
+    "sleep_at_rest": bool,
+    "settle_at_rest": bool,
+}

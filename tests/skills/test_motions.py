@@ -137,9 +137,11 @@ def test_wait_without_cloth_at_rest_or_until_rest_waits_the_full_time(fake_robot
 
     robot = _RestingRobot(fake_robot)
     robot.resting = True
+    told = _RestingRobot(fake_robot)  # a sim told to wait full settles (settle_at_rest=false)
+    told.resting, told.settle_at_rest = True, False
     plain = Wait(fake_robot(), 0.1)  # a robot that cannot see its cloth (the real one)
     held = Wait(robot, 0.1, until_rest=False)
-    for wait, r in ((plain, plain.robot), (held, robot)):
+    for wait, r in ((plain, plain.robot), (held, robot), (Wait(told, 0.1), told)):
         for _ in range(4):
             r.spin(0.02)
             assert not wait.done
