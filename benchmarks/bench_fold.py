@@ -324,8 +324,7 @@ def main(argv: list[str] | None = None) -> int:
         "--compare-set",
         action="append",
         metavar="K=V",
-        help="also run this checkout with --set K=V (repeatable), e.g. "
-        "world.rest_sleep_tolerance=0.02",
+        help="also run this checkout with --set K=V (repeatable), e.g. sleep_at_rest=false",
     )
     parser.add_argument("--json", help="also write the results here")
     args = parser.parse_args(argv)

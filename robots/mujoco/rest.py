@@ -13,9 +13,8 @@ follow from knowing that the cloth is at rest:
 ``REST_HOLD_S`` with every gripper open. A folded layer that still sinks moves at about
 10 mm/s; layers at rest jitter at 1-2 mm/s, with a few vertices popping faster (hence a
 percentile, not the maximum). Cloth that creeps is never put to sleep, unlike a tolerance
-raised at a fixed time after a release (``WorldOptions.rest_sleep_tolerance``, which froze
-creeping cloth where it stopped). With that world option set, the world writes the tolerance
-after every step and governs it; this class then only tracks the rest.
+raised at a fixed time after a release (the former ``WorldOptions.rest_sleep_tolerance``,
+removed, which froze creeping cloth where it stopped).
 """
 
 from __future__ import annotations

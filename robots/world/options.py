@@ -43,10 +43,6 @@ class WorldOptions:
             thickness (the front lies two radii over the back). 1 mm, a third of a single
             sheet's, so folded hoods and sleeves lie down (at the sheet's 3 mm a folded hood
             puffed up and folded sleeves stood on edge).
-        rest_sleep_tolerance: a raised MuJoCo sleep tolerance while no gripper holds cloth and
-            the last release is ``rest_sleep_delay_s`` old (0: off, the cell's own always).
-            Folded cloth then sleeps between handlings (``tracer_bt.robots.world.rest_sleep``).
-        rest_sleep_delay_s: how long after a release the cell's tolerance still applies [s].
     """
 
     max_yaw_deg: float = 12.0
@@ -61,5 +57,3 @@ class WorldOptions:
     layers: int = 1
     layer_mesh_scale: float = 1.4
     layer_radius: float = LAYER_RADIUS
-    rest_sleep_tolerance: float = 0.0
-    rest_sleep_delay_s: float = 1.0

@@ -19,7 +19,6 @@ from tracer_bt.robots.world.grasp import Grasper, GraspEvent
 from tracer_bt.robots.world.measures import MEASURES, MeasureInput, compute
 from tracer_bt.robots.world.randomise import Deformation, Placement, deform
 from tracer_bt.robots.world.regions import AFFORDANCES, affordance_regions
-from tracer_bt.robots.world.rest_sleep import RestSleep
 
 from tracer_bt.protocols import CameraFrame, Measure
 
@@ -52,7 +51,6 @@ class World(StepHook):
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
         self.grasper: Grasper | None = None
-        self._rest_sleep: RestSleep | None = None
         self._frame_cache: tuple | None = None  # (id, triangle ids, pixel uv, frame)
 
     # -- hooks ------------------------------------------------------------------------------
@@ -86,11 +84,6 @@ class World(StepHook):
         )
         self._apply_deformation()
         mujoco.mj_forward(model, data)
-        self._rest_sleep = None
-        if self.options.rest_sleep_tolerance > 0.0:
-            self._rest_sleep = RestSleep(
-                model, data, self.options.rest_sleep_tolerance, self.options.rest_sleep_delay_s
-            )
 
     def _apply_deformation(self) -> None:
         if self.deformation.fold is None and self.deformation.wrinkle is None:
@@ -115,11 +108,9 @@ class World(StepHook):
         return self.grasper is not None and bool(self.grasper.holding(arm))
 
     def after_step(self) -> None:
-        """Slip checks after each ``mj_step``; the rest sleep tolerance for the next one."""
+        """Slip checks after each ``mj_step``."""
         if self.grasper is not None:
             self.grasper.after_step()
-            if self._rest_sleep is not None:
-                self._rest_sleep.update(any(self.grasper.holding(a) for a in ARMS))
 
     # -- state ------------------------------------------------------------------------------
     def _require(self) -> None:
