@@ -37,7 +37,7 @@ from tracer_bt.robots.models import (
 from tracer_bt.robots.motion import MotionStreamer
 from tracer_bt.robots.mujoco.camera import MujocoCamera, camera_in_world
 from tracer_bt.robots.mujoco.hooks import StepHook
-from tracer_bt.robots.mujoco.rest import SLEEP_TOLERANCE, ClothRest
+from tracer_bt.robots.mujoco.rest import SLEEP_TOLERANCE, ClothRest, cloth_vertices
 
 from tracer_bt.failures import FailureKind
 from tracer_bt.geometry import Pose
@@ -58,17 +58,6 @@ _INSTABILITY = {
     "mjWARN_BADQPOS": "bad qpos",
     "mjWARN_BADQVEL": "bad qvel",
 }
-
-
-def _flex_vertex_dofs(model) -> np.ndarray:
-    """(n, 3) dof addresses of the flex vertices that move on their own 3 slide joints."""
-    rows = []
-    for flex in range(model.nflex):
-        adr, n = model.flex_vertadr[flex], model.flex_vertnum[flex]
-        for body in model.flex_vertbodyid[adr : adr + n]:
-            if model.body_dofnum[body] == 3:
-                rows.append(model.body_dofadr[body] + np.arange(3))
-    return np.array(rows, dtype=int).reshape(-1, 3)
 
 
 @dataclass
@@ -141,7 +130,7 @@ class MujocoRobot:
         self._act = {a: model.actuator(gripper_actuator(a)).id for a in ARMS}
         self._site = {a: model.site(tcp_site(a)).id for a in ARMS}
         self._rest = ClothRest(
-            model, self.data, _flex_vertex_dofs(model), SLEEP_TOLERANCE if sleep_at_rest else None
+            model, self.data, cloth_vertices(model), SLEEP_TOLERANCE if sleep_at_rest else None
         )
         self.settle_at_rest = settle_at_rest
         hold = {a: self.data.qpos[self._qadr[a]].copy() for a in ARMS}
