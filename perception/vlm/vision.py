@@ -124,9 +124,13 @@ class VisionVLM:
         from tracer_bt.perception.vlm.vision_model import choose
 
         p = dict(zip(classes, map(float, self.probabilities(query)[query.topic])))
-        answer = choose(query.topic, p, allowed, self.yes_thresholds)
+        concluded = query.context.get("concluded") or {}
+        category = concluded.get("category") if isinstance(concluded, dict) else None
+        answer = choose(query.topic, p, allowed, self.yes_thresholds, category)
         confidence = p[answer] / max(sum(p[a] for a in allowed), 1e-12)
         ranked = ", ".join(f"{a} {p[a]:.2f}" for a in allowed)
-        if query.topic in self.yes_thresholds and set(allowed) == {"yes", "no"}:
-            ranked += f" (yes from {self.yes_thresholds[query.topic]:.2f})"
+        for key in (f"{query.topic}:{category}", query.topic):
+            if key in self.yes_thresholds and set(allowed) == {"yes", "no"}:
+                ranked += f" (yes from {self.yes_thresholds[key]:.2f})"
+                break
         return VLMAnswer(answer, confidence, f"vision: {ranked}", time.perf_counter() - start)

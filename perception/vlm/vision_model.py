@@ -160,16 +160,19 @@ def choose(
     probs: Mapping[str, float],
     allowed: Sequence[str],
     yes_thresholds: Mapping[str, float] | None = None,
+    category: str | None = None,
 ) -> str:
     """The answer among ``allowed``: the most probable one, except that a yes / no topic with a
     threshold in ``yes_thresholds`` (the weights' ``meta["yes_thresholds"]``) answers "yes" only
-    when P(yes) of the two reaches it.
+    when P(yes) of the two reaches it. A key ``TOPIC:CATEGORY`` holds for that object only
+    (``category``: what the tree concluded) and comes before a plain ``TOPIC``.
 
     Why a threshold: the two errors do not cost the same. A false "yes" on ``final_fold`` ends
     the task on a fold the measure then rejects; a false "no" costs one more fold, which the
     tree's feedback loop allows (docs/vlm.md has the figures the thresholds were chosen on).
     """
-    threshold = (yes_thresholds or {}).get(topic)
+    table = yes_thresholds or {}
+    threshold = table.get(f"{topic}:{category}", table.get(topic))
     if threshold is not None and set(allowed) == {"yes", "no"}:
         p_yes = probs["yes"] / max(probs["yes"] + probs["no"], 1e-12)
         return "yes" if p_yes >= threshold else "no"

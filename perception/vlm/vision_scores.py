@@ -36,7 +36,8 @@ def evaluate(net, grids, scalars, truths, metas=None, yes_thresholds=None) -> di
     layers = {t: q.layer for t, q in tree_questions().items()}
     answers = []
     for p in predict(net, grids, scalars):
-        answers.append({t: choose(t, d, tuple(d), yes_thresholds) for t, d in p.items()})
+        category = max(p["category"], key=p["category"].get)  # as the tree concludes it
+        answers.append({t: choose(t, d, tuple(d), yes_thresholds, category) for t, d in p.items()})
     out = score(zip(truths, answers), layers).accuracy()
     asked: dict[str, list[int]] = {}
     errors: dict[str, dict[str, int]] = {}
@@ -78,28 +79,34 @@ def reports(net, args: argparse.Namespace, yes_thresholds: dict[str, float]) -> 
 
 
 def yes_thresholds(items: Sequence[str]) -> dict[str, float]:
-    """``TOPIC=P`` items of ``--yes-threshold`` as {topic: P}.
+    """``TOPIC=P`` or ``TOPIC:CATEGORY=P`` items of ``--yes-threshold`` as {key: P}.
 
     Raises:
-        ValueError: not TOPIC=P, a topic that is not a yes / no head, or P outside (0, 1).
+        ValueError: not KEY=P, a topic that is not a yes / no head, an unknown category, or P
+            outside (0, 1).
     """
     from tracer_bt.errors import did_you_mean
 
     yes_no = [t for t, classes in HEADS.items() if classes == ("yes", "no")]
     out = {}
     for item in items:
-        topic, sep, value = item.partition("=")
+        key, sep, value = item.partition("=")
+        topic, _, category = key.partition(":")
         try:
             p = float(value) if sep else float("nan")
         except ValueError:
             p = float("nan")
         if not 0.0 < p < 1.0:
-            raise ValueError(f"--yes-threshold {item!r}: expected TOPIC=P with 0 < P < 1")
-        if topic not in yes_no:
-            hint = did_you_mean(topic, yes_no)
-            raise ValueError(
-                f"--yes-threshold {item!r}: {topic!r} is not a yes / no topic"
-                f"{'; ' + hint if hint else ''} ({', '.join(yes_no)})"
-            )
-        out[topic] = p
+            raise ValueError(f"--yes-threshold {item!r}: expected TOPIC[:CATEGORY]=P, 0 < P < 1")
+        for name, known, what in (
+            (topic, yes_no, "a yes / no topic"),
+            (category or None, HEADS["category"], "a category"),
+        ):
+            if name is not None and name not in known:
+                hint = did_you_mean(name, known)
+                raise ValueError(
+                    f"--yes-threshold {item!r}: {name!r} is not {what}"
+                    f"{'; ' + hint if hint else ''} ({', '.join(known)})"
+                )
+        out[key] = p
     return out

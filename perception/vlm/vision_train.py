@@ -32,7 +32,7 @@ from tracer_bt.perception.vlm.vision_model import HEADS, WEIGHTS, WIDTHS, build_
 from tracer_bt.perception.vlm.vision_scores import evaluate, reports, yes_thresholds
 from tracer_bt.perception.vlm.vision_tables import split, tables
 
-__all__ = ["main", "save_weights", "train"]
+__all__ = ["main", "save_weights", "set_thresholds", "train"]
 
 
 def _targets(truths: list[dict]) -> dict[str, np.ndarray]:
@@ -144,6 +144,17 @@ def save_weights(net, path: Path, widths: tuple[int, ...], meta: dict) -> None:
     )
 
 
+def set_thresholds(path: Path, thresholds: dict[str, float]) -> None:
+    """Rewrite the weights at ``path`` with ``meta["yes_thresholds"]`` = ``thresholds`` (chosen
+    on states these weights never saw; the network and the rest of the file are kept).
+    """
+    import torch
+
+    saved = torch.load(path, map_location="cpu", weights_only=True)
+    saved.setdefault("meta", {})["yes_thresholds"] = dict(thresholds)
+    torch.save(saved, path)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: train, report, save."""
     import torch
@@ -188,7 +199,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="TOPIC=P",
         help='a yes / no topic answers "yes" only from P(yes) >= P (saved with the weights)',
     )
+    parser.add_argument(
+        "--write-thresholds",
+        action="store_true",
+        help="with --evaluate: store --yes-threshold in those weights (the network unchanged)",
+    )
     args = parser.parse_args(argv)
+    if args.write_thresholds and args.evaluate is None:
+        parser.error("--write-thresholds goes with --evaluate WEIGHTS")
     try:
         thresholds = yes_thresholds(args.yes_threshold)
     except ValueError as exc:
@@ -202,6 +220,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         net, _, saved = load_net(args.evaluate)
         given = thresholds if args.yes_threshold else saved.get("yes_thresholds") or {}
         print(json.dumps(reports(net, args, given), indent=1))
+        if args.write_thresholds:
+            set_thresholds(args.evaluate, given)
+            print(f"wrote yes_thresholds {given} into {args.evaluate}")
         return 0
     print(f"{len(grids)} training states ({time.perf_counter() - start:.0f} s features)")
     net = train(

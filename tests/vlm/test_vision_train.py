@@ -118,19 +118,40 @@ def test_a_threshold_moves_only_the_yes_no_choice_it_names():
     assert choose("final_fold", p, ("yes", "no"), {"final_fold": 0.76}) == "no"
     assert choose("hood", p, ("yes", "no"), {"final_fold": 0.9}) == "yes"
     assert choose("final_fold", p, ("no",), {"final_fold": 0.1}) == "no"  # one allowed answer
+    # an object's own threshold comes first, the topic's holds for the others
+    table = {"final_fold:short_T-shirt": 0.8, "final_fold": 0.5}
+    assert choose("final_fold", p, ("yes", "no"), table, "short_T-shirt") == "no"
+    assert choose("final_fold", p, ("yes", "no"), table, "cloth_hat") == "yes"
+    assert choose("final_fold", p, ("yes", "no"), {"final_fold:towel": 0.8}, None) == "yes"
 
 
 def test_yes_thresholds_are_checked():
     from tracer_bt.perception.vlm.vision_scores import yes_thresholds
 
-    assert yes_thresholds(["final_fold=0.7", "cuffs_at_hem=0.4"]) == {
+    assert yes_thresholds(["final_fold=0.7", "final_fold:short_T-shirt=0.8"]) == {
         "final_fold": 0.7,
-        "cuffs_at_hem": 0.4,
+        "final_fold:short_T-shirt": 0.8,
     }
+    with pytest.raises(ValueError, match=r"'short_T-shrt' is not a category; did you mean"):
+        yes_thresholds(["final_fold:short_T-shrt=0.8"])
     with pytest.raises(ValueError, match=r"'final_folds' is not a yes / no topic; did you mean"):
         yes_thresholds(["final_folds=0.7"])
     with pytest.raises(ValueError, match="'sleeve' is not a yes / no topic"):
         yes_thresholds(["sleeve=0.7"])
     for bad in ("final_fold", "final_fold=1.2", "final_fold=x"):
-        with pytest.raises(ValueError, match="expected TOPIC=P with 0 < P < 1"):
+        with pytest.raises(ValueError, match=r"expected TOPIC\[:CATEGORY\]=P, 0 < P < 1"):
             yes_thresholds([bad])
+
+
+def test_thresholds_written_into_weights_keep_the_network(tmp_path):
+    from tracer_bt.perception.vlm.vision_model import load_net
+    from tracer_bt.perception.vlm.vision_train import save_weights, set_thresholds
+
+    net = build_net(N_SCALARS, widths=(4, 4, 4, 8))
+    path = tmp_path / "w.pt"
+    save_weights(net, path, (4, 4, 4, 8), {"states": 3})
+    set_thresholds(path, {"final_fold:short_T-shirt": 0.8})
+    again, _, meta = load_net(path)
+    assert meta == {"states": 3, "yes_thresholds": {"final_fold:short_T-shirt": 0.8}}
+    for k, v in net.state_dict().items():
+        assert torch.equal(again.state_dict()[k], v.half().float())
