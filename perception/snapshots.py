@@ -106,6 +106,7 @@ def run_once(out: Path, tree: str, seed: int, family: str | None, answer: str = 
     from tracer_bt.result import measure_line
 
     made: list[SnapshotProvider] = []
+    Path(out).mkdir(parents=True, exist_ok=True)  # a frame is written at the first call
 
     def factory(session):
         look = family or session.texture  # None: the seed's own texture

@@ -53,3 +53,23 @@ def test_towel_start_frames_hold_its_corners_and_train_with_the_random_scenes(tm
     both = load_samples([tmp_path / "a", tmp_path / "b"], ["train"], 32)
     assert len(both.meta) == 3 and both.gt.shape[1:] == (32, 32)
     assert AFFORDANCES.index("pick") in both.affordance
+
+
+@pytest.mark.slow
+def test_a_model_run_writes_its_frames_into_a_new_folder_and_one_sheet_per_call(tmp_path):
+    """The diagnosis of a fold (``answer="model"``) called directly, into folders that do not
+    exist yet (the first frame failed to write: the tree halted at its first skill): the towel's
+    frame is recorded with its GT, and each call's sheet is RGB | GT | model side by side.
+    """
+    import cv2
+    from tracer_bt.perception.snapshots import run_once
+
+    got = run_once(tmp_path / "new" / "frames", "fold_towel", 1, "solid", answer="model",
+                   sheets=tmp_path / "sheets")  # fmt: skip
+    assert got["metas"] and got["measure"] is not None
+    meta = got["metas"][0]
+    with np.load(tmp_path / "new" / "frames" / meta["file"]) as z:
+        assert z["heat_pick"].max() > 0 and z["heat_place"].max() > 0
+    sheets = sorted((tmp_path / "sheets").glob("towel_*.png"))
+    assert len(sheets) >= 2  # pick and place at least
+    assert cv2.imread(str(sheets[0])).shape[1] == 3 * 224
