@@ -323,3 +323,33 @@ def test_newton_target_is_one_fisher_step_and_its_mean_is_the_calibrated_map():
     *_, a = flow_sample(x0, gt, gen, space="logit", noise=0.0)
     # the logit target's mean: 0.3 x 10 + 0.7 x (-10) = -4, sigmoid 0.018 against 0.3
     assert (x0 + a).mean().item() == pytest.approx(-4.0, abs=1e-4)
+
+
+def test_stage2_loss_trains_what_its_options_say():
+    """Frozen: only the refiner gets gradients; joint: the net too, with its stage-1 loss; the
+    output loss reaches the refiner through the unrolled integration even at MSE weight 0."""
+    from tracer_bt.perception.train import TrainConfig, build_models, stage2_loss
+
+    gen = torch.Generator().manual_seed(0)
+    gt = torch.zeros(2, 1, 16, 16)
+    gt[..., 4:9, 5:11] = 1.0
+    batch = (torch.randn(2, 3, 16, 16, generator=gen), torch.ones(2, 1, 16, 16),
+             torch.tensor([0, 1]), torch.tensor([0, 2]), gt)  # fmt: skip
+
+    def grads(**kw):
+        config = TrainConfig(widths=(4, 8), flow_form="exact", **kw)
+        net, refiner = build_models(config)
+        loss, parts = stage2_loss(net, refiner, batch, config)
+        loss.backward()
+        norm = [sum(float(q.grad.abs().sum()) for q in m.parameters() if q.grad is not None)
+                for m in (net, refiner)]  # fmt: skip
+        return parts, norm
+
+    parts, (net_g, ref_g) = grads()
+    assert set(parts) == {"mse"} and net_g == 0.0 and ref_g > 0
+    parts, (net_g, ref_g) = grads(stage2_joint=True, out_weight=1.0)
+    assert set(parts) == {"mse", "sup", "out"} and net_g > 0 and ref_g > 0
+    parts, (_, ref_g) = grads(flow_weight=0.0, out_weight=1.0, out_kl=1.0)
+    assert set(parts) == {"mse", "out", "out_kl"} and ref_g > 0
+    with pytest.raises(ValueError, match="flow_space 'logit'"):
+        grads(flow_space="prob", out_weight=1.0)
