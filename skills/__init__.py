@@ -6,8 +6,10 @@
   (:mod:`tracer_bt.skills.grasp_move`).
 - ``flatten``: lay folded-over flaps back flat, read from depth (:mod:`tracer_bt.skills.flatten`;
   registered by its own entry point, imported only by the trees that use it).
+- ``pull_crease``: draw a fold's crease out with both arms, read from depth and the last fold's
+  carry (:mod:`tracer_bt.skills.pull_crease`; its own entry point too).
 
-Both are :class:`~tracer_bt.skills.pipeline.PipelineSkill` subclasses: perceive -> plan -> record
+All are :class:`~tracer_bt.skills.pipeline.PipelineSkill` subclasses: perceive -> plan -> record
 -> move, with the shared :class:`~tracer_bt.skills.pipeline.PipelineParams`; a new affordance
 skill subclasses it too. The pipeline pieces are usable on their own:
 :mod:`tracer_bt.skills.grasp_points` (heatmap -> regions -> pixel per arm),

@@ -349,8 +349,32 @@ root:
                                             # 0.101); 1.25 cm: seed 1 0.097 / 0.819, seed 2 0.085 / 0.849
                                             skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.0125, carry: across}}
                                   - gate:
+                                      name: hoodies
+                                      condition: category == "cloth_hat"
+                                      branch:
+                                        feedback:
+                                          name: shoulder to hem
+                                          verify:
+                                            sequence:
+                                              name: folded?
+                                              memory: true
+                                              children:
+                                                - ask: {question: "Is the garment folded in half?", answers: ["yes", "no"], key: final_fold}
+                                                - check: {expr: final_fold == "yes"}
+                                          act:
+                                            sequence:
+                                              name: fold, then draw the crease out
+                                              memory: true
+                                              children:
+                                                # overshoot as the tops' (below); then the crease, standing as a loop, taken
+                                                # low at its foot 10 cm either side of its middle and drawn 2 cm outwards
+                                                # (pull_crease; tuning seeds 1-8, 1st try: IoU +0.010, error +0.0016 on
+                                                # average, passes 5/8 -> 7/8; docs/skills.md)
+                                                - skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025}}
+                                                - skill: {name: draw the crease out, skill: pull_crease}
+                                  - gate:
                                       name: tops and dresses
-                                      condition: category in ["cloth_hat", "short_T-shirt", "dress"]
+                                      condition: category in ["short_T-shirt", "dress"]
                                       branch:
                                         feedback:
                                           name: shoulder to hem

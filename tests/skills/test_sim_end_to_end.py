@@ -81,6 +81,9 @@ def test_fold_hoodie_folds_hood_sleeves_then_body(tmp_path):
         "grasp_sleeve -> put_hem",
         "grasp_shoulder -> put_hem",
     ]
+    # the final fold's crease drawn out by both arms, behind the fold's carry
+    (drawn,) = events(recs, "pull_crease_plan")
+    assert set(drawn["grasps"]) == {"left", "right"} and "reason" not in drawn
     # a flat start: the hoodie's flatten looks once and makes no move
     (flat,) = events(recs, "flatten_done")
     assert flat["moves"] == 0 and flat["before"]["raised_fraction"] <= 0.03
