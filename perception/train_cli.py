@@ -19,7 +19,9 @@ HELP = "train the affordance model (SCBR stage 1, ICRF stage 2) on a rendered da
 EXAMPLES = """examples:
   tracer-bt train-affordance --data data/aff --out runs/scbr       SCBR stage 1, then ICRF
   tracer-bt train-affordance --data data/aff --loss bce --stage2-steps 0 --out runs/bce
-  tracer-bt train-affordance --data data/aff --out runs/scbr --resume   go on from last.pt"""
+  tracer-bt train-affordance --data data/aff --out runs/scbr --resume   go on from last.pt
+  tracer-bt train-affordance --data data/aff --out runs/j --stage2-joint --out-weight 1
+                                                 stage 2 trains the net too, output BCE"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
