@@ -40,7 +40,7 @@ from tracer_bt.geometry import Pose
 from tracer_bt.protocols import CameraFrame, MotionHandle
 from tracer_bt.skill import register_skill
 
-__all__ = ["PullCrease", "last_carry"]
+__all__ = ["PullCrease", "crease_carry", "last_carry"]
 
 #: Where ``pick_place`` leaves its last plan (pixels, world points, regions).
 LAST_PLAN = "/skills/last_plan"
@@ -73,9 +73,27 @@ def last_carry() -> np.ndarray | str:
     return carry
 
 
+def crease_carry(remembered: np.ndarray | None) -> tuple[np.ndarray | str, str]:
+    """The carry to draw the crease against, and where it comes from.
+
+    The last ``pick_place``'s (:func:`last_carry`) when it made a fold; else ``remembered``, the
+    carry of the fold this node drew out before. A re-do of a fold that was judged short grips
+    the bundle's top again and often only shifts it along the fold's edge (a carry of 2-13 mm
+    across it): the crease is still the one the first fold made, on the same side. Without
+    either, why there is none.
+    """
+    carry = last_carry()
+    if isinstance(carry, str) and remembered is not None:
+        return remembered, f"an earlier fold's ({carry})"
+    return carry, "the last fold's"
+
+
 @register_skill("pull_crease")
 class PullCrease(PipelineSkill["PullCrease.Params"]):
     """Grasp a fold's crease low with one or both arms and draw it outwards a little."""
+
+    #: The carry of the fold this node last drew out (per node, so per run): see crease_carry.
+    _fold_carry: np.ndarray | None = None
 
     @dataclass
     class Params(PipelineParams):
@@ -131,7 +149,10 @@ class PullCrease(PipelineSkill["PullCrease.Params"]):
         """The crease's grasps from depth and the last fold's carry, journalled; the motions."""
         p = self.params
         record: dict[str, object] = {"node": self.name, "attempt": self.attempt}
-        carry = last_carry()
+        carry, record["carry_from"] = crease_carry(self._fold_carry)
+        if not isinstance(carry, str):
+            self._fold_carry = carry
+            record["carry"] = [round(float(c), 4) for c in carry]
         view = cloth_view(frame, cloth_z=p.cloth_z, max_z=p.max_z)
         arms = ("left", "right") if p.arm == "both" else (p.arm,)
         found = (

@@ -12,7 +12,7 @@ import py_trees
 import pytest
 from tracer_bt.skills.crease import crease_grasps
 from tracer_bt.skills.flatness import cloth_view
-from tracer_bt.skills.pull_crease import LAST_PLAN, PullCrease, last_carry
+from tracer_bt.skills.pull_crease import LAST_PLAN, PullCrease, crease_carry, last_carry
 
 from tracer_bt.errors import SkillError
 from tracer_bt.geometry import Pose
@@ -166,3 +166,20 @@ def test_a_folded_towels_crease_drawn_out_lies_closer_to_its_goal():
     assert found.outward @ -moved[:2] > 0.95 * np.linalg.norm(moved[:2])  # behind the carry
     # measured: error 0.0455 -> 0.0438, IoU 0.928 -> 0.934
     assert drawn["iou"] > left["iou"] + 0.003 and drawn["error"] < left["error"]
+
+
+def test_a_redo_that_only_shifts_the_bundle_draws_against_the_first_folds_carry():
+    bb = py_trees.blackboard.Blackboard
+    fold = {"pick_world": {"left": [0.53, 0.15, 0], "right": [0.55, -0.08, 0]},
+            "place_world": {"left": [0.29, 0.03, 0], "right": [0.32, -0.12, 0]}}  # fmt: skip
+    bb.set(LAST_PLAN, fold)
+    carry, source = crease_carry(None)
+    assert source == "the last fold's" and np.linalg.norm(carry) > 0.2
+    # the re-do (bench episode solid e5): both arms moved ~4 cm along the edge, 4 mm across it
+    redo = {"pick_world": {"left": [0.2814, 0.0972, 0], "right": [0.3156, -0.1135, 0]},
+            "place_world": {"left": [0.2773, 0.0508, 0], "right": [0.3244, -0.148, 0]}}  # fmt: skip
+    bb.set(LAST_PLAN, redo)
+    assert "no crease side" in crease_carry(None)[0]  # nothing remembered: no side to draw to
+    again, source = crease_carry(carry)
+    assert again is carry and source.startswith("an earlier fold's (the last fold's carry is")
+    bb.unset(LAST_PLAN)
