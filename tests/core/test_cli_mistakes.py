@@ -138,7 +138,7 @@ def test_a_backend_that_fails_to_open_leaves_no_run_folder(capsys, tmp_path):
 
 def test_a_tree_that_asks_with_no_vlm_is_refused_before_it_starts(capsys, tmp_path):
     assert one_line_error(capsys, ["run", "fold_towel", "--backend", "fake", "--vlm", "none"]) == (
-        "error: tree 'fold_towel' uses a VLM in 18 node(s) ('ask category', 'ask tissue_pulled', "
+        "error: tree 'fold_towel' uses a VLM in 19 node(s) ('ask category', 'ask tissue_pulled', "
         "'ask curtains_pulled', ...), but --vlm none gives it none; choose one of: openai, oracle, "
         "scripted, vision"
     )
