@@ -39,13 +39,20 @@ __all__ = [
 ]
 
 
-def holding_check(robot: Robot, arm: str, doing: str) -> Callable[[], Failure | None]:
-    """A step check: ``arm`` still holds cloth, else a ``grasp_lost`` failure "... ``doing``"."""
+def holding_check(
+    robot: Robot, arms: str | Sequence[str], doing: str
+) -> Callable[[], Failure | None]:
+    """A step check: every arm of ``arms`` (one name or several) still holds cloth, else a
+    ``grasp_lost`` failure "grasp lost (the arms that let go) ``doing``".
+    """
+    names = (arms,) if isinstance(arms, str) else tuple(arms)
 
     def check() -> Failure | None:
-        if robot.state().arms[arm].holding:
+        state = robot.state().arms
+        lost = tuple(a for a in names if not state[a].holding)
+        if not lost:
             return None
-        return Failure(FailureKind.GRASP_LOST, f"grasp lost ({arm}) {doing}", (arm,))
+        return Failure(FailureKind.GRASP_LOST, f"grasp lost ({', '.join(lost)}) {doing}", lost)
 
     return check
 

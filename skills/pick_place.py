@@ -22,7 +22,15 @@ from typing import Literal
 
 import numpy as np
 import py_trees
-from tracer_bt.skills.motions import AllHandles, Step, Wait, beyond, edge_places, laying_points
+from tracer_bt.skills.motions import (
+    AllHandles,
+    Step,
+    Wait,
+    beyond,
+    edge_places,
+    holding_check,
+    laying_points,
+)
 from tracer_bt.skills.pipeline import PipelineParams, PipelineSkill, check_affordance, home_joints
 from tracer_bt.skills.planning import PickPlacePlan, across_places, arm_gap, plan_pick_place
 from tracer_bt.skills.targets import tcp_pose_above
@@ -190,16 +198,6 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
         self.move(steps)
 
     # -- the motions -------------------------------------------------------------------------
-    def _holding(self, arms: tuple[str, ...], when: str):
-        def check() -> Failure | None:
-            arms_state = self.context.robot.state().arms
-            lost = tuple(a for a in arms if not arms_state[a].holding)
-            if not lost:
-                return None
-            return Failure(FailureKind.GRASP_LOST, f"grasp lost ({', '.join(lost)}) {when}", lost)
-
-        return check
-
     def _releases(self, plan: PickPlacePlan) -> dict[str, np.ndarray]:
         """Where each arm lets go: the place points, an edge laid rigidly, plus ``overshoot``."""
         p = self.params
@@ -260,8 +258,8 @@ class PickPlace(PipelineSkill["PickPlace.Params"]):
             Step("approach", lambda: robot.move_poses(poses["approach"])),
             Step("descend", line("grasp")),
             Step("close", grippers(True)),
-            Step("lift", line("lift"), self._holding(arms, "after the lift")),
-            Step("carry", line("carry"), self._holding(arms, "during the carry")),
+            Step("lift", line("lift"), holding_check(robot, arms, "after the lift")),
+            Step("carry", line("carry"), holding_check(robot, arms, "during the carry")),
             Step("lower", line("release")),
             Step("open", grippers(False)),
             Step("retreat", line("retreat")),

@@ -208,10 +208,7 @@ class PullCrease(PipelineSkill["PullCrease.Params"]):
             "retreat": at(pulls, p.approach_height),
         }
         home = home_joints(self.context)
-        held = [holding_check(robot, a, "drawing the crease out") for a in arms]
-
-        def check():
-            return next((f for f in (c() for c in held) if f is not None), None)
+        check = holding_check(robot, arms, "drawing the crease out")
 
         def line(key: str) -> Callable[[], MotionHandle]:
             return lambda: robot.move_poses(poses[key], linear=True)

@@ -1,6 +1,8 @@
 """The tick-driven motion state machine against a fake robot whose handles take N spins."""
 
-from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step
+from types import SimpleNamespace
+
+from tracer_bt.skills.motions import AllHandles, MotionSequence, SequenceState, Step, holding_check
 
 from tracer_bt.failures import Failure, FailureKind
 from tracer_bt.geometry import Pose
@@ -147,3 +149,27 @@ def test_wait_without_cloth_at_rest_or_until_rest_waits_the_full_time(fake_robot
             assert not wait.done
         r.spin(0.02)
         assert wait.done
+
+
+def test_holding_check_names_every_arm_that_let_go():
+    holding = {"left": True, "right": True}
+
+    class Robot:
+        def state(self):
+            arms = {a: SimpleNamespace(holding=h) for a, h in holding.items()}
+            return SimpleNamespace(arms=arms)
+
+    both, left = (
+        holding_check(Robot(), ("left", "right"), "after the lift"),
+        holding_check(Robot(), "left", "while moving"),
+    )
+    assert both() is None and left() is None
+    holding["right"] = False
+    lost = both()
+    assert (lost.kind, lost.message, lost.parts) == (
+        FailureKind.GRASP_LOST, "grasp lost (right) after the lift", ("right",)
+    )  # fmt: skip
+    assert left() is None  # the left arm still holds
+    holding["left"] = False
+    assert both().message == "grasp lost (left, right) after the lift"
+    assert left().parts == ("left",)
