@@ -121,7 +121,7 @@ class VisionVLM:
                 f"vlm 'vision': none of the answers {list(query.answers)} is one it knows for "
                 f"{query.topic!r} ({', '.join(classes)})"
             )
-        from tracer_bt.perception.vlm.vision_model import choose
+        from tracer_bt.perception.vlm.vision_model import choose, yes_threshold
 
         p = dict(zip(classes, map(float, self.probabilities(query)[query.topic])))
         concluded = query.context.get("concluded") or {}
@@ -129,8 +129,7 @@ class VisionVLM:
         answer = choose(query.topic, p, allowed, self.yes_thresholds, category)
         confidence = p[answer] / max(sum(p[a] for a in allowed), 1e-12)
         ranked = ", ".join(f"{a} {p[a]:.2f}" for a in allowed)
-        for key in (f"{query.topic}:{category}", query.topic):
-            if key in self.yes_thresholds and set(allowed) == {"yes", "no"}:
-                ranked += f" (yes from {self.yes_thresholds[key]:.2f})"
-                break
+        threshold = yes_threshold(query.topic, allowed, self.yes_thresholds, category)
+        if threshold is not None:
+            ranked += f" (yes from {threshold:.2f})"
         return VLMAnswer(answer, confidence, f"vision: {ranked}", time.perf_counter() - start)

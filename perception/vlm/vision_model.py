@@ -17,7 +17,7 @@ from pathlib import Path
 
 from tracer_bt.perception.vlm.vision_features import GRID, VERSION
 
-__all__ = ["HEADS", "WEIGHTS", "build_net", "choose", "load_net", "probabilities"]
+__all__ = ["HEADS", "WEIGHTS", "build_net", "choose", "load_net", "probabilities", "yes_threshold"]
 
 _OBJECTS = (
     "bag",
@@ -171,9 +171,23 @@ def choose(
     the task on a fold the measure then rejects; a false "no" costs one more fold, which the
     tree's feedback loop allows (docs/vlm.md has the figures the thresholds were chosen on).
     """
-    table = yes_thresholds or {}
-    threshold = table.get(f"{topic}:{category}", table.get(topic))
-    if threshold is not None and set(allowed) == {"yes", "no"}:
+    threshold = yes_threshold(topic, allowed, yes_thresholds, category)
+    if threshold is not None:
         p_yes = probs["yes"] / max(probs["yes"] + probs["no"], 1e-12)
         return "yes" if p_yes >= threshold else "no"
     return max(allowed, key=lambda a: probs[a])
+
+
+def yes_threshold(
+    topic: str,
+    allowed: Sequence[str],
+    yes_thresholds: Mapping[str, float] | None,
+    category: str | None = None,
+) -> float | None:
+    """The P(yes) a "yes" needs for this yes / no question (``TOPIC:CATEGORY`` before
+    ``TOPIC``), or None: not a yes / no question, or no threshold (the likelier answer wins).
+    """
+    if set(allowed) != {"yes", "no"}:
+        return None
+    table = yes_thresholds or {}
+    return table.get(f"{topic}:{category}", table.get(topic))
