@@ -97,8 +97,13 @@ def _scene_seed(run_seed: int, family: str) -> int:
 
 
 def run_once(out: Path, tree: str, seed: int, family: str | None, answer: str = "oracle",
-             sheets: Path | None = None, split: str = "train") -> dict:  # fmt: skip
-    """One run of ``tree``: its frames' metas, ``passed`` (tree and measure) and the measure."""
+             sheets: Path | None = None, split: str = "train",
+             extra: dict | None = None) -> dict:  # fmt: skip
+    """One run of ``tree``: its frames' metas, ``passed`` (tree and measure) and the measure.
+
+    ``extra``: the run's ``--set`` settings (``{"vlm_record": DIR}`` keeps the frames the oracle
+    VLM was asked about as the vision backend's training states, from the same run).
+    """
     from tracer_bt.perception.samples import SceneSpec
 
     from tracer_bt.launch import run_task
@@ -120,7 +125,7 @@ def run_once(out: Path, tree: str, seed: int, family: str | None, answer: str = 
     try:
         result = run_task(
             tree, RunOptions(perception=NAME, vlm="oracle", seed=seed, texture=family,
-                             run_dir=tmp / "run"),
+                             run_dir=tmp / "run", extra=dict(extra or {})),
             stream=io.StringIO(), live=False,
         )  # fmt: skip
     finally:
