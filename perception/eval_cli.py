@@ -1,7 +1,8 @@
 """``tracer-bt eval-affordance``: score checkpoints on a held-out split, with overlays.
 
 Example: ``tracer-bt eval-affordance --data data/aff --bce-checkpoint runs/bce/model.pt
---json eval.json --overlays eval/`` prints KLD / SIM / NSS / overflow / fragmentation of every
+--json eval.json --overlays eval/`` prints KLD / SIM / NSS / overflow / fragmentation (regions
+over the whole map, and per GT zone) of every
 variant (BCE, BCE + ORB prior, SCBR, SCBR + ICRF, each also with the provider's post-steps,
 ``+post``; distance peak) on the ``test_texture`` split, then per object, affordance and texture
 family for SCBR + ICRF with and without them. ``--texture FILE...`` renders a
@@ -54,14 +55,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _table(results: dict) -> str:
     lines = [
         f"{'variant':<20} {'KLD':>7} {'SIM':>7} {'NSS':>7} {'overflow':>9} {'frag':>6} "
-        f"{'extra':>6} {'n':>5}"
+        f"{'extra':>6} {'zone':>6} {'n':>5}"
     ]
     for name, r in results.items():
         m = r["mean"]
         lines.append(
             f"{name:<20} {m['kld']:7.3f} {m['sim']:7.3f} {m['nss']:7.3f} "
             f"{m['overflow']:9.3f} {m['fragmentation']:6.2f} {m.get('extra_regions', 0):6.2f} "
-            f"{m['n']:5d}"
+            f"{m.get('zone_fragmentation', 0):6.2f} {m['n']:5d}"
         )
     return "\n".join(lines)
 
@@ -114,7 +115,8 @@ def main(args: argparse.Namespace) -> int:
         out[label] = results
         gt_frag = next(iter(results.values()))["gt_fragmentation"]
         print(f"== {label}: {len(samples)} samples (the GT's own fragmentation {gt_frag:.2f}; "
-              "extra: regions beyond the GT's)")  # fmt: skip
+              "extra: regions beyond the GT's; zone: regions per GT zone, the GT's 1.00)"
+              )  # fmt: skip
         print(_table(results))
         main_name = f"scbr+icrf {args.icrf[0]}x{args.icrf[1]}"
         for group in ("object", "affordance", "family"):

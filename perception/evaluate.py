@@ -29,7 +29,7 @@ from tracer_bt.vocabulary import AFFORDANCES, OBJECT_NAMES
 __all__ = ["Variant", "evaluate", "model_variant", "overlays", "variants"]
 
 Variant = Callable[[Samples, np.ndarray], np.ndarray]
-KEYS = ("kld", "sim", "nss", "overflow", "fragmentation", "extra_regions")
+KEYS = ("kld", "sim", "nss", "overflow", "fragmentation", "extra_regions", "zone_fragmentation")
 
 
 def model_variant(
@@ -96,7 +96,8 @@ def evaluate(samples: Samples, runs: Mapping[str, Variant], batch: int = 32, pro
 
     Beside the five metrics, ``extra_regions``: the regions a map has beyond its GT's own
     (max(0, fragmentation(pred) - fragmentation(GT)), the same cut), since the GT of a paired
-    affordance (two corners, two sleeves) has two; ``gt_fragmentation``: the GT's own mean.
+    affordance (two corners, two sleeves) has two; ``gt_fragmentation``: the GT's own mean;
+    ``zone_fragmentation``: regions per GT zone (``metrics.zone_fragmentation``; the GT's 1.0).
     """
     gt_regions = [float(fragmentation(g)) for g in samples.gt224]
     result = {}

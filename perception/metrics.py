@@ -19,6 +19,7 @@ __all__ = [
     "overflow",
     "prepare",
     "sim",
+    "zone_fragmentation",
 ]
 
 EVAL_SIZE = 224
@@ -91,13 +92,55 @@ def fragmentation(pred: np.ndarray, threshold: float = 0.5) -> int:
     return int(n - 1)
 
 
+def zone_fragmentation(pred: np.ndarray, gt: np.ndarray, threshold: float = 0.5) -> float:
+    """Regions of the prediction per functional zone of the GT: the fragmentation the paper means
+    (one zone split into several responses), where ``fragmentation`` counts a paired
+    affordance's two correct zones (two shoulders, two corners) as two.
+
+    The GT's zones are its 8-connected regions above ``threshold`` (min-max normalised, the cut
+    of ``fragmentation``); each region of the prediction above it goes to its nearest zone
+    (least pixel distance, overlap 0; ties to the larger overlap), and the figure is the number
+    of prediction regions over the number of zones that received one: 1.0 for the GT itself, a
+    zone split in two scores 2, a stray region beside a correct one 2 (it joins its nearest
+    zone). Zones no region reached are misses, which KLD / SIM / NSS score, not fragments. A GT
+    without a zone counts the whole map as one; a prediction without a region scores 0.
+    """
+    import cv2
+
+    p, _ = prepare(pred, np.zeros((2, 2)))
+    g, _ = prepare(gt, np.zeros((2, 2)))
+    n_pred, pred_labels = cv2.connectedComponents((p > threshold).astype(np.uint8), connectivity=8)
+    n_gt, gt_labels = cv2.connectedComponents((g > threshold).astype(np.uint8), connectivity=8)
+    n_pred, n_gt = n_pred - 1, n_gt - 1
+    if n_pred == 0:
+        return 0.0
+    if n_gt <= 1:
+        return float(n_pred)
+    region = pred_labels.ravel()
+    on = region > 0
+    dist = np.empty((n_gt, n_pred))
+    overlap = np.empty((n_gt, n_pred))
+    for z in range(n_gt):
+        zone = gt_labels == z + 1
+        d = cv2.distanceTransform((~zone).astype(np.uint8), cv2.DIST_L2, 5).ravel()
+        near = np.full(n_pred + 1, np.inf)
+        np.minimum.at(near, region[on], d[on])
+        dist[z] = near[1:]
+        overlap[z] = np.bincount(region[on & zone.ravel()], minlength=n_pred + 1)[1:]
+    best = np.lexsort((-overlap, dist), axis=0)[0]  # per region: nearest zone, then most overlap
+    return float(n_pred / len(np.unique(best)))
+
+
 def metrics(pred: np.ndarray, gt: np.ndarray, object_mask: np.ndarray | None = None) -> dict:
-    """All five for one image: kld, sim, nss, fragmentation and (with a mask) overflow."""
+    """All for one image: kld, sim, nss, fragmentation, zone_fragmentation and (with a mask)
+    overflow.
+    """
     out = {
         "kld": kld(pred, gt),
         "sim": sim(pred, gt),
         "nss": nss(pred, gt),
         "fragmentation": float(fragmentation(pred)),
+        "zone_fragmentation": zone_fragmentation(pred, gt),
     }
     if object_mask is not None:
         out["overflow"] = overflow(pred, object_mask)

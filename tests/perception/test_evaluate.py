@@ -34,3 +34,5 @@ def test_extra_regions_count_only_regions_beyond_the_gts():
     assert frag == {"one": 1.0, "same two": 2.0, "three": 3.0}
     assert extra == {"one": 0.0, "same two": 0.0, "three": 1.0}
     assert res["one"]["gt_fragmentation"] == 2.0
+    zone = {k: res[k]["mean"]["zone_fragmentation"] for k in maps}
+    assert zone == {"one": 1.0, "same two": 1.0, "three": 1.5}  # the third joins a zone

@@ -4,7 +4,15 @@ import math
 
 import numpy as np
 import pytest
-from tracer_bt.perception import fragmentation, kld, metrics, nss, overflow, sim
+from tracer_bt.perception import (
+    fragmentation,
+    kld,
+    metrics,
+    nss,
+    overflow,
+    sim,
+    zone_fragmentation,
+)
 
 N = 224 * 224
 
@@ -63,4 +71,44 @@ def test_overflow_and_fragmentation():
     assert fragmentation(pred) == 2
     pred[25:105, 25:105] = 1.0  # joins them
     assert fragmentation(pred) == 1
-    assert set(metrics(pred, pred, mask)) == {"kld", "sim", "nss", "fragmentation", "overflow"}
+    assert set(metrics(pred, pred, mask)) == {
+        "kld", "sim", "nss", "fragmentation", "zone_fragmentation", "overflow"
+    }  # fmt: skip
+
+
+def _boxes(*boxes) -> np.ndarray:
+    m = np.zeros((224, 224), np.float32)
+    for y0, y1, x0, x1 in boxes:
+        m[y0:y1, x0:x1] = 1.0
+    return m
+
+
+def test_zone_fragmentation_counts_regions_per_gt_zone():
+    blob = _boxes((20, 60, 20, 60))
+    assert zone_fragmentation(blob, blob) == 1.0  # one blob on one zone
+    split = _boxes((20, 60, 20, 36), (20, 60, 44, 60))
+    assert fragmentation(split) == 2
+    assert zone_fragmentation(split, blob) == 2.0  # one zone, two responses
+    pair = _boxes((20, 60, 20, 60), (20, 60, 150, 190))  # two shoulders
+    inner = _boxes((25, 55, 25, 55), (25, 55, 155, 185))
+    assert fragmentation(inner) == 2 and fragmentation(pair) == 2
+    assert zone_fragmentation(inner, pair) == 1.0  # a pair against a pair: no fragment
+    assert zone_fragmentation(pair, pair) == 1.0  # the GT itself
+    # a stray region near the left zone joins it: 3 regions over 2 zones
+    stray = _boxes((25, 55, 25, 55), (25, 55, 155, 185), (100, 110, 30, 40))
+    assert zone_fragmentation(stray, pair) == pytest.approx(1.5)
+    # one response covering only one of the pair: a miss (KLD's), not a fragment
+    assert zone_fragmentation(_boxes((25, 55, 25, 55)), pair) == 1.0
+
+
+def test_zone_fragmentation_ties_edges():
+    pair = _boxes((20, 60, 20, 60), (20, 60, 150, 190))
+    # one region bridging both zones, most of it on the right: it is the right zone's, and a
+    # small region inside the left zone is the left's -> 2 regions, 2 zones
+    bridge = _boxes((30, 40, 55, 190), (45, 55, 25, 35))
+    assert fragmentation(bridge) == 2
+    assert zone_fragmentation(bridge, pair) == 1.0
+    # a constant prediction has no region; a GT without a zone counts the map as one
+    assert zone_fragmentation(np.zeros((224, 224)), pair) == 0.0
+    split = _boxes((20, 60, 20, 36), (20, 60, 44, 60))
+    assert zone_fragmentation(split, np.zeros((224, 224))) == 2.0
