@@ -173,10 +173,13 @@ def bench_egm(
     (robots.abb.cycle_log).
     """
     import os
+    import signal
     import subprocess
     import sys
+    import tempfile
     import threading
 
+    from tracer_bt.robots.abb.lateness import trace_late_messages
     from tracer_bt.robots.abb.robot import AbbRobot
     from tracer_bt.robots.cartesian import plan_linear
     from tracer_bt.robots.kinematics import arm_kinematics, top_down_pose
@@ -222,6 +225,8 @@ def bench_egm(
     stub_opts = ["--rt-priority", str(rt_priority)] if rt_priority else []
     stub_opts += ["--cpu", str(cpu)] if cpu is not None else []
     stub_opts += ["--spin-us", str(spin_us)] if spin_us else []
+    ticks_path = os.path.join(tempfile.mkdtemp(prefix="egm_ticks_"), "ticks.npy")
+    stub_opts += ["--timing-log", ticks_path]
     stub = subprocess.Popen(
         [sys.executable, "-m", "tracer_bt", "abb-stub", "--left-port", str(ports[0]),
          "--right-port", str(ports[1]), "--duration", str(seconds + 5),
@@ -251,6 +256,7 @@ def bench_egm(
         step = np.array([0.4, 0.2, -0.3, 0.4, -0.3, 0.5])
         t_end = time.monotonic() + seconds
         t_cpu = _cpu_seconds(stub.pid)
+        host0 = _host_counters()
         frames0 = frames[0]
         sign = 1.0
         while time.monotonic() < t_end:
@@ -261,6 +267,8 @@ def bench_egm(
                 time.sleep(0.01)
             sign = -sign
         stub_cpu = (_cpu_seconds(stub.pid) - t_cpu) / seconds
+        host = _host_delta(host0)
+        driver_rows = {a: robot.driver.cycle_rows(a) for a in ("left", "right")}
         if tag is None:
             tag = "egm" + ("_plan" if planning else "") + ("_rt" if rt_priority else "")
             tag += "_proc" if process else ""
@@ -272,15 +280,48 @@ def bench_egm(
         stats[f"{tag}_faults"] = len(robot.faults())
         stats[f"{tag}_driver_scheduling"] = robot.driver.scheduling
         stats[f"{tag}_stub_cpu_fraction"] = stub_cpu
+        stats.update({f"{tag}_{k}": v for k, v in host.items()})
         if rendering:
             stats[f"{tag}_frames_per_s"] = (frames[0] - frames0) / seconds
-        return stats
     finally:
         busy.clear()
         robot.close()
-        stub.terminate()
+        stub.send_signal(signal.SIGINT)  # it saves its tick log on the way out
         stub.wait(5)
         os.sched_setaffinity(0, affinity)
+    ticks = np.load(ticks_path)
+    os.remove(ticks_path)
+    os.rmdir(os.path.dirname(ticks_path))
+    for i, a in enumerate(("left", "right")):
+        late = trace_late_messages(driver_rows[a], ticks, i)
+        stats[f"{tag}_{a}_late"] = late
+    return stats
+
+
+def _host_counters():
+    """Steal time per CPU [ms] (/proc/stat) and the CPU pressure stall total [ms]
+    (/proc/pressure/cpu, "some": time some runnable task waited for a CPU).
+    """
+    import os
+
+    tick_ms = 1000.0 / os.sysconf("SC_CLK_TCK")
+    out = {}
+    with open("/proc/stat") as f:
+        for line in f:
+            if line.startswith("cpu") and line[3].isdigit():
+                name, *vals = line.split()
+                out[f"steal_{name}_ms"] = int(vals[7]) * tick_ms
+    try:
+        with open("/proc/pressure/cpu") as f:
+            out["psi_cpu_some_ms"] = int(f.readline().split("total=")[1]) / 1000.0
+    except (OSError, IndexError):
+        pass
+    return out
+
+
+def _host_delta(before):
+    """What :func:`_host_counters` grew by since ``before``."""
+    return {k: v - before.get(k, 0.0) for k, v in _host_counters().items()}
 
 
 def _cpu_seconds(pid):
@@ -295,7 +336,7 @@ def _udp_sender(port, cycle_s, n, rt_priority, cpu, spin_s, out):
     """Send ``n`` datagrams every ``cycle_s`` (each carries its send time); report the times."""
     import struct
 
-    from tracer_bt.robots.abb.stub import pace_until, pin_cpu, try_realtime
+    from tracer_bt.robots.abb.realtime import pace_until, pin_cpu, try_realtime
 
     try_realtime(rt_priority)
     pin_cpu(cpu)
@@ -330,7 +371,7 @@ def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004, cpu=None, spin_us=0.
     import os
     import struct
 
-    from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
+    from tracer_bt.robots.abb.realtime import pin_cpu, try_realtime
 
     affinity = os.sched_getaffinity(0)
     rx_prio = rt_priority + 1 if rt_priority and cpu is not None else rt_priority
@@ -346,6 +387,7 @@ def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004, cpu=None, spin_us=0.
     out = ctx.Queue()
     args = (rx.getsockname()[1], cycle_s, n, rt_priority, cpu, spin_us * 1e-6, out)
     tx = ctx.Process(target=_udp_sender, args=args)
+    host0 = _host_counters()
     tx.start()
     got, sent_at = [], []
     try:
@@ -379,6 +421,7 @@ def bench_udp_floor(seconds, rt_priority=10, cycle_s=0.004, cpu=None, spin_us=0.
         f"{tag}_delivery_max_ms": float(delivery.max()),
         f"{tag}_sender_cpu_fraction": float(tx_cpu),
         f"{tag}_scheduling": prior,
+        **{f"{tag}_{k}": v for k, v in _host_delta(host0).items()},
     }
 
 
@@ -393,7 +436,7 @@ def bench_timer(seconds, cpu, rt_priority=11, cycle_s=0.004):
     import os
     import threading
 
-    from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
+    from tracer_bt.robots.abb.realtime import pin_cpu, try_realtime
 
     out = {}
 
@@ -462,7 +505,21 @@ def bench_mujoco(sim_seconds):
     return {"mujoco_realtime_factor": ours, "mujoco_bare_step_realtime_factor": bare}
 
 
-def egm_rows(seconds):
+def _late_text(r, k, tag):
+    """One arm's late intervals by cause (robots.abb.lateness) and the host's counters."""
+    late = r.get(k + "late")
+    if not late:
+        return ""
+    n = {c: late[f"n_{c}"] for c in ("sender_wake_host", "sender_wake_guest", "sender_work", "delivery_host", "delivery_guest", "driver", "grid")}  # fmt: skip
+    steal = sum(v for key, v in r.items() if key.startswith(f"{tag}_steal_cpu"))
+    return (
+        f"; {late['events']} intervals off > 1 ms of {late['matched']}: stub's wake-up late {n['sender_wake_host']} (host) + {n['sender_wake_guest']} (runnable here), "
+        f"stub's work {n['sender_work']}, delivery {n['delivery_host']} (host) + {n['delivery_guest']} (runnable here), driver {n['driver']}, grid {n['grid']}; "
+        f"steal {steal:.0f} ms, CPU pressure {r.get(tag + '_psi_cpu_some_ms', 0):.0f} ms"
+    )
+
+
+def egm_rows(seconds, only=None):
     """The EGM loop while lines are planned, own process, SCHED_FIFO, and the bare loopback link
     under the same options, run side by side: as placed by the OS (the figure of record), EGM
     loop and stub on one CPU (the loop a priority above), and the stub spinning its last 0.5 ms.
@@ -479,10 +536,15 @@ def egm_rows(seconds):
         "egm_pin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, tag="egm_pin"),
         "egm_pin_spin": lambda: bench_egm(seconds, rt_priority=10, planning=True, process=True, cpu=pin, spin_us=500, tag="egm_pin_spin"),
     }  # fmt: skip
+    runs["timer"] = lambda: bench_timer(seconds, pin)
+    chosen = set(runs) if only is None else set(only)
+    unknown = chosen - set(runs)
+    if unknown:
+        raise SystemExit(f"--rows: unknown {sorted(unknown)}; choose from {sorted(runs)}")
     r = {"load_average_1min_before": os.getloadavg()[0], "egm_pinned_cpu": pin}
-    for run in runs.values():
-        r.update(run())
-    r.update(bench_timer(seconds, pin))
+    for name, run in runs.items():
+        if name in chosen:
+            r.update(run())
     r["load_average_1min_after"] = os.getloadavg()[0]
 
     def egm(tag, label, floor):
@@ -493,13 +555,14 @@ def egm_rows(seconds):
             f"{label} ({arm}, the worse arm)",
             f"{r.get(k + 'p99_jitter_ms', 0):.3f} ms",
             "< 1 ms",
-            f"{r.get(k + 'p99_jitter_ms', 0) / max(r[floor + '_p99_jitter_ms'], 1e-9):.2f}x its link; p50 {r.get(k + 'p50_jitter_ms', 0):.3f}, max gap {r.get(k + 'max_interval_ms', 0):.1f} ms; "
+            f"{r.get(k + 'p99_jitter_ms', 0) / max(r.get(floor + '_p99_jitter_ms', float('nan')), 1e-9):.2f}x its link; p50 {r.get(k + 'p50_jitter_ms', 0):.3f}, max gap {r.get(k + 'max_interval_ms', 0):.1f} ms; "
             f"stub's own p99 {r.get(k + 'sender_p99_jitter_ms', 0):.3f}, delivery p99 {r.get(k + 'delivery_p99_ms', 0):.3f}, reply p99 {r.get(k + 'reply_p99_ms', 0):.3f} ms; stub CPU {r.get(tag + '_stub_cpu_fraction', 0):.0%}"
             + (
                 f"; {r[tag + '_frames_per_s']:.0f} frames/s rendered"
                 if tag + "_frames_per_s" in r
                 else ""
-            ),
+            )
+            + _late_text(r, k, tag),
         )
 
     def floor(tag, label):
@@ -507,21 +570,35 @@ def egm_rows(seconds):
             label,
             f"{r[tag + '_p99_jitter_ms']:.3f} ms",
             "",
-            f"p50 {r[tag + '_p50_jitter_ms']:.3f}, max gap {r[tag + '_max_interval_ms']:.1f} ms; sender late p99 {r[tag + '_sender_p99_late_ms']:.3f} (max {r[tag + '_sender_max_late_ms']:.1f}), delivery p99 {r[tag + '_delivery_p99_ms']:.3f} ms; sender CPU {r[tag + '_sender_cpu_fraction']:.0%}",
+            f"p50 {r[tag + '_p50_jitter_ms']:.3f}, max gap {r[tag + '_max_interval_ms']:.1f} ms; sender late p99 {r[tag + '_sender_p99_late_ms']:.3f} (max {r[tag + '_sender_max_late_ms']:.1f}), delivery p99 {r[tag + '_delivery_p99_ms']:.3f} ms; sender CPU {r[tag + '_sender_cpu_fraction']:.0%}; steal {sum(v for key, v in r.items() if key.startswith(tag + '_steal_cpu')):.0f} ms, CPU pressure {r.get(tag + '_psi_cpu_some_ms', 0):.0f} ms",
         )
 
-    rows = [
-        egm("egm_plan_rt_proc", "EGM p99 jitter, lines planned, own process, SCHED_FIFO", "udp_floor"),
-        egm("egm_render", "  the same, frames rendered meanwhile too (the bar's plans and renders)", "udp_floor"),
-        egm("egm_pin", f"  the same, EGM loop + stub on CPU {pin}, planner off it", "udp_floor_pin"),
-        egm("egm_pin_spin", "  the same, the stub spins its last 0.5 ms", "udp_floor_pin_spin"),
-        ("  send to reply, driver side (what a controller sees)", f"{r.get('egm_pin_spin_left_response_p99_ms', 0):.3f} ms", "", f"p99, pinned + spin; as placed by the OS {r.get('egm_plan_rt_proc_left_response_p99_ms', 0):.3f} ms; max {r.get('egm_pin_spin_left_response_max_ms', 0):.2f} ms"),
-        floor("udp_floor", "bare loopback UDP link, 250 Hz (the floor)"),
-        floor("udp_floor_pin", f"  the same, sender + receiver on CPU {pin}"),
-        floor("udp_floor_pin_spin", "  the same, the sender spins its last 0.5 ms"),
-        (f"250 Hz wake-up alone, SCHED_FIFO sleep on CPU {pin}: p99 late", f"{r['timer_p99_late_ms']:.3f} ms", "", f"p50 {r['timer_p50_late_ms']:.3f}, max {r['timer_max_late_ms']:.1f} ms; {r['timer_late_over_0p5ms']} wake-ups > 0.5 ms late, {r['timer_late_over_0p5ms_total_ms']:.1f} ms, of it runnable here {r['timer_late_over_0p5ms_runnable_ms']:.1f} ms (the rest: the host); steal {r['timer_steal_ms']:.0f} ms"),
-        ("load average (1 min), before / after", f"{r['load_average_1min_before']:.1f} / {r['load_average_1min_after']:.1f}", "", f"{os.cpu_count()} CPUs"),
-    ]  # fmt: skip
+    def response(tag, label):
+        # the worse arm's send-to-reply: what the driver adds to a controller's own timing
+        arm = max(("left", "right"), key=lambda a: r.get(f"{tag}_{a}_response_p99_ms", 0))
+        k = f"{tag}_{arm}_"
+        return (
+            label + f" ({arm})",
+            f"{r[k + 'response_p99_ms']:.3f} ms",
+            "",
+            f"p99; p50 {r[k + 'response_p50_ms']:.3f}, max {r[k + 'response_max_ms']:.2f} ms; delivery p99 {r[k + 'delivery_p99_ms']:.3f}, reply p99 {r[k + 'reply_p99_ms']:.3f} ms",
+        )
+
+    table = {
+        "egm": lambda: egm("egm_plan_rt_proc", "EGM p99 jitter, lines planned, own process, SCHED_FIFO", "udp_floor"),
+        "egm_render": lambda: egm("egm_render", "  the same, frames rendered meanwhile too (the bar's plans and renders)", "udp_floor"),
+        "egm_pin": lambda: egm("egm_pin", f"  the same, EGM loop + stub on CPU {pin}, planner off it", "udp_floor_pin"),
+        "egm_pin_spin": lambda: egm("egm_pin_spin", "  the same, the stub spins its last 0.5 ms", "udp_floor_pin_spin"),
+        "response": lambda: response("egm_plan_rt_proc", "  send to reply, driver side (what a controller sees), as placed by the OS"),
+        "response_pin_spin": lambda: response("egm_pin_spin", "  send to reply, driver side, pinned + spin"),
+        "floor": lambda: floor("udp_floor", "bare loopback UDP link, 250 Hz (the floor)"),
+        "floor_pin": lambda: floor("udp_floor_pin", f"  the same, sender + receiver on CPU {pin}"),
+        "floor_pin_spin": lambda: floor("udp_floor_pin_spin", "  the same, the sender spins its last 0.5 ms"),
+        "timer": lambda: (f"250 Hz wake-up alone, SCHED_FIFO sleep on CPU {pin}: p99 late", f"{r['timer_p99_late_ms']:.3f} ms", "", f"p50 {r['timer_p50_late_ms']:.3f}, max {r['timer_max_late_ms']:.1f} ms; {r['timer_late_over_0p5ms']} wake-ups > 0.5 ms late, {r['timer_late_over_0p5ms_total_ms']:.1f} ms, of it runnable here {r['timer_late_over_0p5ms_runnable_ms']:.1f} ms (the rest: the host); steal {r['timer_steal_ms']:.0f} ms"),
+    }  # fmt: skip
+    needs = {"response": "egm", "response_pin_spin": "egm_pin_spin"}
+    rows = [row() for name, row in table.items() if needs.get(name, name) in chosen]
+    rows.append(("load average (1 min), before / after", f"{r['load_average_1min_before']:.1f} / {r['load_average_1min_after']:.1f}", "", f"{os.cpu_count()} CPUs"))  # fmt: skip
     return r, rows
 
 
@@ -530,6 +607,11 @@ def main():
     p.add_argument("--quick", action="store_true", help="fewer samples (CI smoke)")
     p.add_argument("--egm-only", action="store_true", help="only the EGM jitter and link rows")
     p.add_argument("--seconds", type=float, default=None, help="length of each EGM run [s] (8)")
+    p.add_argument(
+        "--rows",
+        default=None,
+        help="with --egm-only: the runs to do, e.g. egm,egm_pin_spin,floor (all)",
+    )
     a = p.parse_args()
     n = 200 if a.quick else 1000
     egm_s = a.seconds or (1.5 if a.quick else 8.0)
@@ -560,7 +642,7 @@ def main():
             ("EGM p99 jitter, left, lines planned, own process", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0):.3f} ms", "< 1 ms", f"{r.get('egm_plan_proc_left_p99_jitter_ms', 0) / max(r.get('egm_plan_left_p99_jitter_ms', 0), 1e-9):.2f}x in-process; p50 {r.get('egm_plan_proc_left_p50_jitter_ms', 0):.3f} vs {r.get('egm_plan_left_p50_jitter_ms', 0):.3f} ms"),
             ("MuJoCo arm scene", f"{r['mujoco_realtime_factor']:.1f}x real time", ">= 5x", f"{r['mujoco_realtime_factor'] / r['mujoco_bare_step_realtime_factor']:.2f}x bare mj_step"),
         ]  # fmt: skip
-    egm_r, more = egm_rows(egm_s)
+    egm_r, more = egm_rows(egm_s, a.rows.split(",") if a.rows else None)
     r.update(egm_r)
     rows += more
     w = max(len(x[0]) for x in rows)

@@ -40,11 +40,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add("--rt-priority", type=int, default=None, metavar="N", help="SCHED_FIFO priority (Linux)")
     add("--cpu", type=int, default=None, metavar="N", help="run the stub loop on CPU N only")
     add("--spin-us", type=float, default=0.0, metavar="US", help="spin the last US before a send")
+    add("--timing-log", default=None, metavar="FILE.npy", help="save each tick's timing at exit")
 
 
 def main(args: argparse.Namespace) -> int:
     """Run the stub until Ctrl-C (or ``--duration``); returns an exit code."""
-    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig, try_realtime
+    from tracer_bt.robots.abb.realtime import lock_memory, try_realtime
+    from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
     from tracer_bt.robots.models import home_joints
 
     if not 0.0 <= args.loss < 1.0:
@@ -64,6 +66,7 @@ def main(args: argparse.Namespace) -> int:
         spin_s=args.spin_us * 1e-6,
     )
     gc.freeze()  # all there is now lives as long as the process: collections skip it
+    memory = lock_memory() if args.rt_priority else ""  # a real-time stub: no page faults
     stub = EgmControllerStub(config).start()
     # This thread takes the GIL when it wakes: at normal priority it can be preempted while
     # holding it, and the real-time stub thread then waits a whole time slice for it.
@@ -74,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
         f"latency {args.latency_ms:g} ms (Ctrl-C to stop)\n"
     )
     time.sleep(0.05)
-    sys.stdout.write(f"abb-stub: scheduling: {stub.scheduling}\n")
+    sys.stdout.write(f"abb-stub: scheduling: {stub.scheduling}{memory}\n")
     sys.stdout.flush()
     start = time.monotonic()
     try:  # wakes only for --die-after and --duration (each wake-up takes the stub's GIL)
@@ -89,6 +92,10 @@ def main(args: argparse.Namespace) -> int:
         pass
     finally:
         stub.close()
+        if args.timing_log:  # robots.abb.cycle_log.SEND_COLUMNS, one row per tick
+            import numpy as np
+
+            np.save(args.timing_log, stub.ticks.rows())
     sys.stdout.write(
         f"abb-stub: sent {stub.sent}, received {stub.received}, dropped {stub.dropped}, "
         f"limit events { {a: s.limit_events for a, s in stub.arms.items()} }\n"

@@ -14,6 +14,12 @@ controller's own time stamp of it (``feedBack.time``), and when the reply left. 
 - **response** (delivery plus reply, per message): from the controller's send to the driver's
   reply, what a controller sees on top of its network (one host only, as delivery).
 
+Each row also keeps the message's ``seqno``, when the driver's wait for it ended (``woke``:
+``select`` returned) and how long the driver's thread had waited runnable but not running
+since its previous wake-up (``run_delay``), and :class:`SendLog` keeps the sender's side (the
+stub: each tick's due time, wake-up and sends), so that each late message can be traced to
+the sender, the delivery or the driver (robots.abb.lateness).
+
 Preallocated ring buffers: logging a message allocates nothing (the loop runs at 250 Hz for
 hours).
 """
@@ -22,42 +28,76 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CycleLog"]
+__all__ = ["COLUMNS", "SEND_COLUMNS", "CycleLog", "SendLog"]
 
-_FIELDS = 4  # intake (perf_counter), intake (wall clock), sender's stamp, reply sent (perf)
+#: One row per message taken in: times [s] (perf_counter unless "wall"), run delay [s].
+COLUMNS = ("intake", "intake_wall", "stamp", "reply", "seqno", "woke", "run_delay")
+#: One row per tick of the sender: due, woke, each arm's send [s, perf_counter], each arm's
+#: seqno (nan: nothing sent), run delay of the sender's thread over its wait [s].
+SEND_COLUMNS = ("due", "woke", "sent_left", "sent_right", "seq_left", "seq_right", "run_delay")
 
 
-class CycleLog:
-    """The last ``capacity`` messages of one arm (65536: 4.4 min at 250 Hz)."""
+class _Ring:
+    """The last ``capacity`` rows of ``width`` floats, preallocated (nan where not set)."""
 
-    def __init__(self, cycle_s: float, capacity: int = 1 << 16):
-        self.cycle_s = cycle_s
-        self._rows = np.full((capacity, _FIELDS), np.nan)
+    def __init__(self, width: int, capacity: int):
+        self._rows = np.full((capacity, width), np.nan)
         self._n = 0
 
-    def intake(self, perf: float, wall: float, stamp: float | None) -> int:
-        """Log a message taken in; returns its row (for :meth:`replied`)."""
+    def _next(self) -> int:
         i = self._n % len(self._rows)
+        self._rows[i] = np.nan
+        self._n += 1
+        return i
+
+    def __len__(self) -> int:
+        return min(self._n, len(self._rows))
+
+    def rows(self) -> np.ndarray:
+        """A copy of the rows kept, oldest first."""
+        cap = len(self._rows)
+        if self._n <= cap:
+            return self._rows[: self._n].copy()
+        i = self._n % cap
+        return np.concatenate([self._rows[i:], self._rows[:i]])
+
+
+class CycleLog(_Ring):
+    """The last ``capacity`` messages of one arm (65536: 4.4 min at 250 Hz); :data:`COLUMNS`."""
+
+    def __init__(self, cycle_s: float, capacity: int = 1 << 16):
+        super().__init__(len(COLUMNS), capacity)
+        self.cycle_s = cycle_s
+
+    def intake(
+        self,
+        perf: float,
+        wall: float,
+        stamp: float | None,
+        seqno: int | None = None,
+        woke: float | None = None,
+        run_delay: float | None = None,
+    ) -> int:
+        """Log a message taken in; returns its row (for :meth:`replied`)."""
+        i = self._next()
         row = self._rows[i]
         row[0], row[1] = perf, wall
-        row[2] = np.nan if stamp is None else stamp
-        row[3] = np.nan
-        self._n += 1
+        if stamp is not None:
+            row[2] = stamp
+        if seqno is not None:
+            row[4] = seqno
+        if woke is not None:
+            row[5] = woke
+        if run_delay is not None:
+            row[6] = run_delay
         return i
 
     def replied(self, row: int, perf: float) -> None:
         """The reply to the message of ``row`` left at ``perf``."""
         self._rows[row, 3] = perf
 
-    def __len__(self) -> int:
-        return min(self._n, len(self._rows))
-
     def _ordered(self) -> np.ndarray:
-        cap = len(self._rows)
-        if self._n <= cap:
-            return self._rows[: self._n]
-        i = self._n % cap
-        return np.concatenate([self._rows[i:], self._rows[:i]])
+        return self.rows()
 
     def stats(self, skip: int = 10) -> dict[str, float]:
         """Rate [Hz]; p50/p99 of receive and sender jitter, delivery and reply [ms]; max gaps.
@@ -95,3 +135,21 @@ def _spread(prefix: str, x: np.ndarray, unit: str, with_max: bool = False) -> di
     if with_max:
         out[f"{prefix}max_{unit}"] = float(x.max())
     return out
+
+
+class SendLog(_Ring):
+    """The sender's side, one row per tick (:data:`SEND_COLUMNS`): the stub's own timing."""
+
+    def __init__(self, capacity: int = 1 << 16):
+        super().__init__(len(SEND_COLUMNS), capacity)
+        self._row: np.ndarray | None = None
+
+    def tick(self, due: float, woke: float, run_delay: float) -> None:
+        """A tick due at ``due`` began at ``woke``; the thread waited ``run_delay`` runnable."""
+        self._row = self._rows[self._next()]
+        self._row[0], self._row[1], self._row[6] = due, woke, run_delay
+
+    def sent(self, arm_index: int, perf: float, seqno: int) -> None:
+        """Arm ``arm_index`` (0 left, 1 right) sent message ``seqno`` at ``perf`` this tick."""
+        if self._row is not None:
+            self._row[2 + arm_index], self._row[4 + arm_index] = perf, seqno

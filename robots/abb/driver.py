@@ -25,6 +25,7 @@ import numpy as np
 from tracer_bt.robots.abb.channel import EgmChannel, EgmFeedback
 from tracer_bt.robots.abb.cycle_log import CycleLog
 from tracer_bt.robots.abb.health import FOLLOW_BOUND_RAD, LinkHealth
+from tracer_bt.robots.abb.realtime import pin_cpu, run_delay_ns, try_realtime
 from tracer_bt.robots.limits import JointLimits, arm_limits
 from tracer_bt.robots.models import ARMS
 
@@ -173,39 +174,56 @@ class EgmDriver:
 
     # ------------------------------------------------------------------ loop
     def _run(self) -> None:
-        from tracer_bt.robots.abb.stub import pin_cpu, try_realtime
-
         self.scheduling = try_realtime(self.rt_priority) + pin_cpu(self.cpu)
         socks = {self.channels[a].sock: a for a in ARMS}
-        while not self._stop.is_set():
-            try:
-                ready, _, _ = select.select(list(socks), [], [], self.cycle_s)
-            except (OSError, ValueError):
-                return
-            try:
-                for s in ready:
-                    self._serve(socks[s])
-                self._watchdog()
-                self._on_cycle(self.now())
-            except Exception as e:  # a bug must not kill the loop silently: fault, keep watching
-                self._raise_fault(f"EGM driver error: {type(e).__name__}: {e}")
+        try:
+            stat = open("/proc/thread-self/schedstat", "rb", buffering=0)  # noqa: SIM115
+        except OSError:  # not Linux: the log's run delays stay 0
+            stat = None
+        waited = run_delay_ns(stat)
+        try:
+            while not self._stop.is_set():
+                try:
+                    ready, _, _ = select.select(list(socks), [], [], self.cycle_s)
+                except (OSError, ValueError):
+                    return
+                # when the wait ended, and how long of it this kernel kept the thread runnable
+                woke, was = time.perf_counter(), waited
+                waited = run_delay_ns(stat)
+                try:
+                    for s in ready:
+                        self._serve(socks[s], woke, (waited - was) * 1e-9)
+                    self._watchdog()
+                    self._on_cycle(self.now())
+                except Exception as e:  # a bug must not kill the loop silently: fault, go on
+                    self._raise_fault(f"EGM driver error: {type(e).__name__}: {e}")
+        finally:
+            if stat is not None:
+                stat.close()
 
-    def _serve(self, arm: str) -> None:
+    def _serve(self, arm: str, woke: float | None = None, run_delay: float | None = None) -> None:
         while True:  # everything queued: a burst after a stall must not lag the link
             state = self.channels[arm].receive()
             if state is None:
                 if not self._pending(arm):
                     return
                 continue
-            self._answer(arm, state)
+            self._answer(arm, state, woke, run_delay)
+            run_delay = None  # the wait before the first message only
 
     def _pending(self, arm: str) -> bool:
         ready, _, _ = select.select([self.channels[arm].sock], [], [], 0)
         return bool(ready)
 
-    def _answer(self, arm: str, state: EgmFeedback) -> None:
+    def _answer(
+        self,
+        arm: str,
+        state: EgmFeedback,
+        woke: float | None = None,
+        run_delay: float | None = None,
+    ) -> None:
         now = time.perf_counter()
-        row = self.log[arm].intake(now, time.time(), state.sent_at)
+        row = self.log[arm].intake(now, time.time(), state.sent_at, state.seqno, woke, run_delay)
         opening = state.rapid[0] / 1000.0 if state.rapid else 0.0
         prev = self.feedback[arm]
         planned = state.planned_deg if state.planned_deg is not None else state.joints_deg
@@ -305,3 +323,7 @@ class EgmDriver:
         """
         stats: dict[str, float] = self.log[arm].stats(skip)
         return stats
+
+    def cycle_rows(self, arm: str = "left") -> np.ndarray:
+        """The message log of ``arm`` itself (robots.abb.cycle_log.COLUMNS), oldest first."""
+        return self.log[arm].rows()

@@ -32,11 +32,13 @@ from tracer_bt.robots.models import ARMS
 
 __all__ = ["serve"]
 
+_GC_YOUNG = 700  # objects allocated since the last collection that start one (Python's default)
+
 
 def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
     """The EGM process: a driver whose setpoints come from the shared buffer."""
     from tracer_bt.robots.abb.driver import EgmDriver
-    from tracer_bt.robots.abb.stub import try_realtime
+    from tracer_bt.robots.abb.realtime import lock_memory, try_realtime
     from tracer_bt.robots.limits import arm_limits
     from tracer_bt.robots.trajectory import plan_brake
 
@@ -82,6 +84,10 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
         return q, bool(snap[3 + k])
 
     def cycle_done(_t: float) -> None:
+        # Collections run here, once both arms have their reply for the tick, never while a
+        # message waits (automatic ones start in any allocation: decoding, the setpoint).
+        if gc.get_count()[0] > _GC_YOUNG and driver.sent["left"] == driver.sent["right"]:
+            gc.collect(1)
         if state["stale"] and os.getppid() != parent:  # orphaned: braked and held; now go
             if time.perf_counter() - state.setdefault("orphan", time.perf_counter()) > 2.0:
                 driver._stop.set()
@@ -94,6 +100,8 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
             what = conn.recv()
             if what == "stats":
                 conn.send(("stats", {a: driver.cycle_stats(a) for a in ARMS}, driver.link_stats()))
+            elif what == "rows":
+                conn.send(("rows", {a: driver.cycle_rows(a) for a in ARMS}))
             elif what == "resume":
                 state["stale"] = False
                 braking.update(dict.fromkeys(ARMS))
@@ -111,6 +119,8 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
     conn.send(("ready", driver.ports, links))
     driver._t0 = args["t0"]
     gc.freeze()  # all there is now lives as long as the process: collections skip it
+    gc.disable()  # ... and the rest are collected between ticks (cycle_done)
+    conn.send(("note", lock_memory()))
     driver.start()
     # The main thread only waits from here on, but it took the GIL a moment ago: real-time too,
     # so that no normal-priority slice of this process can hold the GIL the loop needs.

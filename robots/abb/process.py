@@ -57,7 +57,7 @@ from tracer_bt.robots.abb.egm_shared import (
     views,
     write_block,
 )
-from tracer_bt.robots.abb.stub import try_realtime
+from tracer_bt.robots.abb.realtime import try_realtime
 from tracer_bt.robots.models import ARMS
 
 from tracer_bt.errors import RobotError
@@ -261,6 +261,11 @@ class EgmProcess:
             elif msg[0] == "stats":
                 self._stats = {"cycle": msg[1], "link": msg[2]}
                 self._stats_ready.set()
+            elif msg[0] == "note":  # what the EGM process got of the OS (locked memory)
+                self.scheduling = "own process" + msg[1]
+            elif msg[0] == "rows":
+                self._stats = {"rows": msg[1]}
+                self._stats_ready.set()
 
     def _raise_fault(self, reason: str, *, always: bool = False) -> None:
         """The first fault (later ones are consequences), or ``always`` (the process died:
@@ -291,6 +296,14 @@ class EgmProcess:
 
     def link_stats(self) -> dict[str, dict[str, float]]:
         return cast(dict[str, dict[str, float]], self._ask_stats()["link"])
+
+    def cycle_rows(self, arm: str = "left") -> np.ndarray:
+        """The child driver's message log of ``arm`` (see EgmDriver.cycle_rows)."""
+        self._stats_ready.clear()
+        self._pipe.send("rows")
+        self._stats_ready.wait(2.0)
+        rows = (self._stats or {}).get("rows", {}).get(arm)
+        return rows if rows is not None else np.zeros((0, 7))
 
     def close(self) -> None:
         self._stop.set()

@@ -22,20 +22,21 @@ a lost connection), ``block(arm)`` (the arm stops following, as against an obsta
 from __future__ import annotations
 
 import heapq
-import os
+import math
 import socket
-import sys
 import threading
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from tracer_bt.robots.abb.cycle_log import SendLog
+from tracer_bt.robots.abb.realtime import pace_until, pin_cpu, run_delay_ns, try_realtime
 from tracer_bt.robots.kinematics import arm_kinematics
 from tracer_bt.robots.limits import arm_limits
 from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 
-__all__ = ["ArmSim", "EgmControllerStub", "StubConfig", "pace_until", "pin_cpu", "try_realtime"]
+__all__ = ["ArmSim", "EgmControllerStub", "StubConfig"]
 
 DEFAULT_PORTS = {"left": 6510, "right": 6511}
 #: Ports ``tracer-bt abb-stub`` sends from (what ``--backend abb`` trusts by default).
@@ -130,52 +131,15 @@ class ArmSim:
         self.opening = float(np.clip(goal, self.opening - step, self.opening + step))
 
 
-def pace_until(deadline: float, spin_s: float = 0.0) -> None:
-    """Sleep until ``deadline`` (time.perf_counter), the last ``spin_s`` of it spinning.
-
-    On an idle machine ``time.sleep`` wakes within ~0.1 ms; on a loaded one the scheduler
-    decides (measured here: p99 2.4 ms at load 5 on 2 cores), which ``rt_priority`` fixes.
-    Spinning absorbs a wake-up up to ``spin_s`` late.
-    """
-    left = deadline - spin_s - time.perf_counter()
-    if left > 0:
-        time.sleep(left)
-    while time.perf_counter() < deadline:
-        pass
-
-
-def pin_cpu(cpu: int | None) -> str:
-    """Run the calling thread on ``cpu`` only (None: leave it); returns what happened."""
-    if cpu is None:
-        return ""
-    try:
-        os.sched_setaffinity(0, {int(cpu)})
-    except (AttributeError, OSError, ValueError) as e:
-        return f", CPU {cpu} refused ({e})"
-    return f", CPU {cpu}"
-
-
-def try_realtime(priority: int | None) -> str:
-    """Give the calling thread SCHED_FIFO ``priority`` (Linux); returns what happened."""
-    if not priority:
-        return "normal scheduling"
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
-    except (AttributeError, OSError) as e:
-        return f"SCHED_FIFO {priority} refused ({e}); normal scheduling"
-    # A thread waiting for the GIL gets it within the switch interval (default 5 ms, and the
-    # EGM thread re-acquires it after every socket call): 0.5 ms bounds what planning on the
-    # tick thread can cost the cycle. Process-wide, so only on request.
-    sys.setswitchinterval(5e-4)
-    return f"SCHED_FIFO {priority}"
-
-
 class EgmControllerStub:
     """Both simulated controllers on one thread; ``start()``, ``kill()``, ``close()``.
 
     Each tick sends the messages built at the end of the previous one (the state the arms reach
     at this tick under the commands received by then), then takes in the commands and builds
     the next: a command received at one tick shows in the feedback of the next, as before.
+    Ticks lie on a fixed grid from the start, as a controller's clock: a tick missed by more
+    than a cycle (the host stopped the stub) is skipped, the next on the grid comes on time.
+    ``ticks`` (robots.abb.cycle_log.SendLog) logs each tick's due time, wake-up and sends.
     """
 
     def __init__(self, config: StubConfig | None = None):
@@ -207,6 +171,7 @@ class EgmControllerStub:
         self.dropped = 0
         self.started_at = 0.0
         self.scheduling = "not started"
+        self.ticks = SendLog()  # each tick's due time, wake-up and sends (robots.abb.lateness)
 
     # ------------------------------------------------------------------ control
     def start(self) -> EgmControllerStub:
@@ -265,30 +230,46 @@ class EgmControllerStub:
         cycle, spin = self.config.cycle_s, self.config.spin_s
         next_t = last_step = time.perf_counter()
         ready: dict[str, Any] = {}  # each arm's message for the coming tick
-        while not self._stop.is_set():
-            # The tick: take in the commands of the last cycle, send what was built for this
-            # tick, then move the arms to the next one and build its messages. Building (0.3 ms
-            # median, 0.6 ms p99 here) then never shifts when a message leaves, as on a
-            # controller that samples and sends on its clock; every reply had a whole cycle to
-            # arrive, so each tick moves on the command of the one before (none skipped).
-            alive = self._alive.is_set()
-            for a in ARMS:
+        try:
+            stat = open("/proc/thread-self/schedstat", "rb", buffering=0)  # noqa: SIM115
+        except OSError:  # not Linux: the log's run delays stay 0
+            stat = None
+        waited = run_delay_ns(stat)
+        try:
+            while not self._stop.is_set():
+                # The tick: send what was built for it, take in the commands of the last
+                # cycle, then move the arms to the next tick and build its messages. Building
+                # (0.3 ms median, 0.6 ms p99 here) and parsing then never shift when a message
+                # leaves, as on a controller that samples and sends on its clock; every reply
+                # had a whole cycle to arrive, so each tick moves on the command of the one
+                # before (none skipped).
+                woke, was = time.perf_counter(), waited
+                waited = run_delay_ns(stat)
+                self.ticks.tick(next_t, woke, (waited - was) * 1e-9)
+                alive = self._alive.is_set()
                 if alive:
-                    self._receive(a)
-                    if a in ready:
-                        self._queue(a, ready[a], next_t)
-            ready.clear()
-            self._flush(next_t)
-            now = time.perf_counter()
-            elapsed, last_step = now - last_step, now
-            if alive:
-                for a in ARMS:
-                    self.arms[a].step(elapsed)
-                    ready[a] = self._message(a)
-            next_t += cycle
-            if next_t < time.perf_counter() - cycle:  # fell far behind: don't burst
-                next_t = time.perf_counter()
-            pace_until(next_t, spin)
+                    for a in ARMS:
+                        if a in ready:
+                            self._queue(a, ready[a], next_t)
+                ready.clear()
+                self._flush(next_t)
+                if alive:
+                    for a in ARMS:
+                        self._receive(a)
+                now = time.perf_counter()
+                elapsed, last_step = now - last_step, now
+                if alive:
+                    for a in ARMS:
+                        self.arms[a].step(elapsed)
+                        ready[a] = self._message(a)
+                next_t += cycle
+                behind = time.perf_counter() - next_t
+                if behind > cycle:  # stalled (the host): skip the ticks lost, keep the clock
+                    next_t += math.floor(behind / cycle) * cycle
+                pace_until(next_t, spin)
+        finally:
+            if stat is not None:
+                stat.close()
 
     def _receive(self, arm: str) -> None:
         sock = self._socks[arm]
@@ -332,6 +313,7 @@ class EgmControllerStub:
                     msg.SerializeToString(), ("127.0.0.1", self.config.ports[arm])
                 )
                 self.sent[arm] += 1
+                self.ticks.sent(ARMS.index(arm), time.perf_counter(), msg.header.seqno)
             except OSError:
                 pass
 

@@ -29,7 +29,7 @@ def settle_speed(stub, arm="left", window=0.1):
 
 def test_streams_a_motion_from_its_own_process(cell):
     robot, stub = cell
-    assert robot.driver.scheduling == "own process"
+    assert robot.driver.scheduling.startswith("own process")
     h = robot.move_joints({"left": HOME["left"] + STEP})
     while not h.done:
         time.sleep(0.01)

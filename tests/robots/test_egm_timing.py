@@ -7,9 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tracer_bt.robots.abb.cycle_log import CycleLog
+from tracer_bt.robots.abb.cycle_log import SEND_COLUMNS, CycleLog, SendLog
+from tracer_bt.robots.abb.lateness import trace_late_messages
+from tracer_bt.robots.abb.realtime import pace_until, pin_cpu
 from tracer_bt.robots.abb.robot import AbbRobot
-from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig, pace_until, pin_cpu
+from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
 from tracer_bt.robots.models import home_joints
 
 from tests.robots.test_abb import free_ports
@@ -130,3 +132,63 @@ def test_a_late_link_shows_in_delivery_not_in_the_senders_timing():
     finally:
         robot.close()
         stub.close()
+
+
+def _two_sided_logs(n=40, cycle=0.004):
+    """A stub's tick log and the driver's log of the left arm: every message sent 0.05 ms
+    after its tick, delivered 0.1 ms later, taken in 0.02 ms after the driver woke.
+    """
+    ticks, rows = SendLog(), CycleLog(cycle)
+    for k in range(n):
+        due = 10.0 + k * cycle
+        ticks.tick(due, due, 0.0)
+        ticks.sent(0, due + 5e-5, k + 1)
+        woke = due + 1.5e-4
+        rows.intake(woke + 2e-5, 0.0, None, k + 1, woke, 0.0)
+    return ticks.rows(), rows.rows()
+
+
+def test_each_late_message_is_traced_to_the_side_that_lost_the_time():
+    ticks, rows = _two_sided_logs()
+    # message 15: the stub woke 2 ms late and the kernel never saw it runnable (the host);
+    # message 25: delivered 3 ms late while the driver's thread waited runnable (this guest)
+    d = {c: i for i, c in enumerate(SEND_COLUMNS)}
+    ticks[14, [d["woke"], d["sent_left"]]] += 0.002
+    rows[14, [0, 5]] += 0.002  # ... so it arrived 2 ms late too
+    rows[24, [0, 5]] += 0.003
+    rows[24, 6] = 0.0028
+    out = trace_late_messages(rows, ticks, 0, skip=0)
+    assert out["matched"] == 39
+    # each late message makes two intervals off by its lateness (one long, one short)
+    assert out["events"] == 4
+    assert out["n_sender_wake_host"] == 2 and out["n_delivery_guest"] == 2
+    assert out["ms_sender_wake_host"] == pytest.approx(4.0)
+    worst = out["worst"][0]
+    assert worst["cause"] == "delivery_guest" and worst["interval_off_ms"] == pytest.approx(3.0)
+    assert worst["delivery_ms"] == pytest.approx(3.1)  # 0.1 ms of the link + 3 ms late
+
+
+def test_a_tick_the_stub_skipped_is_the_grid_not_a_late_message():
+    ticks, rows = _two_sided_logs()
+    keep = np.arange(len(rows)) != 20  # the 21st tick never happened (a host stall)
+    out = trace_late_messages(rows[keep], ticks[keep], 0, skip=0)
+    assert out["events"] == 1 and out["n_grid"] == 1
+    assert out["worst"][0]["grid_ms"] == pytest.approx(4.0)
+
+
+def test_the_stub_ticks_on_a_fixed_grid_and_logs_each_send():
+    ports = free_ports()
+    stub = EgmControllerStub(StubConfig(ports=ports, start_q=home_joints())).start()
+    try:
+        time.sleep(0.3)
+    finally:
+        stub.close()
+    t = stub.ticks.rows()
+    d = {c: i for i, c in enumerate(SEND_COLUMNS)}
+    steps = np.diff(t[:, d["due"]]) / 0.004
+    # a controller's clock: every due time on the grid from the start, a skipped tick is a
+    # whole number of cycles (a stall of the host), never a new phase
+    assert len(t) > 40 and np.allclose(steps, np.round(steps), atol=1e-6) and steps.min() >= 1
+    sent = t[1:, d["sent_left"]]  # the first tick has nothing built yet
+    assert np.all(sent >= t[1:, d["woke"]]) and np.all(t[:, d["woke"]] >= t[:, d["due"]])
+    assert np.array_equal(t[1:, d["seq_left"]], np.arange(1, len(t)))
