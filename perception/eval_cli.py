@@ -100,7 +100,7 @@ def main(args: argparse.Namespace) -> int:
     for label, samples in sets.items():
         if args.limit and len(samples) > args.limit:
             keep = np.sort(np.random.default_rng(0).choice(len(samples), args.limit, False))
-            samples = _subset(samples, keep)
+            samples = samples.subset(keep)
         runs = variants(bce, scbr, tuple(args.icrf))
         for n, m in sweep:
             runs[f"scbr+icrf {n}x{m}"] = model_variant(scbr, (n, m))
@@ -130,12 +130,3 @@ def main(args: argparse.Namespace) -> int:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(out, f, indent=1)
     return 0
-
-
-def _subset(s, keep):
-    import dataclasses
-
-    return dataclasses.replace(
-        s, frame=s.frame[keep], affordance=s.affordance[keep], obj=s.obj[keep], gt=s.gt[keep],
-        gt224=s.gt224[keep],
-    )  # fmt: skip

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tracer_bt.perception.icrf_crossfit import condition_planes, refiner_condition
 from tracer_bt.perception.model import AffordanceNet, Refiner, flow_heat, flow_state, icrf_integrate
 from tracer_bt.perception.postprocess import postprocess
 from tracer_bt.perception.trainset import to_input
@@ -38,6 +39,8 @@ class Predictor:
         # checkpoints from before these keys flowed in logit space with v0 ~ 0.1 N(0, 1)
         self.flow_space: str = ck["config"].get("flow_space", "logit")
         self.flow_noise = float(ck["config"].get("flow_noise", 0.1))
+        #: the refiner's conditioning: decoder features, or camera mask and x0 (cross-fitted)
+        self.refiner_input: str = ck["config"].get("refiner_input", "features")
 
     @classmethod
     def load(cls, path: str | Path) -> Predictor:
@@ -56,7 +59,8 @@ class Predictor:
             {k: v.float() if v.is_floating_point() else v for k, v in ck["net"].items()}
         )
         form = ck["config"].get("flow_form", "accel")
-        refiner = Refiner(widths[0], skip="skip.weight" in ck["refiner"], form=form)
+        planes = condition_planes(ck["config"].get("refiner_input", "features"), widths[0])
+        refiner = Refiner(planes, skip="skip.weight" in ck["refiner"], form=form)
         refiner.load_state_dict({k: v.float() for k, v in ck["refiner"].items()})
         return cls(net, refiner, ck)
 
@@ -92,7 +96,8 @@ class Predictor:
         if icrf and icrf[0] > 0 and icrf[1] > 0 and self.has_refiner:
             x = flow_state(logits, self.flow_space)
             noise = self.flow_noise if noise is None else noise
-            x = icrf_integrate(self.refiner, x, feats, icrf[0], icrf[1], noise=noise)
+            cond = refiner_condition(self.refiner_input, feats, mask, x)
+            x = icrf_integrate(self.refiner, x, cond, icrf[0], icrf[1], noise=noise)
             heat = flow_heat(x, self.flow_space)[:, 0].numpy()
         else:
             heat = torch.sigmoid(logits)[:, 0].numpy()

@@ -56,6 +56,7 @@ class TrainConfig:
     out_kl: float = 0.0  # KL(GT || output) of the sum-normalised maps, beside that BCE
     out_icrf: tuple[int, int] = (2, 2)  # the N x M of that output (inference's default)
     x0_noise: float = 0.0  # stage 2: x0 plus a smooth random field of this std (logits)
+    refiner_input: str = "features"  # the refiner's conditioning (icrf_crossfit.REFINER_INPUTS)
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -67,7 +68,10 @@ def build_models(config: TrainConfig) -> tuple[AffordanceNet, Refiner]:
     """Fresh stage-1 net and refiner for ``config``."""
     torch.manual_seed(config.seed)
     net = AffordanceNet(len(AFFORDANCES), len(OBJECT_NAMES), tuple(config.widths))
-    return net, Refiner(config.widths[0], form=config.flow_form)
+    from tracer_bt.perception.icrf_crossfit import condition_planes
+
+    planes = condition_planes(config.refiner_input, config.widths[0])
+    return net, Refiner(planes, form=config.flow_form)
 
 
 def save_model(path: Path, net: AffordanceNet, refiner: Refiner, config: TrainConfig, **info):

@@ -47,6 +47,16 @@ class Samples:
     def __len__(self) -> int:
         return len(self.frame)
 
+    def subset(self, keep: np.ndarray) -> Samples:
+        """The samples ``keep`` (indices), on the same frames."""
+        import dataclasses
+
+        keep = np.asarray(keep)
+        return dataclasses.replace(
+            self, frame=self.frame[keep], affordance=self.affordance[keep], obj=self.obj[keep],
+            gt=self.gt[keep], gt224=self.gt224[keep],
+        )  # fmt: skip
+
     def batch(
         self, idx: np.ndarray, rng: np.random.Generator | None = None
     ) -> tuple[torch.Tensor, ...]:
