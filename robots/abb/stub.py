@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import os
 import socket
 import threading
 import time
@@ -39,6 +40,7 @@ from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
 __all__ = ["ArmSim", "EgmControllerStub", "StubConfig"]
 
 DEFAULT_PORTS = {"left": 6510, "right": 6511}
+_TOP_PRIORITY = 99  # SCHED_FIFO's highest (Linux), for the sends of one tick only
 #: Ports ``tracer-bt abb-stub`` sends from (what ``--backend abb`` trusts by default).
 STUB_SOURCE_PORTS = {"left": 6610, "right": 6611}
 
@@ -302,20 +304,31 @@ class EgmControllerStub:
         self._seq += 1
 
     def _flush(self, tick: float) -> None:
+        due = []
         while self._outbox and self._outbox[0][0] <= tick:
             _, _, arm, (t, msg) = heapq.heappop(self._outbox)
             # Stamped with when it would have left without the simulated network delay: on
             # one host the driver can tell the sender's timing from the delivery.
             msg.feedBack.time.sec = int(t)
             msg.feedBack.time.usec = int((t % 1) * 1e6)
+            due.append((arm, msg.SerializeToString(), msg.header.seqno))
+        # Two controllers send at the same tick, each on its own: the driver's answer to the
+        # first must not hold up the second's send. On the EGM loop's CPU (a priority below
+        # it, see StubConfig.cpu) the first send would wake the loop at once, so the sends go
+        # out at the top real-time priority, then the stub steps back.
+        boost = len(due) > 1 and self.config.cpu is not None and bool(self.config.rt_priority)
+        if boost:
+            _fifo(_TOP_PRIORITY)
+        for arm, data, seqno in due:
+            at = time.perf_counter()
             try:
-                self._socks[arm].sendto(
-                    msg.SerializeToString(), ("127.0.0.1", self.config.ports[arm])
-                )
-                self.sent[arm] += 1
-                self.ticks.sent(ARMS.index(arm), time.perf_counter(), msg.header.seqno)
+                self._socks[arm].sendto(data, ("127.0.0.1", self.config.ports[arm]))
             except OSError:
-                pass
+                continue
+            self.sent[arm] += 1
+            self.ticks.sent(ARMS.index(arm), at, seqno)
+        if boost:
+            _fifo(int(self.config.rt_priority or 0))
 
     def _message(self, arm: str) -> Any:
         pb, sim = self._pb, self.arms[arm]
@@ -336,6 +349,14 @@ class EgmControllerStub:
         )
         m.RAPIDfromRobot.dnum.extend([sim.opening * 1000.0, float(sim.limit_events)])
         return m
+
+
+def _fifo(priority: int) -> None:
+    """SCHED_FIFO ``priority`` for the calling thread (the stub's loop got it at start)."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (AttributeError, OSError):
+        pass
 
 
 def _set_pose(pose: Any, arm: str, q: np.ndarray) -> None:

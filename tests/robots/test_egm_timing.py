@@ -1,6 +1,7 @@
 """What the EGM timing figures mean, and the knobs that steady the loop (CPU, spin)."""
 
 import os
+import socket
 import threading
 import time
 from pathlib import Path
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 from tracer_bt.robots.abb.cycle_log import SEND_COLUMNS, CycleLog, SendLog
 from tracer_bt.robots.abb.lateness import trace_late_messages
-from tracer_bt.robots.abb.realtime import pace_until, pin_cpu
+from tracer_bt.robots.abb.realtime import pace_until, pin_cpu, try_realtime
 from tracer_bt.robots.abb.robot import AbbRobot
 from tracer_bt.robots.abb.stub import EgmControllerStub, StubConfig
 from tracer_bt.robots.models import home_joints
@@ -192,3 +193,48 @@ def test_the_stub_ticks_on_a_fixed_grid_and_logs_each_send():
     sent = t[1:, d["sent_left"]]  # the first tick has nothing built yet
     assert np.all(sent >= t[1:, d["woke"]]) and np.all(t[:, d["woke"]] >= t[:, d["due"]])
     assert np.array_equal(t[1:, d["seq_left"]], np.arange(1, len(t)))
+
+
+def test_a_busy_loop_on_the_stubs_cpu_never_holds_up_the_second_arms_send():
+    # The stub on one CPU with a receiver a priority above it, which spends 2 ms on each left
+    # message before it looks at the right one (a slow driver). Two controllers would send
+    # both at the tick regardless: so must the stub.
+    cpu = max(os.sched_getaffinity(0))
+    ports = free_ports()
+    rx = {a: socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for a in ports}
+    for a, s in rx.items():
+        s.bind(("127.0.0.1", ports[a]))
+        s.settimeout(0.5)
+    stop = threading.Event()
+    note = {}
+
+    def slow_driver():
+        note["rt"] = try_realtime(11) + pin_cpu(cpu)
+        while not stop.is_set():
+            try:
+                rx["left"].recv(65536)
+            except TimeoutError:
+                continue
+            end = time.perf_counter() + 0.002
+            while time.perf_counter() < end:
+                pass
+
+    config = StubConfig(ports=ports, start_q=home_joints(), rt_priority=10, cpu=cpu)
+    stub = EgmControllerStub(config)
+    driver = threading.Thread(target=slow_driver, daemon=True)
+    driver.start()
+    stub.start()
+    try:
+        time.sleep(0.4)
+    finally:
+        stub.close()
+        stop.set()
+        driver.join(1.0)
+        for s in rx.values():
+            s.close()
+    if "refused" in note["rt"] or "refused" in stub.scheduling:
+        pytest.skip("real-time scheduling is not permitted here")
+    t = stub.ticks.rows()[5:]
+    d = {c: i for i, c in enumerate(SEND_COLUMNS)}
+    apart = (t[:, d["sent_right"]] - t[:, d["sent_left"]]) * 1000
+    assert np.median(apart) < 0.5  # not the 2 ms the receiver spends on the left message
