@@ -147,7 +147,10 @@ class MujocoRobot:
             a: bool(self.data.ctrl[self._act[a]] < GRIPPER_MAX_OPENING / 2) for a in ARMS
         }
         self._faults: list[str] = []
-        self._warned: dict[int, int] = {}
+        # MuJoCo's warning counters (a view: it follows the data) and the instability kinds
+        self._warnings = self.data.warning.number
+        self._unstable = np.array([int(getattr(mujoco.mjtWarning, k)) for k in _INSTABILITY])
+        self._warned = np.zeros(len(_INSTABILITY), dtype=self._warnings.dtype)
         self._hooks: list[StepHook] = []
         self._camera_size = camera_size
         self._camera: MujocoCamera | None = None
@@ -301,12 +304,12 @@ class MujocoRobot:
 
     def _check_physics(self) -> None:
         """Turn MuJoCo's instability warnings into faults (it resets the state on them)."""
-        warnings = self.data.warning
-        for name, what in _INSTABILITY.items():
-            kind = int(getattr(self._mj.mjtWarning, name))
-            count = int(warnings[kind].number)
-            if count > self._warned.get(kind, 0):
-                self._warned[kind] = count
+        counts = self._warnings[self._unstable]
+        if not (counts > self._warned).any():  # every step: the one check that must be cheap
+            return
+        for k, what in enumerate(_INSTABILITY.values()):
+            if counts[k] > self._warned[k]:
+                self._warned[k] = counts[k]
                 fault = f"physics unstable at t={self.time:.3f} s: {what} (MuJoCo reset the state)"
                 self._faults.append(fault)
                 self.motion.refusal = fault

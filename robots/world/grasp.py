@@ -104,6 +104,9 @@ class Grasper:
             ]
             for arm in ARMS
         }
+        self._eq_mask = {arm: np.zeros(model.neq, dtype=bool) for arm in ARMS}  # pull_force
+        for arm in ARMS:
+            self._eq_mask[arm][self._eq[arm]] = True
         self._body = {
             arm: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{arm}_gripper")
             for arm in ARMS
@@ -185,7 +188,7 @@ class Grasper:
         """Magnitude [N] of the equality constraint force holding the cloth to the arm."""
         d = self.data
         ne = int(d.ne)  # equality rows come first in MuJoCo's constraint ordering
-        rows = np.isin(d.efc_id[:ne], self._eq[arm])
+        rows = self._eq_mask[arm][d.efc_id[:ne]]  # every step while holding: no np.isin
         if not rows.any():
             return 0.0
         return float(np.linalg.norm(d.efc_force[:ne][rows]))
