@@ -20,7 +20,6 @@ v_tau, target a, the nested integration) is the paper's, unchanged (``losses.flo
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from tracer_bt.perception.trainset import Samples
 __all__ = [
     "REFINER_INPUTS",
     "condition_planes",
+    "crossfit_stage2",
     "family_folds",
     "out_of_fold_logits",
     "refiner_condition",
@@ -175,6 +175,30 @@ def train_refiner(
     return refiner, summary
 
 
-def write_summary(path: str | Path, summary: dict) -> None:
-    """``summary`` as indented JSON at ``path``."""
-    Path(path).write_text(json.dumps(summary, indent=1), encoding="utf-8")
+def crossfit_stage2(
+    samples: Samples, out: str | Path, config, *, quiet: bool = True
+) -> tuple[Refiner, dict]:
+    """Stage 2 cross-fitted: ``config.crossfit_folds`` fold models of ``config.crossfit_steps``
+    stage-1 steps each (into ``out/folds/``, resumable), their out-of-fold maps, and a refiner
+    trained on them for ``config.stage2_steps`` steps (``config.refiner_input``; its steps
+    skip the stage-1 pass, so it takes twice the stage-1 batch). Returns (refiner, summary).
+    """
+    from tracer_bt.perception.predict import Predictor
+
+    if config.refiner_input == "features":
+        raise ValueError(
+            "crossfit: the fold nets' decoder features are not the main net's; use "
+            "refiner_input 'mask'"
+        )
+    start = time.process_time()
+    folds = family_folds(samples, config.crossfit_folds)
+    fold_config = dataclasses.replace(config, stage1_steps=config.crossfit_steps, crossfit_folds=0)
+    paths = train_fold_models(samples, folds, Path(out) / "folds", fold_config, quiet=quiet)
+    x0 = out_of_fold_logits([Predictor.load(p) for p in paths], samples, folds)
+    refiner, summary = train_refiner(
+        samples, x0, config, config.stage2_steps, batch=2 * config.batch,
+        refiner_input=config.refiner_input, seed=config.seed,
+    )  # fmt: skip
+    families = [sorted({samples.meta[f]["family"] for f in samples.frame[i]}) for i in folds]
+    summary |= {"folds": families, "cpu_s_with_folds": round(time.process_time() - start, 1)}
+    return refiner, summary

@@ -57,6 +57,8 @@ class TrainConfig:
     out_icrf: tuple[int, int] = (2, 2)  # the N x M of that output (inference's default)
     x0_noise: float = 0.0  # stage 2: x0 plus a smooth random field of this std (logits)
     refiner_input: str = "features"  # the refiner's conditioning (icrf_crossfit.REFINER_INPUTS)
+    crossfit_folds: int = 0  # > 0: stage 2 on out-of-fold maps of this many fold models
+    crossfit_steps: int = 1000  # stage-1 steps of each fold model
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -208,6 +210,15 @@ def train(
         if s < stage:
             continue
         total = config.stage1_steps if s == 1 else config.stage2_steps
+        if s == 2 and config.crossfit_folds > 0 and total > 0:  # icrf_crossfit
+            if stage == 1 or step < total:
+                from tracer_bt.perception.icrf_crossfit import crossfit_stage2
+
+                refiner, cross = crossfit_stage2(samples, out, config, quiet=quiet)
+                stage, step, seconds["stage2"] = 2, total, cross["cpu_s_with_folds"]
+                opt = _stage2_optimizer(net, refiner, config)
+                torch.save(_state(net, refiner, opt, step, 2, rng, config, seconds), last)
+            continue
         if s == 2 and stage == 1:  # entering stage 2
             step, opt = 0, _stage2_optimizer(net, refiner, config)
         stage = s

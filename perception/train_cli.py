@@ -21,7 +21,10 @@ EXAMPLES = """examples:
   tracer-bt train-affordance --data data/aff --loss bce --stage2-steps 0 --out runs/bce
   tracer-bt train-affordance --data data/aff --out runs/scbr --resume   go on from last.pt
   tracer-bt train-affordance --data data/aff --out runs/j --stage2-joint --out-weight 1
-                                                 stage 2 trains the net too, output BCE"""
+                                                 stage 2 trains the net too, output BCE
+  tracer-bt train-affordance --data data/aff --out runs/cf --crossfit 2 --refiner-input mask \
+      --flow-form exact --flow-keep -7 4 --out-weight 1 --out-kl 1
+                                                 ICRF on out-of-fold maps of 2 fold models"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -65,6 +68,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         ("--x0-noise", "x0_noise", "stage 2: x0 plus a smooth random field of this std"),
     ):
         parser.add_argument(flag, type=float, default=getattr(d, key), help=text)
+    parser.add_argument("--crossfit", type=int, default=d.crossfit_folds, metavar="K",
+                        help="stage 2 on out-of-fold maps of K fold models")  # fmt: skip
+    parser.add_argument("--crossfit-steps", type=int, default=d.crossfit_steps,
+                        help="stage-1 steps of each --crossfit fold model")  # fmt: skip
+    parser.add_argument("--refiner-input", choices=("features", "mask"), default=d.refiner_input,
+                        help="ICRF conditioning: decoder features, or mask + x0")  # fmt: skip
     parser.add_argument("--out-icrf", nargs=2, type=int, default=d.out_icrf, metavar=("N", "M"),
                         help="N x M of the integrated output the output losses score")  # fmt: skip
     parser.add_argument("--stage1-steps", type=int, default=d.stage1_steps, help="SCBR steps")
@@ -105,7 +114,8 @@ def main(args: argparse.Namespace) -> int:
         flow_form=args.flow_form, flow_keep=tuple(args.flow_keep) if args.flow_keep else None,
         stage2_joint=args.stage2_joint, lr2_net=args.lr2_net, flow_weight=args.flow_weight,
         out_weight=args.out_weight, out_kl=args.out_kl, x0_noise=args.x0_noise,
-        out_icrf=tuple(args.out_icrf),
+        out_icrf=tuple(args.out_icrf), crossfit_folds=args.crossfit,
+        crossfit_steps=args.crossfit_steps, refiner_input=args.refiner_input,
     )  # fmt: skip
     try:
         if args.render:

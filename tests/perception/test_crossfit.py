@@ -89,3 +89,33 @@ def test_mask_conditioned_refiner_learns_the_correction_and_loads_back(tmp_path)
     assert p.refiner_input == "mask" and p.has_refiner
     heat = p.heatmaps(s.rgb[:2], s.cmask[:2], [0, 1], [0, 1], (2, 2))
     assert heat.shape == (2, S, S) and np.isfinite(heat).all()
+
+
+def test_train_runs_the_crossfitted_stage2_and_resumes_past_it(tmp_path):
+    from tracer_bt.perception.train import train
+
+    rng = np.random.default_rng(0)
+    gt = np.zeros((6, S, S), np.float32)
+    gt[:, 4:12, 4:12] = 1.0
+    s = _samples(["a", "b", "c"] * 2, gt)
+    s.rgb[:] = rng.integers(0, 255, s.rgb.shape)
+    config = TrainConfig(widths=(8, 16, 32), size=S, batch=2, stage1_steps=2, stage2_steps=2,
+                         crossfit_folds=2, crossfit_steps=2, refiner_input="mask",
+                         flow_form="exact")  # fmt: skip
+    train(None, tmp_path, config, quiet=True, samples=s)
+    assert sorted(p.name for p in (tmp_path / "folds").iterdir()) == ["fold0", "fold1"]
+    assert Predictor.load(tmp_path / "model.pt").refiner_input == "mask"
+    last = torch.load(tmp_path / "last.pt", weights_only=False)
+    assert (last["stage"], last["step"]) == (2, 2)
+    stamp = (tmp_path / "folds" / "fold0" / "model.pt").stat().st_mtime_ns
+    train(None, tmp_path, config, quiet=True, samples=s, resume=True)  # nothing left to do
+    assert (tmp_path / "folds" / "fold0" / "model.pt").stat().st_mtime_ns == stamp
+    with pytest.raises(ValueError, match="use refiner_input 'mask'"):
+        train(None, tmp_path / "f", dataclasses_replace(config, refiner_input="features"),
+              quiet=True, samples=s)  # fmt: skip
+
+
+def dataclasses_replace(config, **kw):
+    import dataclasses
+
+    return dataclasses.replace(config, **kw)
