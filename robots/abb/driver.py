@@ -25,7 +25,7 @@ import numpy as np
 from tracer_bt.robots.abb.channel import EgmChannel, EgmFeedback
 from tracer_bt.robots.abb.cycle_log import CycleLog
 from tracer_bt.robots.abb.health import FOLLOW_BOUND_RAD, LinkHealth
-from tracer_bt.robots.abb.realtime import pin_cpu, run_delay_ns, try_realtime
+from tracer_bt.robots.abb.realtime import RunDelay, pin_cpu, try_realtime
 from tracer_bt.robots.limits import JointLimits, arm_limits
 from tracer_bt.robots.models import ARMS
 
@@ -176,11 +176,7 @@ class EgmDriver:
     def _run(self) -> None:
         self.scheduling = try_realtime(self.rt_priority) + pin_cpu(self.cpu)
         socks = {self.channels[a].sock: a for a in ARMS}
-        try:
-            stat = open("/proc/thread-self/schedstat", "rb", buffering=0)  # noqa: SIM115
-        except OSError:  # not Linux: the log's run delays stay 0
-            stat = None
-        waited = run_delay_ns(stat)
+        delay = RunDelay()
         try:
             while not self._stop.is_set():
                 try:
@@ -188,18 +184,16 @@ class EgmDriver:
                 except (OSError, ValueError):
                     return
                 # when the wait ended, and how long of it this kernel kept the thread runnable
-                woke, was = time.perf_counter(), waited
-                waited = run_delay_ns(stat)
+                woke, waited = time.perf_counter(), delay.step()
                 try:
                     for s in ready:
-                        self._serve(socks[s], woke, (waited - was) * 1e-9)
+                        self._serve(socks[s], woke, waited)
                     self._watchdog()
                     self._on_cycle(self.now())
                 except Exception as e:  # a bug must not kill the loop silently: fault, go on
                     self._raise_fault(f"EGM driver error: {type(e).__name__}: {e}")
         finally:
-            if stat is not None:
-                stat.close()
+            delay.close()
 
     def _serve(self, arm: str, woke: float | None = None, run_delay: float | None = None) -> None:
         while True:  # everything queued: a burst after a stall must not lag the link

@@ -13,8 +13,9 @@ import os
 import resource
 import sys
 import time
+from typing import BinaryIO
 
-__all__ = ["lock_memory", "pace_until", "pin_cpu", "run_delay_ns", "try_realtime"]
+__all__ = ["RunDelay", "lock_memory", "pace_until", "pin_cpu", "try_realtime"]
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2
 
@@ -79,15 +80,33 @@ def lock_memory() -> str:
     return ", memory locked" if unlimited else ", memory locked (pages mapped so far)"
 
 
-def run_delay_ns(handle: object | None) -> int:
-    """Nanoseconds the calling thread has waited runnable but not running, so far.
+class RunDelay:
+    """How long the calling thread waited runnable but not running, step by step (Linux).
 
-    ``handle``: ``open("/proc/thread-self/schedstat", "rb", buffering=0)`` from the thread
-    itself (None: 0). A late wake-up with no such wait was not held up by this kernel: its
-    timer or its wake-up came late, which on a virtual machine means the host did not run the
-    vCPU.
+    Made on the thread it measures (``/proc/thread-self/schedstat``). A late wake-up with no
+    such wait was not held up by this kernel: its timer or its wake-up came late, which on a
+    virtual machine means the host did not run the vCPU. Off Linux every step is 0.
     """
-    if handle is None:
-        return 0
-    handle.seek(0)  # type: ignore[attr-defined]
-    return int(handle.read().split()[1])  # type: ignore[attr-defined]
+
+    def __init__(self) -> None:
+        try:
+            self._file: BinaryIO | None = open("/proc/thread-self/schedstat", "rb", buffering=0)  # noqa: SIM115
+        except OSError:
+            self._file = None
+        self._last = self._read()
+
+    def _read(self) -> int:
+        if self._file is None:
+            return 0
+        self._file.seek(0)
+        return int(self._file.read().split()[1])
+
+    def step(self) -> float:
+        """Seconds waited runnable since the previous step (or since made)."""
+        now = self._read()
+        waited, self._last = now - self._last, now
+        return waited * 1e-9
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()

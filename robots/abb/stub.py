@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 from tracer_bt.robots.abb.cycle_log import SendLog
-from tracer_bt.robots.abb.realtime import pace_until, pin_cpu, run_delay_ns, try_realtime
+from tracer_bt.robots.abb.realtime import RunDelay, pace_until, pin_cpu, try_realtime
 from tracer_bt.robots.kinematics import arm_kinematics
 from tracer_bt.robots.limits import arm_limits
 from tracer_bt.robots.models import ARMS, GRIPPER_MAX_OPENING
@@ -232,11 +232,7 @@ class EgmControllerStub:
         cycle, spin = self.config.cycle_s, self.config.spin_s
         next_t = last_step = time.perf_counter()
         ready: dict[str, Any] = {}  # each arm's message for the coming tick
-        try:
-            stat = open("/proc/thread-self/schedstat", "rb", buffering=0)  # noqa: SIM115
-        except OSError:  # not Linux: the log's run delays stay 0
-            stat = None
-        waited = run_delay_ns(stat)
+        delay = RunDelay()
         try:
             while not self._stop.is_set():
                 # The tick: send what was built for it, take in the commands of the last
@@ -245,9 +241,7 @@ class EgmControllerStub:
                 # leaves, as on a controller that samples and sends on its clock; every reply
                 # had a whole cycle to arrive, so each tick moves on the command of the one
                 # before (none skipped).
-                woke, was = time.perf_counter(), waited
-                waited = run_delay_ns(stat)
-                self.ticks.tick(next_t, woke, (waited - was) * 1e-9)
+                self.ticks.tick(next_t, time.perf_counter(), delay.step())
                 alive = self._alive.is_set()
                 if alive:
                     for a in ARMS:
@@ -270,8 +264,7 @@ class EgmControllerStub:
                     next_t += math.floor(behind / cycle) * cycle
                 pace_until(next_t, spin)
         finally:
-            if stat is not None:
-                stat.close()
+            delay.close()
 
     def _receive(self, arm: str) -> None:
         sock = self._socks[arm]
