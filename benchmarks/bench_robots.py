@@ -6,7 +6,10 @@ one JSON line. Targets (issue 3): IK median < 1 ms; 12-DoF trajectory < 50 us me
 cycle < 20 us; EGM 250 Hz with p99 jitter < 1 ms; arm-only MuJoCo scene >= 5x real time. Each row
 also gives a baseline measured in the same run (FK, raw Ruckig, a bare mj_step loop, the bare
 loopback link under the same options) so that ratios survive slower machines. ``--egm-only``: the
-EGM jitter study alone (about 80 s: each option, the bare link under it, the wake-up alone).
+EGM jitter study alone (about 80 s: each option, the bare link under it, the wake-up alone);
+each EGM row traces its intervals off by more than 1 ms to the stub, the delivery or the driver
+(robots.abb.lateness) and gives the host's steal time and CPU pressure over it; ``--rows
+egm,egm_pin_spin`` runs only those.
 """
 
 import argparse
