@@ -243,6 +243,7 @@ def _run_fold(
         "cpu_s": round(cpu, 1),
         "sim_s": float(timing.group(1)) if timing else None,
         "passed": bool(measure and measure.group(2).lower() == "pass"),
+        "load": round(os.getloadavg()[0], 1),  # 1-min load average as the run ended
     }
 
 
@@ -295,12 +296,14 @@ def _print_physics(rows: dict) -> None:
 
 def _print_fold(fold: dict) -> None:
     """Each side's folds seed by seed, then the ratios (baseline / current, medians)."""
-    print(f"{'side':12s} {'seed':>4s} {'cpu s':>6s} {'wall s':>7s} {'sim s':>6s}  passed")
+    print(
+        f"{'side':12s} {'seed':>4s} {'cpu s':>6s} {'wall s':>7s} {'sim s':>6s} {'load':>5s}  passed"
+    )
     for side, rows in fold["runs"].items():
         for r in rows:
             print(
                 f"{side:12s} {r['seed']:4d} {r['cpu_s']:6.1f} {r['wall_s']:7.1f}"
-                f" {r['sim_s'] or 0.0:6.2f}  {r['passed']}"
+                f" {r['sim_s'] or 0.0:6.2f} {r.get('load', 0.0):5.1f}  {r['passed']}"
             )
     summary = fold["summary"]
     for side in fold["runs"]:
