@@ -100,3 +100,17 @@ def test_the_feeder_runs_one_real_time_priority_below_the_egm_loop():
     finally:
         robot.close()
         stub.close()
+
+
+def test_the_egm_process_locks_its_memory_or_says_why_not(cell):
+    robot, _ = cell
+    deadline = time.time() + 2.0
+    while robot.driver.scheduling == "own process" and time.time() < deadline:
+        time.sleep(0.01)  # the note comes over the pipe once the loop starts
+    note = robot.driver.scheduling
+    status = open(f"/proc/{robot.driver._child.pid}/status").read()
+    locked_kb = int(status.split("VmLck:")[1].split()[0])
+    if "refused" in note:
+        assert note.startswith("own process, mlockall refused (") and locked_kb == 0
+    else:  # the interpreter, numpy and the message logs: tens of MB resident, all locked
+        assert note.startswith("own process, memory locked") and locked_kb > 10_000
