@@ -12,6 +12,7 @@ from __future__ import annotations
 import gc
 import json
 import os
+import select
 import sys
 import time
 from collections.abc import Callable
@@ -84,10 +85,14 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
         return q, bool(snap[3 + k])
 
     def cycle_done(_t: float) -> None:
-        # Collections run here, once both arms have their reply for the tick, never while a
-        # message waits (automatic ones start in any allocation: decoding, the setpoint).
-        if gc.get_count()[0] > _GC_YOUNG and driver.sent["left"] == driver.sent["right"]:
-            gc.collect(1)
+        # Collections run here, between messages, never while one waits (automatic ones start
+        # in any allocation: decoding, the setpoint); at ten times the threshold regardless (a
+        # link that never pauses), and every hundredth goes through all generations (after
+        # gc.freeze: only what this loop made).
+        young = gc.get_count()[0]
+        if young > _GC_YOUNG and (young > 10 * _GC_YOUNG or not select.select(socks, [], [], 0)[0]):
+            state["collections"] = state.get("collections", 0) + 1
+            gc.collect(2 if state["collections"] % 100 == 0 else 1)
         if state["stale"] and os.getppid() != parent:  # orphaned: braked and held; now go
             if time.perf_counter() - state.setdefault("orphan", time.perf_counter()) > 2.0:
                 driver._stop.set()
@@ -116,6 +121,7 @@ def serve(name: str, conn: Connection[Any, Any], args: dict[str, Any]) -> None:
         shm.close()
         return
     links = {a: (ch.address, ch.controller) for a, ch in driver.channels.items()}
+    socks = [ch.sock for ch in driver.channels.values()]
     conn.send(("ready", driver.ports, links))
     driver._t0 = args["t0"]
     gc.freeze()  # all there is now lives as long as the process: collections skip it
