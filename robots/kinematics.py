@@ -10,6 +10,7 @@ the reason (``unreachable``, ``limits``, ``singular``) - never a wrong pose.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -185,13 +186,12 @@ class ArmKinematics:
         pin, model, data, fid = self._pin, self.model, self.data, self.frame_id
         lo, hi = self.limits.lower, self.limits.upper
         q = np.clip(q0, lo, hi) if clamp else q0.copy()
-        damping = 1e-4
         history: list[float] = []
         for it in range(1, iters + 1):
             pin.framesForwardKinematics(model, data, q)
             current = data.oMf[fid]
             err_local = pin.log6(current.actInv(goal)).vector  # (v, w) in the TCP frame
-            perr, rerr = float(np.linalg.norm(err_local[:3])), float(np.linalg.norm(err_local[3:]))
+            perr, rerr = _norm(err_local[:3]), _norm(err_local[3:])
             if perr <= ptol and rerr <= rtol:
                 return IKResult(q, perr, rerr, it)
             # Stalled (stuck on a limit or in a local minimum): give the next seed a chance.
@@ -200,8 +200,8 @@ class ArmKinematics:
                 return IKResult(q, perr, rerr, it)
             jac = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
             jac = pin.Jlog6(current.actInv(goal).inverse()) @ jac
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(6), err_local)
-            n = np.linalg.norm(dq)
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + _DAMPING, err_local)
+            n = _norm(dq)
             if n > 0.5:
                 dq *= 0.5 / n
             q = q + dq
@@ -215,6 +215,16 @@ class ArmKinematics:
         )
 
 
+_DAMPING = 1e-4 * np.eye(6)  # the damped least squares' damping
+
+
+def _norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a real vector with the same arithmetic (its ``sqrt(v.dot(v))``)
+    but without its dispatch: a linear move solves IK at every 4 ms sample, ~100k norms a fold.
+    """
+    return math.sqrt(v.dot(v))
+
+
 def _rest(r: IKResult) -> tuple[float, float, int]:
     return r.position_error, r.rotation_error, r.iterations
 
@@ -226,16 +236,17 @@ def _wrap(q: np.ndarray) -> np.ndarray:
     return w
 
 
+_TURNS = np.array([[-1], [0], [1]]) * 2 * np.pi
+
+
 def _nearest_equivalent(q: np.ndarray, seed: np.ndarray | None, limits: JointLimits) -> np.ndarray:
     """Per joint, the value q + 2*pi*k inside the limits that is nearest to the seed."""
     if seed is None:
         return q
-    out = q.copy()
-    for i in range(len(q)):
-        options = [q[i] + k * 2 * np.pi for k in (-1, 0, 1)]
-        options = [v for v in options if limits.lower[i] - 1e-9 <= v <= limits.upper[i] + 1e-9]
-        out[i] = min(options, key=lambda v: abs(v - seed[i]))
-    return out
+    options = q + _TURNS  # (3, n): q - 2 pi, q, q + 2 pi per joint
+    inside = (limits.lower - 1e-9 <= options) & (options <= limits.upper + 1e-9)
+    gap = np.where(inside, np.abs(options - seed), np.inf)
+    return options[np.argmin(gap, axis=0), np.arange(len(q))]  # ties: the first, as min()
 
 
 def _seeds(arm: str) -> list[np.ndarray]:
