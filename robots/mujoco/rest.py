@@ -105,6 +105,9 @@ class ClothRest:
                 f"{vertices.dofs.shape}, rings {rings.shape}"
             )
         self.model, self.data, self.vertices, self.rings = model, data, vertices, rings
+        # piece_medians: each ring's size and its middle columns once its values are sorted
+        size = (rings < n).sum(axis=1)
+        self._middle = (np.arange(n), (size - 1) // 2, size // 2)
         self.base = float(model.opt.sleep_tolerance)
         self.raised = None if sleep_tolerance is None else max(float(sleep_tolerance), self.base)
         self.anchor: tuple[float, np.ndarray] | None = None  # (time, positions) of the window
@@ -121,8 +124,10 @@ class ClothRest:
 
     def piece_medians(self, values: np.ndarray) -> np.ndarray:
         """Per vertex, the median of ``values`` (n,) over it and its mesh neighbours."""
-        padded = np.append(values, np.nan)[self.rings]
-        return np.nanmedian(padded, axis=1) if len(padded) else padded[:, 0]
+        padded = np.append(values, np.inf)[self.rings]  # the padding sorts last
+        padded.sort(axis=1)  # np.nanmedian gives the same values, 10x slower (every 20 ms)
+        rows, low, high = self._middle
+        return 0.5 * (padded[rows, low] + padded[rows, high])
 
     def update(self, gripping: bool) -> None:
         """After a step: ``gripping`` is True while any gripper is closed or closing."""

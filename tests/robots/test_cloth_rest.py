@@ -172,3 +172,15 @@ def test_a_settled_towel_rests_and_sleeps_unless_turned_off(sleep_at_rest):  # a
         assert sim.robot.model.opt.sleep_tolerance == pytest.approx(0.001)
     finally:
         sim.close()
+
+
+def test_piece_medians_are_each_rings_median_of_its_own_members():
+    rest, _, _ = make()
+    values = np.arange(SIDE * SIDE, dtype=float)
+    medians = rest.piece_medians(values)
+    assert medians[0] == 1.0  # corner: itself, right, below -> 0, 1, 10
+    assert medians[1] == 1.5  # edge: 0, 1, 2, 11 -> the two middle ones' mean
+    assert medians[11] == 11.0  # inside: 1, 10, 11, 12, 21
+    random = np.random.default_rng(3).random(SIDE * SIDE)
+    padded = np.append(random, np.nan)[grid_rings()]
+    assert np.array_equal(rest.piece_medians(random), np.nanmedian(padded, axis=1))
