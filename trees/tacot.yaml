@@ -307,8 +307,8 @@ root:
                                 composite: selector
                                 children:
                                   - gate:
-                                      name: tank tops
-                                      condition: category == "cloth_sleeveless"
+                                      name: tank tops and dresses
+                                      condition: category in ["cloth_sleeveless", "dress"]
                                       branch:
                                         feedback:
                                           name: straps to hem
@@ -324,7 +324,11 @@ root:
                                             # (yaw 90) and grasped at the straps' outer ends, both arms fit (the wrists touch
                                             # under ~9.5 cm), each straight down to the hem line (one shift across the tilted
                                             # strap line laid the top skewed); one arm after the other folded the top edge
-                                            # corner first (tuning seeds 1-3: 1st try 0.117-0.168 -> 0.072-0.080, IoU 0.90)
+                                            # corner first (tuning seeds 1-3: 1st try 0.117-0.168 -> 0.072-0.080, IoU 0.90).
+                                            # A dress's shoulders lie 11-13 cm apart as the straps do: one arm after the
+                                            # other, the first carry dragged the cloth away from the second arm's planned
+                                            # pick (up to 19 cm), which closed on nothing (dress tuning 1-12: 10/12 ->
+                                            # 12/12 here, all at the first try, 0.029-0.050 / IoU 0.91-0.96)
                                             skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025, yaw_deg: 90, min_arm_gap: 0.06, carry: across, pick_at: outer}}
                                   - gate:
                                       name: long sleeves
@@ -373,8 +377,8 @@ root:
                                                 - skill: {name: grasp_shoulder -> put_hem, skill: pick_place, params: {pick: grasp_shoulder, place: put_hem, arm: $arms, overshoot: 0.025}}
                                                 - skill: {name: draw the crease out, skill: pull_crease}
                                   - gate:
-                                      name: tops and dresses
-                                      condition: category in ["short_T-shirt", "dress"]
+                                      name: short tops
+                                      condition: category == "short_T-shirt"
                                       branch:
                                         feedback:
                                           name: shoulder to hem

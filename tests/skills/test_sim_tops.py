@@ -1,7 +1,8 @@
-"""End-to-end in the MuJoCo simulator: a tank top's straps-to-hem fold with both arms at once.
+"""End-to-end in the MuJoCo simulator: a tank top's straps and a dress's shoulders to the hem
+with both arms at once.
 
-A real ``tracer-bt run fold_sleeveless`` (cloth physics, Ruckig motions, GT heatmaps, oracle
-VLM), marked slow and bounded by a tree-time timeout.
+A real ``tracer-bt run fold_sleeveless`` / ``fold_dress`` (cloth physics, Ruckig motions, GT
+heatmaps, oracle VLM), marked slow and bounded by a tree-time timeout.
 """
 
 import io
@@ -18,11 +19,14 @@ from tracer_bt.providers import RunOptions  # noqa: E402
 
 
 @pytest.mark.slow
-def test_tank_top_straps_go_to_the_hem_with_both_arms_at_once(tmp_path):
+@pytest.mark.parametrize("task", ["fold_sleeveless", "fold_dress"])
+def test_straps_or_shoulders_go_to_the_hem_with_both_arms_at_once(tmp_path, task):
     options = RunOptions(seed=1, run_dir=tmp_path / "run", timeout_s=90.0)
-    result = run_task("fold_sleeveless", options, stream=io.StringIO(), live=False)
+    result = run_task(task, options, stream=io.StringIO(), live=False)
     assert result.exit_code == 0, result.summary()
-    # tuning seed 1: one arm after the other this fold measured 0.117 / IoU 0.82 after 3 re-dos
+    # tuning seed 1, one arm after the other: the tank top 0.117 / IoU 0.82 after 3 re-dos, the
+    # dress 0.081 / 0.804 in 4 actions (the second shoulder's pick missed: the first carry had
+    # dragged the cloth away from it); both arms at once: the dress 0.037 / 0.943
     assert result.measure.detail["error"] < 0.1 and result.measure.detail["iou"] >= 0.8
     with (result.run_dir / "journal.jsonl").open() as f:
         recs = [json.loads(line) for line in f]
