@@ -235,23 +235,23 @@ class EgmControllerStub:
         delay = RunDelay()
         try:
             while not self._stop.is_set():
-                # The tick: send what was built for it, take in the commands of the last
-                # cycle, then move the arms to the next tick and build its messages. Building
-                # (0.3 ms median, 0.6 ms p99 here) and parsing then never shift when a message
+                # The tick: take in the commands of the last cycle, send what was built for
+                # this tick, then move the arms to the next one and build its messages.
+                # Building (0.3 ms median, 0.6 ms p99 here) then never shifts when a message
                 # leaves, as on a controller that samples and sends on its clock; every reply
                 # had a whole cycle to arrive, so each tick moves on the command of the one
-                # before (none skipped).
+                # before (none skipped). Taken in before the send, never after it: a fast
+                # reply to this tick's message would otherwise move some ticks a cycle ahead
+                # of others (steps of two cycles' motion, clamped at the speed limit).
                 self.ticks.tick(next_t, time.perf_counter(), delay.step())
                 alive = self._alive.is_set()
-                if alive:
-                    for a in ARMS:
+                for a in ARMS:
+                    if alive:
+                        self._receive(a)
                         if a in ready:
                             self._queue(a, ready[a], next_t)
                 ready.clear()
                 self._flush(next_t)
-                if alive:
-                    for a in ARMS:
-                        self._receive(a)
                 now = time.perf_counter()
                 elapsed, last_step = now - last_step, now
                 if alive:
