@@ -44,6 +44,7 @@ from multiprocessing.connection import Connection
 from typing import Any, cast
 
 import numpy as np
+from tracer_bt.robots.abb.cycle_log import COLUMNS
 from tracer_bt.robots.abb.driver import ArmFeedback, wait_for_feedback
 from tracer_bt.robots.abb.egm_shared import (
     FB_SIZE,
@@ -303,7 +304,7 @@ class EgmProcess:
         self._pipe.send("rows")
         self._stats_ready.wait(2.0)
         rows = (self._stats or {}).get("rows", {}).get(arm)
-        return rows if rows is not None else np.zeros((0, 7))
+        return rows if rows is not None else np.zeros((0, len(COLUMNS)))
 
     def close(self) -> None:
         self._stop.set()
