@@ -238,3 +238,20 @@ def test_a_busy_loop_on_the_stubs_cpu_never_holds_up_the_second_arms_send():
     d = {c: i for i, c in enumerate(SEND_COLUMNS)}
     apart = (t[:, d["sent_right"]] - t[:, d["sent_left"]]) * 1000
     assert np.median(apart) < 0.5  # not the 2 ms the receiver spends on the left message
+
+
+def test_the_stub_cli_saves_its_tick_log_at_exit(tmp_path):
+    import subprocess
+    import sys
+
+    ports, path = free_ports(), tmp_path / "ticks.npy"
+    command = [sys.executable, "-m", "tracer_bt", "abb-stub", "--duration", "0.6"]
+    command += ["--left-port", str(ports["left"]), "--right-port", str(ports["right"])]
+    command += ["--left-source-port", "0", "--right-source-port", "0"]
+    done = subprocess.run([*command, "--timing-log", str(path)], capture_output=True, timeout=60)
+    assert done.returncode == 0, done.stderr.decode()
+    t = np.load(path)
+    d = {c: i for i, c in enumerate(SEND_COLUMNS)}
+    # 0.6 s at 250 Hz (and the CLI's start-up), every tick after the first sending both arms
+    assert t.shape[1] == len(SEND_COLUMNS) and 140 <= len(t) <= 200
+    assert np.all(np.isfinite(t[1:, [d["sent_left"], d["sent_right"]]]))
