@@ -59,13 +59,16 @@ def test_towel_start_frames_hold_its_corners_and_train_with_the_random_scenes(tm
 def test_a_model_run_writes_its_frames_into_a_new_folder_and_one_sheet_per_call(tmp_path):
     """The diagnosis of a fold (``answer="model"``) called directly, into folders that do not
     exist yet (the first frame failed to write: the tree halted at its first skill): the towel's
-    frame is recorded with its GT, and each call's sheet is RGB | GT | model side by side.
+    frame is recorded with its GT, and each call's sheet is RGB | GT | model side by side; the
+    run's ``--set`` settings reach its VLM (``vlm_record``: the asked states, with their truths).
     """
     import cv2
     from tracer_bt.perception.snapshots import run_once
+    from tracer_bt.perception.vlm.vision_data import load_states
 
+    asks = {"vlm_record": str(tmp_path / "asks")}
     got = run_once(tmp_path / "new" / "frames", "fold_towel", 1, "solid", answer="model",
-                   sheets=tmp_path / "sheets")  # fmt: skip
+                   sheets=tmp_path / "sheets", extra=asks)  # fmt: skip
     assert got["metas"] and got["measure"] is not None
     meta = got["metas"][0]
     with np.load(tmp_path / "new" / "frames" / meta["file"]) as z:
@@ -73,3 +76,5 @@ def test_a_model_run_writes_its_frames_into_a_new_folder_and_one_sheet_per_call(
     sheets = sorted((tmp_path / "sheets").glob("towel_*.png"))
     assert len(sheets) >= 2  # pick and place at least
     assert cv2.imread(str(sheets[0])).shape[1] == 3 * 224
+    states = load_states(tmp_path / "asks")
+    assert states and all(truth["final_fold"] in ("yes", "no") for _, truth, _ in states)
