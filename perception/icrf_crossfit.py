@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import torch
@@ -176,12 +177,15 @@ def train_refiner(
 
 
 def crossfit_stage2(
-    samples: Samples, out: str | Path, config, *, quiet: bool = True
+    samples: Samples, out: str | Path, config, *, net=None, quiet: bool = True
 ) -> tuple[Refiner, dict]:
     """Stage 2 cross-fitted: ``config.crossfit_folds`` fold models of ``config.crossfit_steps``
     stage-1 steps each (into ``out/folds/``, resumable), their out-of-fold maps, and a refiner
     trained on them for ``config.stage2_steps`` steps (``config.refiner_input``; its steps
-    skip the stage-1 pass, so it takes twice the stage-1 batch). Returns (refiner, summary).
+    skip the stage-1 pass, so it takes twice the stage-1 batch). ``config.crossfit_mix``: the
+    main ``net``'s own maps of the same samples beside them, half each (out-of-fold maps of
+    half-data fold nets are worse than the main net's held-out ones; the mix spans both).
+    Returns (refiner, summary).
     """
     from tracer_bt.perception.predict import Predictor
 
@@ -195,8 +199,17 @@ def crossfit_stage2(
     fold_config = dataclasses.replace(config, stage1_steps=config.crossfit_steps, crossfit_folds=0)
     paths = train_fold_models(samples, folds, Path(out) / "folds", fold_config, quiet=quiet)
     x0 = out_of_fold_logits([Predictor.load(p) for p in paths], samples, folds)
+    train_samples = samples
+    if config.crossfit_mix:
+        if net is None:
+            raise ValueError("crossfit_mix needs the main net")
+        was_training = net.training
+        own = out_of_fold_logits([SimpleNamespace(net=net.eval())], samples, [np.arange(len(x0))])
+        net.train(was_training)
+        train_samples = samples.subset(np.tile(np.arange(len(x0)), 2))
+        x0 = torch.cat([x0, own])
     refiner, summary = train_refiner(
-        samples, x0, config, config.stage2_steps, batch=2 * config.batch,
+        train_samples, x0, config, config.stage2_steps, batch=2 * config.batch,
         refiner_input=config.refiner_input, seed=config.seed,
     )  # fmt: skip
     families = [sorted({samples.meta[f]["family"] for f in samples.frame[i]}) for i in folds]

@@ -59,6 +59,7 @@ class TrainConfig:
     refiner_input: str = "features"  # the refiner's conditioning (icrf_crossfit.REFINER_INPUTS)
     crossfit_folds: int = 0  # > 0: stage 2 on out-of-fold maps of this many fold models
     crossfit_steps: int = 1000  # stage-1 steps of each fold model
+    crossfit_mix: bool = False  # the refiner also sees the main net's own maps, half each
     seed: int = 0
     size: int = 64
     widths: tuple[int, ...] = (12, 24, 48, 64)
@@ -214,7 +215,7 @@ def train(
             if stage == 1 or step < total:
                 from tracer_bt.perception.icrf_crossfit import crossfit_stage2
 
-                refiner, cross = crossfit_stage2(samples, out, config, quiet=quiet)
+                refiner, cross = crossfit_stage2(samples, out, config, net=net, quiet=quiet)
                 stage, step, seconds["stage2"] = 2, total, cross["cpu_s_with_folds"]
                 opt = _stage2_optimizer(net, refiner, config)
                 torch.save(_state(net, refiner, opt, step, 2, rng, config, seconds), last)

@@ -22,8 +22,8 @@ EXAMPLES = """examples:
   tracer-bt train-affordance --data data/aff --out runs/scbr --resume   go on from last.pt
   tracer-bt train-affordance --data data/aff --out runs/j --stage2-joint --out-weight 1
                                                  stage 2 trains the net too, output BCE
-  tracer-bt train-affordance --data data/aff --out runs/cf --crossfit 2 --refiner-input mask \
-      --flow-form exact --flow-keep -7 4 --out-weight 1 --out-kl 1
+  tracer-bt train-affordance --data data/aff --out runs/cf --crossfit 2 --crossfit-mix \
+      --refiner-input mask --flow-form exact --flow-keep -7 4 --out-weight 1 --out-kl 1
                                                  ICRF on out-of-fold maps of 2 fold models"""
 
 
@@ -72,6 +72,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="stage 2 on out-of-fold maps of K fold models")  # fmt: skip
     parser.add_argument("--crossfit-steps", type=int, default=d.crossfit_steps,
                         help="stage-1 steps of each --crossfit fold model")  # fmt: skip
+    parser.add_argument("--crossfit-mix", action="store_true",
+                        help="--crossfit: also the main net's own maps, half each")  # fmt: skip
     parser.add_argument("--refiner-input", choices=("features", "mask"), default=d.refiner_input,
                         help="ICRF conditioning: decoder features, or mask + x0")  # fmt: skip
     parser.add_argument("--out-icrf", nargs=2, type=int, default=d.out_icrf, metavar=("N", "M"),
@@ -116,6 +118,7 @@ def main(args: argparse.Namespace) -> int:
         out_weight=args.out_weight, out_kl=args.out_kl, x0_noise=args.x0_noise,
         out_icrf=tuple(args.out_icrf), crossfit_folds=args.crossfit,
         crossfit_steps=args.crossfit_steps, refiner_input=args.refiner_input,
+        crossfit_mix=args.crossfit_mix,
     )  # fmt: skip
     try:
         if args.render:

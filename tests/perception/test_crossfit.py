@@ -102,7 +102,7 @@ def test_train_runs_the_crossfitted_stage2_and_resumes_past_it(tmp_path):
     config = TrainConfig(widths=(8, 16, 32), size=S, batch=2, stage1_steps=2, stage2_steps=2,
                          crossfit_folds=2, crossfit_steps=2, refiner_input="mask",
                          flow_form="exact")  # fmt: skip
-    train(None, tmp_path, config, quiet=True, samples=s)
+    train(None, tmp_path, dataclasses_replace(config, crossfit_mix=True), quiet=True, samples=s)
     assert sorted(p.name for p in (tmp_path / "folds").iterdir()) == ["fold0", "fold1"]
     assert Predictor.load(tmp_path / "model.pt").refiner_input == "mask"
     last = torch.load(tmp_path / "last.pt", weights_only=False)
