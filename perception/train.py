@@ -199,7 +199,8 @@ def train(
     if resume and last.is_file():
         ck = torch.load(last, weights_only=False)
         net.load_state_dict(ck["net"])
-        refiner.load_state_dict(ck["refiner"])
+        if ck["stage"] == 2:  # a stage-1 checkpoint's refiner is the seeded fresh one (whose
+            refiner.load_state_dict(ck["refiner"])  # inputs a stage 2 may change: --crossfit)
         stage, step, seconds = ck["stage"], ck["step"], ck["seconds"]
         if stage == 2:
             opt = _stage2_optimizer(net, refiner, config)

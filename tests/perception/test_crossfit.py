@@ -102,7 +102,11 @@ def test_train_runs_the_crossfitted_stage2_and_resumes_past_it(tmp_path):
     config = TrainConfig(widths=(8, 16, 32), size=S, batch=2, stage1_steps=2, stage2_steps=2,
                          crossfit_folds=2, crossfit_steps=2, refiner_input="mask",
                          flow_form="exact")  # fmt: skip
-    train(None, tmp_path, dataclasses_replace(config, crossfit_mix=True), quiet=True, samples=s)
+    # stage 1 first with the default refiner, then stage 2 cross-fitted from its last.pt
+    plain = dataclasses_replace(config, stage2_steps=0, crossfit_folds=0, refiner_input="features")
+    train(None, tmp_path, plain, quiet=True, samples=s)
+    mixed = dataclasses_replace(config, crossfit_mix=True)
+    train(None, tmp_path, mixed, quiet=True, samples=s, resume=True)
     assert sorted(p.name for p in (tmp_path / "folds").iterdir()) == ["fold0", "fold1"]
     assert Predictor.load(tmp_path / "model.pt").refiner_input == "mask"
     last = torch.load(tmp_path / "last.pt", weights_only=False)
