@@ -216,8 +216,9 @@ def train(
             if stage == 1 or step < total:
                 from tracer_bt.perception.icrf_crossfit import crossfit_stage2
 
+                began = time.monotonic()
                 refiner, cross = crossfit_stage2(samples, out, config, net=net, quiet=quiet)
-                stage, step, seconds["stage2"] = 2, total, cross["cpu_s_with_folds"]
+                stage, step, seconds["stage2"] = 2, total, time.monotonic() - began  # wall
                 opt = _stage2_optimizer(net, refiner, config)
                 torch.save(_state(net, refiner, opt, step, 2, rng, config, seconds), last)
             continue
