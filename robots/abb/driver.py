@@ -320,4 +320,5 @@ class EgmDriver:
 
     def cycle_rows(self, arm: str = "left") -> np.ndarray:
         """The message log of ``arm`` itself (robots.abb.cycle_log.COLUMNS), oldest first."""
-        return self.log[arm].rows()
+        rows: np.ndarray = self.log[arm].rows()
+        return rows
