@@ -9,7 +9,7 @@ the centre 0.35 m and let go) and dragged (a corner pulled 0.3 m along the table
 import numpy as np
 import pytest
 from tracer_bt.robots.world.measures import MeasureInput, compute, coverage
-from tracer_bt.robots.world.scripted import carry, fold_step
+from tracer_bt.robots.world.scripted import carry, fold_step, pull_crease_step
 
 from .conftest import build
 
@@ -101,28 +101,17 @@ def test_short_sleeves_laid_in_pass_sleeves_at_center():
     assert world.fact("sleeves_at_center") == "yes"
 
 
-# The hoodie's scripted final fold lands at error 0.058 but silhouette IoU 0.798 (bound 0.8)
-# against the one-fold-line goal, and 0.085 / 0.791 released 2.5 cm beyond it as the tree does:
-# its outline ends about 1 cm inside the goal's all round (docs/world.md): the crease stands as a
-# loop about 4 cm tall, and the folded half covers 0.68 of its area from above where the goal's
-# sharp reflection covers 0.95 (docs/skills.md, "The hoodie's final fold"). Known, not hidden: the
-# case must fail, and starts failing the suite (strict) the day it passes.
-_HOODIE_SHORT = pytest.mark.xfail(
-    strict=True, reason="hoodie's neat scripted final fold: IoU 0.798 < 0.8 (docs/world.md)"
-)
+# The hoodie's scripted final fold alone lands at error 0.058 but silhouette IoU 0.798 (bound
+# 0.8): its crease stands as a loop about 4 cm tall, so the folded half covers less of the table
+# than the goal's sharp reflection (docs/skills.md, "The hoodie's final fold"). The tree draws
+# that crease out after the fold (pull_crease, the hoodie's final-fold gate), and so does the
+# script: 0.057-0.058 / 0.80-0.83 for pulls of 1-3 cm, grasps 8-12 cm either side.
+_PULLS_ITS_CREASE = {"cloth_hat": "final_fold"}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param("cloth_hat", marks=_HOODIE_SHORT),
-        "short_T-shirt",
-        "long_T-shirt",
-        "pants",
-        "shorts",
-        "dress",
-    ],
+    "name", ["cloth_hat", "short_T-shirt", "long_T-shirt", "pants", "shorts", "dress"]
 )
 def test_neat_scripted_folds_pass_each_step(name):
     world, _, _ = build(name)
@@ -130,6 +119,8 @@ def test_neat_scripted_folds_pass_each_step(name):
     assert not any(world.measure(m).passed for m in world.measures())
     for measure in world.measures():  # long pants: the leg fold is the final fold already
         fold_step(world, measure, lay=True)
+        if _PULLS_ITS_CREASE.get(name) == measure:
+            assert pull_crease_step(world, measure) == {"left": "grasped", "right": "grasped"}
         got = world.measure(measure)
         assert got.passed, got
 
