@@ -16,7 +16,7 @@ from tracer_bt.robots.world.laying import lay_path
 if TYPE_CHECKING:
     from tracer_bt.robots.world.world import World
 
-__all__ = ["carry", "fold_step", "pull_crease_step"]
+__all__ = ["carry", "fold_step", "step_moves"]
 
 
 def carry(
@@ -86,7 +86,7 @@ def carry(
     return result
 
 
-def _step_moves(world: World, measure: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def step_moves(world: World, measure: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Arm -> (where the step's pick lies now, its goal place on the table) for ``measure``."""
     from tracer_bt.robots.world.goals import FOLD_STEPS, build_goals, on_table
 
@@ -114,40 +114,5 @@ def fold_step(world: World, measure: str, **carry_options: float) -> dict[str, s
     Returns:
         arm -> the grasp event kind, as :func:`carry`.
     """
-    moves = _step_moves(world, measure)
+    moves = step_moves(world, measure)
     return carry(world, moves, **carry_options) if moves else {}
-
-
-def pull_crease_step(
-    world: World, measure: str, *, spacing: float = 0.10, pull: float = 0.02
-) -> dict[str, str]:
-    """Draw the crease of the fold step ``measure`` out, as the ``pull_crease`` skill does.
-
-    A fold laid by two grippers leaves its crease standing as a loop, so the folded bundle
-    covers less of the table than the goal's sharp reflection (docs/skills.md, "Drawing a
-    fold's crease out"). The skill finds the crease in depth; here the cloth's vertices stand
-    in for it: each arm grasps the cloth point furthest behind the step's carry in a 6 cm strip
-    ``spacing`` [m] either side of the cloth's middle and draws it ``pull`` [m] further out,
-    low over the table.
-
-    Returns:
-        arm -> the grasp event kind, as :func:`carry`.
-    """
-    moves = _step_moves(world, measure)
-    if not moves:
-        return {}
-    picks = np.array([s[:2] for s, _ in moves.values()])
-    places = np.array([g[:2] for _, g in moves.values()])
-    carried = places.mean(axis=0) - picks.mean(axis=0)
-    outward = -carried / np.linalg.norm(carried)
-    across = np.array([-outward[1], outward[0]])
-    now = world.positions()
-    xy = now[:, :2]
-    middle = xy.mean(axis=0)
-    pulls = {}
-    for arm, side in (("left", 1.0), ("right", -1.0)):
-        strip = np.flatnonzero(np.abs((xy - middle) @ across - side * spacing) < 0.03)
-        k = strip[np.argmax(xy[strip] @ outward)]
-        goal = np.array([*(xy[k] + pull * outward), 0.0])
-        pulls[arm] = (now[k].copy(), goal)
-    return carry(world, pulls, height=0.02, speed=0.1, settle=0.6)

@@ -9,7 +9,8 @@ the centre 0.35 m and let go) and dragged (a corner pulled 0.3 m along the table
 import numpy as np
 import pytest
 from tracer_bt.robots.world.measures import MeasureInput, compute, coverage
-from tracer_bt.robots.world.scripted import carry, fold_step, pull_crease_step
+from tracer_bt.robots.world.scripted import carry, fold_step, step_moves
+from tracer_bt.skills.crease import crease_grasps
 
 from .conftest import build
 
@@ -105,8 +106,29 @@ def test_short_sleeves_laid_in_pass_sleeves_at_center():
 # 0.8): its crease stands as a loop about 4 cm tall, so the folded half covers less of the table
 # than the goal's sharp reflection (docs/skills.md, "The hoodie's final fold"). The tree draws
 # that crease out after the fold (pull_crease, the hoodie's final-fold gate), and so does the
-# script: 0.057-0.058 / 0.80-0.83 for pulls of 1-3 cm, grasps 8-12 cm either side.
+# test, with the skill's own crease grasps on the vertices: 0.057-0.058 / 0.81-0.83 for pulls of
+# 1-3 cm, grasps 8-12 cm either side.
 _PULLS_ITS_CREASE = {"cloth_hat": "final_fold"}
+
+
+def _pull_crease(world, measure, spacing=0.10, pull=0.02):
+    """The pull_crease skill's grasps (skills.crease) on the cloth's vertices, drawn out low."""
+    moves = step_moves(world, measure)
+    carried = np.mean([g[:2] - s[:2] for s, g in moves.values()], axis=0)
+    now = world.positions()
+    found = crease_grasps(
+        now[:, None, :],
+        np.ones((len(now), 1), bool),
+        -carried,
+        ("left", "right"),
+        spacing=spacing,
+        band=0.03,
+    )
+    assert not isinstance(found, str), found
+    pulls = {
+        a: (p, np.array([*(p[:2] + pull * found.outward), 0.0])) for a, p in found.grasps.items()
+    }
+    return carry(world, pulls, height=0.02, speed=0.1, settle=0.6)
 
 
 @pytest.mark.slow
@@ -120,7 +142,7 @@ def test_neat_scripted_folds_pass_each_step(name):
     for measure in world.measures():  # long pants: the leg fold is the final fold already
         fold_step(world, measure, lay=True)
         if _PULLS_ITS_CREASE.get(name) == measure:
-            assert pull_crease_step(world, measure) == {"left": "grasped", "right": "grasped"}
+            assert _pull_crease(world, measure) == {"left": "grasped", "right": "grasped"}
         got = world.measure(measure)
         assert got.passed, got
 
