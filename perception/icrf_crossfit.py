@@ -26,9 +26,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import torch
-from torch.nn import functional as F
-from tracer_bt.perception.losses import flow_sample, map_kl
-from tracer_bt.perception.model import Refiner, icrf_unroll
+from tracer_bt.perception.model import Refiner
 from tracer_bt.perception.trainset import Samples
 
 __all__ = [
@@ -134,7 +132,7 @@ def train_refiner(
     of the ``out_icrf`` integration), Adam at ``lr2`` with the stage's warm-up and cosine,
     horizontal flips. Returns (refiner, summary).
     """
-    from tracer_bt.perception.train import _lr
+    from tracer_bt.perception.train import _lr, refiner_loss
 
     torch.set_num_threads(config.threads)
     torch.manual_seed(seed)
@@ -143,8 +141,6 @@ def train_refiner(
     opt = torch.optim.Adam(refiner.parameters(), lr=config.lr2)
     gt_all = torch.from_numpy(samples.gt)[:, None]
     mask_all = torch.from_numpy(samples.cmask[samples.frame]).float()[:, None]
-    tau_max = Refiner.TAU_MAX if config.flow_form == "exact" else 1.0
-    keep = tuple(config.flow_keep) if config.flow_keep else None
     log, start = [], time.process_time()
     for step in range(steps):
         for group in opt.param_groups:
@@ -154,19 +150,7 @@ def train_refiner(
         flip = torch.from_numpy(rng.random(batch) < 0.5)[:, None, None, None]
         xb, gb, mb = (torch.where(flip, a.flip(-1), a) for a in (xb, gb, mb))
         cond = refiner_condition(refiner_input, None, mb, xb)
-        v, tau, x_t, t, target = flow_sample(
-            xb, gb, space=config.flow_space, noise=config.flow_noise, clamp=config.flow_clamp,
-            tau_max=tau_max, keep=keep,
-        )  # fmt: skip
-        mse = torch.mean((refiner(v, tau, x_t, t, cond) - target) ** 2)
-        loss, parts = config.flow_weight * mse, {"mse": float(mse.detach())}
-        if config.out_weight > 0 or config.out_kl > 0:
-            v0 = config.flow_noise * torch.randn(xb.shape)
-            out = icrf_unroll(refiner, xb, cond, v0, *config.out_icrf)
-            bce = F.binary_cross_entropy_with_logits(out, gb)
-            kl = map_kl(gb, torch.sigmoid(out))
-            loss = loss + config.out_weight * bce + config.out_kl * kl
-            parts |= {"out": float(bce.detach()), "out_kl": float(kl.detach())}
+        loss, parts = refiner_loss(refiner, xb, gb, cond, config)
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -119,24 +119,35 @@ def stage2_loss(
     if config.x0_noise > 0:  # stage-1 maps of training images are cleaner than unseen ones
         fused = fused + config.x0_noise * smooth_noise(fused.shape)
     x0 = flow_state(fused, config.flow_space)
-    v, tau, x_t, t, target = flow_sample(
-        x0.detach(), gt, space=config.flow_space, noise=config.flow_noise,
-        clamp=config.flow_clamp, tau_max=Refiner.TAU_MAX if config.flow_form == "exact" else 1.0,
-        keep=tuple(config.flow_keep) if config.flow_keep else None,
-    )  # fmt: skip
-    mse = torch.mean((refiner(v, tau, x_t, t, feats.detach()) - target) ** 2)
-    loss, parts = config.flow_weight * mse, {"mse": float(mse.detach())}
+    loss, parts = refiner_loss(refiner, x0, gt, feats, config)
     if config.stage2_joint:
         sup, sup_parts = scbr_loss(
             p_img, p_sem, gt, scbr=config.scbr, c_con=config.con_weight,
             c_grad=config.grad_weight, kl_form=config.kl_form,
         )  # fmt: skip
         loss, parts["sup"] = loss + sup, sup_parts["sup"]
+    return loss, parts
+
+
+def refiner_loss(
+    refiner: Refiner, x0: torch.Tensor, gt: torch.Tensor, cond: torch.Tensor, config: TrainConfig
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """The refiner's loss on one batch of stage-1 states ``x0``: the flow MSE (x0 and the
+    condition detached), plus ``out_weight`` / ``out_kl`` times the BCE / KL of the integrated
+    output (``out_icrf``), which reaches x0 and ``cond`` (stage 2 and the cross-fitted refiner).
+    """
+    v, tau, x_t, t, target = flow_sample(
+        x0.detach(), gt, space=config.flow_space, noise=config.flow_noise,
+        clamp=config.flow_clamp, tau_max=Refiner.TAU_MAX if config.flow_form == "exact" else 1.0,
+        keep=tuple(config.flow_keep) if config.flow_keep else None,
+    )  # fmt: skip
+    mse = torch.mean((refiner(v, tau, x_t, t, cond.detach()) - target) ** 2)
+    loss, parts = config.flow_weight * mse, {"mse": float(mse.detach())}
     if config.out_weight > 0 or config.out_kl > 0:
         if config.flow_space == "prob":
             raise ValueError("an output loss needs flow_space 'logit' (it scores the logits)")
         v0 = config.flow_noise * torch.randn(x0.shape)
-        out = icrf_unroll(refiner, x0, feats, v0, *config.out_icrf)
+        out = icrf_unroll(refiner, x0, cond, v0, *config.out_icrf)
         bce = F.binary_cross_entropy_with_logits(out, gt)
         loss, parts["out"] = loss + config.out_weight * bce, float(bce.detach())
         if config.out_kl > 0:
